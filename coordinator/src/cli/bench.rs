@@ -1,0 +1,149 @@
+//! `lbsweep bench`: the speed figures of the integrator on the model, printed as
+//! `name = value` lines (machines here are shared and noisy: each timing is the best of
+//! `--repeat` runs, and costs are compared as ratios measured in the same process).
+//!
+//! 1. RHS throughput on one core, over states taken from a real trajectory.
+//! 2. Accepted steps per second on the reference trajectory.
+//! 3. The paper's §5.1 comparison on the reference trajectory (M = 0.325, α0 = 0.3,
+//!    ξ0 = 0.1, span 2000): wall time, RHS evaluations, events and the error against an
+//!    event-located run at rtol 1e-13, for events and for the plain formulation at rtol
+//!    1e-8, 1e-10, 1e-12.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use clap::Args;
+use lbsweep::model::{Aeroelastic, Switching};
+use lbsweep::ode::{Control, Dense, Observer, Stats, System};
+use lbsweep::run::{Settings, Spec, trajectory};
+
+use super::CliError;
+use super::simulate::run_error;
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Timing repetitions per measurement (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Span of the reference trajectory in s.
+    #[arg(long, default_value_t = 2000.0)]
+    pub span: f64,
+    /// RHS evaluations timed for the throughput figure.
+    #[arg(long, default_value_t = 4_000_000)]
+    pub rhs_evals: u64,
+}
+
+/// Collects the states at step ends (inputs of the RHS throughput loop).
+struct States(Vec<[f64; 16]>);
+
+impl Observer<Aeroelastic, 16> for States {
+    fn step(&mut self, _: &Aeroelastic, _: &Dense<16>, _: f64, y: &[f64; 16], _: bool) -> Control {
+        self.0.push(*y);
+        Control::Continue
+    }
+}
+
+fn reference(span: f64, switching: Switching, rtol: f64) -> Spec {
+    Spec::free(0.325, 0.3, 0.1, span, Settings::with(switching, rtol))
+}
+
+/// Best wall time of `repeat` runs, with the stats and end state of the last.
+fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError> {
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        let (out, _) = trajectory(spec, &mut ()).map_err(run_error)?;
+        best = best.min(t0.elapsed().as_secs_f64());
+        last = Some((out.stats, out.y));
+    }
+    let (st, y) = last.expect("at least one run");
+    Ok((best, st, y))
+}
+
+fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+pub fn run(a: BenchArgs) -> Result<(), CliError> {
+    if !(a.span.is_finite() && a.span > 0.0) {
+        return Err(CliError::Input(format!(
+            "--span must be finite and > 0 (got {})",
+            a.span
+        )));
+    }
+    // 1. RHS throughput.
+    let spec = reference(a.span, Switching::Events, 1e-8);
+    let mut states = States(Vec::new());
+    let (_, sys) = trajectory(&spec, &mut states).map_err(run_error)?;
+    let xs = states.0;
+    let mut dy = [0.0; 16];
+    let mut best = f64::INFINITY;
+    for _ in 0..a.repeat.max(1) {
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for i in 0..a.rhs_evals {
+            let y = &xs[(i as usize) % xs.len()];
+            sys.rhs(black_box(i as f64 * 1e-6), black_box(y), &mut dy);
+            acc += dy[13];
+        }
+        black_box(acc);
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    let rhs_rate = a.rhs_evals as f64 / best;
+    println!(
+        "rhs: {} evaluations over {} trajectory states, best of {}: {:.3} s",
+        a.rhs_evals,
+        xs.len(),
+        a.repeat,
+        best
+    );
+
+    // 2–3. The reference trajectory, events vs plain.
+    println!(
+        "reference trajectory: M = 0.325, alpha0 = 0.3, xi0 = 0.1, span {} (error: max |x_i - x_i,ref| at the end)",
+        a.span
+    );
+    let (_, _, y_ref) = timed(&reference(a.span, Switching::Events, 1e-13), 1)?;
+    println!(
+        "{:<10} {:>7} {:>10} {:>11} {:>9} {:>8} {:>8} {:>11}",
+        "formulation", "rtol", "wall_s", "rhs_evals", "accepted", "events", "cost", "error"
+    );
+    let mut base_wall = f64::NAN;
+    let mut steps_rate = f64::NAN;
+    for sw in [Switching::Events, Switching::FromState] {
+        for rtol in [1e-8, 1e-10, 1e-12] {
+            let (wall, st, y) = timed(&reference(a.span, sw, rtol), a.repeat)?;
+            if sw == Switching::Events && rtol == 1e-8 {
+                base_wall = wall;
+                steps_rate = st.accepted as f64 / wall;
+            }
+            let name = if sw == Switching::Events {
+                "events"
+            } else {
+                "plain"
+            };
+            println!(
+                "{:<11} {:>7.0e} {:>10.4} {:>11} {:>9} {:>8} {:>7.2}x {:>11.3e}",
+                name,
+                rtol,
+                wall,
+                st.rhs_evals,
+                st.accepted,
+                st.events,
+                wall / base_wall,
+                max_diff(&y, &y_ref)
+            );
+        }
+    }
+    println!(
+        "(cost: wall time over the event-located run at rtol 1e-8; the paper reports 1.3x/3.2x/14.4x for plain at 1e-8/1e-10/1e-12)"
+    );
+    println!("rhs_evals_per_s = {rhs_rate:.0}");
+    println!("accepted_steps_per_s = {steps_rate:.0}");
+    println!("reference_trajectory_s = {base_wall:.6}");
+    Ok(())
+}

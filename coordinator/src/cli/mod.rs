@@ -1,0 +1,94 @@
+//! Defines lbsweep's command line: one subcommand per job, each in its own module, and
+//! the single exit path (0 success, 2 bad input, 1 internal failure).
+
+mod args;
+mod bench;
+mod simulate;
+mod stability;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// lbsweep — nonlinear dynamics of an aerofoil in dynamic stall.
+///
+/// A pitch–plunge typical section loaded by the Leishman–Beddoes dynamic-stall model
+/// (Galvanetto, Peiró & Chantharasenawong 2008), integrated by an adaptive
+/// Dormand–Prince 5(4) with event location at the model's switching surfaces.
+/// Time is nondimensional, s = V t / b (semichords travelled); angles are radians.
+#[derive(Debug, Parser)]
+#[command(
+    name = "lbsweep",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Integrate one trajectory; write trajectory.parquet, events.parquet and figures.
+    Simulate(simulate::SimulateArgs),
+    /// Linear stability of the fixed point at one Mach number (eigenvalues, margin).
+    Stability(stability::StabilityArgs),
+    /// Recompute the default κ: the value that puts the Hopf point at M = 0.3107 (MODEL.md D3).
+    Calibrate(stability::CalibrateArgs),
+    /// Measure RHS throughput and the cost/accuracy of events vs no events.
+    Bench(bench::BenchArgs),
+}
+
+/// A failure, classified for the exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The user's input is wrong (exit code 2).
+    #[error("{0}")]
+    Input(String),
+    /// Something failed that should not have (exit code 1).
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl CliError {
+    pub fn input(e: impl std::fmt::Display) -> Self {
+        CliError::Input(e.to_string())
+    }
+    pub fn internal(e: impl std::fmt::Display) -> Self {
+        CliError::Internal(e.to_string())
+    }
+}
+
+/// Runs lbsweep with the process arguments.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Input(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Internal(m)) => {
+            eprintln!("internal error: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Dispatches a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Stability(a) => stability::run_stability(a),
+        Command::Calibrate(a) => stability::run_calibrate(a),
+        Command::Bench(a) => bench::run(a),
+    }
+}

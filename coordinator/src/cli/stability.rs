@@ -1,0 +1,83 @@
+//! `lbsweep stability` and `lbsweep calibrate`: the linearisation at the fixed point and
+//! the κ calibration of MODEL.md [D3].
+
+use clap::Args;
+use lbsweep::analysis::stability::{StabilityError, calibrate_kappa_at, hopf_mach, linearise};
+use lbsweep::model::{MACH_HOPF, ModelOptions};
+
+use super::CliError;
+use super::args::ModelArgs;
+
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    /// Mach number (0.30 to 0.80, Table 1).
+    #[arg(long)]
+    pub mach: f64,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// Mach number at which the fixed point should lose stability.
+    #[arg(long, default_value_t = MACH_HOPF)]
+    pub mach: f64,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+fn classify(e: StabilityError) -> CliError {
+    match e {
+        StabilityError::Model(m) => CliError::input(m),
+        other => CliError::input(other),
+    }
+}
+
+pub fn run_stability(a: StabilityArgs) -> Result<(), CliError> {
+    let opts = a.model.options()?;
+    let lin = linearise(a.mach, &opts).map_err(classify)?;
+    println!(
+        "M = {}  kappa = {}  U* = {}",
+        lin.mach,
+        lin.kappa,
+        lin.kappa * lin.mach
+    );
+    println!(
+        "equilibrium: alpha = {:.6e} rad, xi = {:.6e}",
+        lin.equilibrium[12], lin.equilibrium[14]
+    );
+    println!("eigenvalues of the frozen-mode Jacobian (per unit s), by decreasing real part:");
+    for (re, im) in &lin.eigenvalues {
+        println!("  {re:+.10e} {im:+.10e}i");
+    }
+    let verdict = if lin.max_real_part < 0.0 {
+        "stable"
+    } else {
+        "unstable"
+    };
+    println!("fixed point: {verdict}");
+    println!("max_real_part = {:e}", lin.max_real_part);
+    Ok(())
+}
+
+pub fn run_calibrate(a: CalibrateArgs) -> Result<(), CliError> {
+    let mut opts: ModelOptions = a.model.options()?;
+    let kappa = calibrate_kappa_at(a.mach, &opts).map_err(classify)?;
+    opts = opts.with_kappa(kappa);
+    let lin = linearise(a.mach, &opts).map_err(classify)?;
+    let crit = lin.eigenvalues[0];
+    println!("target Hopf Mach number: {}", a.mach);
+    println!(
+        "critical pair at the target: {:+.3e} ± {:.6}i (frequency per unit s)",
+        crit.0,
+        crit.1.abs()
+    );
+    println!("reduced speed U* = kappa M = {}", kappa * a.mach);
+    if let Some(mh) =
+        hopf_mach(&opts, (a.mach - 0.005).max(0.3), (a.mach + 0.005).min(0.8)).map_err(classify)?
+    {
+        println!("check: margin changes sign at M = {mh:.8}");
+    }
+    println!("kappa = {kappa:.17}");
+    Ok(())
+}

@@ -1,0 +1,5 @@
+//! Output tables: a small column builder written to Parquet ([`table`]) and the
+//! recorders that fill tables from a running integration ([`trajectory`]).
+
+pub mod table;
+pub mod trajectory;

@@ -1,0 +1,172 @@
+//! A column-oriented table written to one Parquet file (arrow-rs, snappy). Files are
+//! written to `NAME.tmp` and renamed into place, so a reader never sees half a file and an
+//! interrupted write leaves the previous results intact.
+//!
+//! Provenance (lbsweep version, model fingerprint, the command) goes into the Parquet
+//! key–value metadata, readable by DuckDB (`parquet_kv_metadata`), pyarrow and Polars.
+
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::Compression;
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+
+/// One column's values.
+#[derive(Debug, Clone)]
+pub enum Column {
+    F64(Vec<f64>),
+    /// Nullable floats (None is written as null, e.g. τ_v before the first shedding).
+    OptF64(Vec<Option<f64>>),
+    U64(Vec<u64>),
+    Bool(Vec<bool>),
+    Str(Vec<String>),
+}
+
+impl Column {
+    fn len(&self) -> usize {
+        match self {
+            Column::F64(v) => v.len(),
+            Column::OptF64(v) => v.len(),
+            Column::U64(v) => v.len(),
+            Column::Bool(v) => v.len(),
+            Column::Str(v) => v.len(),
+        }
+    }
+
+    fn to_arrow(&self) -> (DataType, bool, ArrayRef) {
+        match self {
+            Column::F64(v) => (
+                DataType::Float64,
+                false,
+                Arc::new(Float64Array::from(v.clone())),
+            ),
+            Column::OptF64(v) => (
+                DataType::Float64,
+                true,
+                Arc::new(Float64Array::from(v.clone())),
+            ),
+            Column::U64(v) => (
+                DataType::UInt64,
+                false,
+                Arc::new(UInt64Array::from(v.clone())),
+            ),
+            Column::Bool(v) => (
+                DataType::Boolean,
+                false,
+                Arc::new(BooleanArray::from(v.clone())),
+            ),
+            Column::Str(v) => (
+                DataType::Utf8,
+                false,
+                Arc::new(StringArray::from(v.clone())),
+            ),
+        }
+    }
+}
+
+/// A named set of equal-length columns plus file metadata.
+#[derive(Debug, Clone, Default)]
+pub struct Table {
+    columns: Vec<(String, Column)>,
+    metadata: Vec<(String, String)>,
+}
+
+/// Failure to write a table.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error("column {name} has {len} rows, expected {expected}")]
+    Ragged {
+        name: String,
+        len: usize,
+        expected: usize,
+    },
+    #[error("writing {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("encoding {path}: {source}")]
+    Parquet {
+        path: String,
+        source: parquet::errors::ParquetError,
+    },
+    #[error("arrow: {0}")]
+    Arrow(#[from] arrow_schema::ArrowError),
+}
+
+impl Table {
+    pub fn new() -> Self {
+        Table::default()
+    }
+
+    pub fn column(mut self, name: impl Into<String>, c: Column) -> Self {
+        self.columns.push((name.into(), c));
+        self
+    }
+
+    pub fn push(&mut self, name: impl Into<String>, c: Column) {
+        self.columns.push((name.into(), c));
+    }
+
+    pub fn meta(mut self, key: impl Into<String>, value: impl Into<String>) -> Self {
+        self.metadata.push((key.into(), value.into()));
+        self
+    }
+
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, |(_, c)| c.len())
+    }
+
+    /// Writes the table to `path` atomically (temp file + rename).
+    pub fn write(&self, path: &Path) -> Result<(), TableError> {
+        let n = self.rows();
+        let mut fields = Vec::with_capacity(self.columns.len());
+        let mut arrays = Vec::with_capacity(self.columns.len());
+        for (name, c) in &self.columns {
+            if c.len() != n {
+                return Err(TableError::Ragged {
+                    name: name.clone(),
+                    len: c.len(),
+                    expected: n,
+                });
+            }
+            let (dt, nullable, a) = c.to_arrow();
+            fields.push(Field::new(name, dt, nullable));
+            arrays.push(a);
+        }
+        let schema = Arc::new(Schema::new(fields));
+        let batch = RecordBatch::try_new(schema.clone(), arrays)?;
+        let kv = self
+            .metadata
+            .iter()
+            .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+            .collect();
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_key_value_metadata(Some(kv))
+            .build();
+        let p = path.display().to_string();
+        let tmp = path.with_extension("parquet.tmp");
+        let file = File::create(&tmp).map_err(|source| TableError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        let perr = |source| TableError::Parquet {
+            path: p.clone(),
+            source,
+        };
+        let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(perr)?;
+        w.write(&batch).map_err(perr)?;
+        w.close().map_err(perr)?;
+        std::fs::rename(&tmp, path).map_err(|source| TableError::Io {
+            path: p.clone(),
+            source,
+        })?;
+        Ok(())
+    }
+}

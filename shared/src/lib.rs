@@ -1,0 +1,17 @@
+//! lbsweep, as a library: the Leishman–Beddoes dynamic-stall aeroelastic model
+//! (MODEL.md is the authority; decisions are cited as [D#], the paper's equations as
+//! eq. N), an event-locating Dormand–Prince integrator generic over any system, and the
+//! analysis built on them.
+//!
+//! Data flows one way: [`model`] (pure functions of parameters and state) →
+//! [`ode`] + [`events`] (know nothing of aerodynamics) → [`run`] (one trajectory) →
+//! [`analysis`].
+
+pub mod analysis;
+pub mod error;
+pub mod events;
+pub mod model;
+pub mod ode;
+pub mod run;
+
+pub use error::ModelError;

@@ -1,0 +1,22 @@
+//! Dormand–Prince 5(4) with FSAL, PI step control and 4th-order dense output, generic
+//! over a [`System`]; with the event monitor of [`crate::events`] it integrates hybrid
+//! (piecewise) systems.
+//!
+//! Layout follows Hairer's DOPRI5 (see STYLE.md): [`options`] validates once,
+//! [`tableau`] holds the constants, [`controller`] is the step-size rule, [`dense`] the
+//! continuous extension of one step, [`driver`] the loop. The module knows nothing of
+//! aerodynamics, output formats or networks.
+
+pub mod controller;
+pub mod dense;
+pub mod driver;
+pub mod options;
+pub mod stats;
+pub mod system;
+pub mod tableau;
+
+pub use dense::Dense;
+pub use driver::{IntegrationError, Outcome, StopReason, integrate};
+pub use options::{Options, OptionsError};
+pub use stats::Stats;
+pub use system::{Control, Crossing, Direction, Hybrid, Observer, System};

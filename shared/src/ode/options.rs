@@ -1,0 +1,82 @@
+//! Integrator options, validated once before any step (DOPRI5's input checks): a bad value
+//! is an error naming the option, never a silent default.
+
+/// Tolerances and limits of one integration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options<const N: usize> {
+    /// Relative tolerance (scalar).
+    pub rtol: f64,
+    /// Absolute tolerance per component.
+    pub atol: [f64; N],
+    /// Largest step (s-units); `f64::INFINITY` for none.
+    pub h_max: f64,
+    /// First step; `None` lets the integrator choose (Hairer's HINIT).
+    pub h_initial: Option<f64>,
+    /// Abort after this many step attempts.
+    pub max_steps: u64,
+    /// Guard samples per step for the event monitor: the guards are evaluated at
+    /// `event_samples` equally spaced points of each step (the last at the step end), so
+    /// a pair of roots closer than one step is still seen when a sample falls between.
+    pub event_samples: usize,
+}
+
+/// A rejected option.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("integrator option {name} = {value} is invalid: {why}")]
+pub struct OptionsError {
+    pub name: &'static str,
+    pub value: f64,
+    pub why: &'static str,
+}
+
+impl<const N: usize> Options<N> {
+    /// Options with one rtol and the same atol for every component.
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Options {
+            rtol,
+            atol: [atol; N],
+            h_max: f64::INFINITY,
+            h_initial: None,
+            max_steps: 50_000_000,
+            event_samples: 3,
+        }
+    }
+
+    pub fn with_h_max(mut self, h_max: f64) -> Self {
+        self.h_max = h_max;
+        self
+    }
+
+    /// Checks every option (called by the driver before the first step).
+    pub fn validate(&self) -> Result<(), OptionsError> {
+        let bad = |name, value, why| Err(OptionsError { name, value, why });
+        if !(self.rtol.is_finite() && self.rtol > 0.0) {
+            return bad("rtol", self.rtol, "must be finite and > 0");
+        }
+        if self.rtol < 1e-15 {
+            return bad(
+                "rtol",
+                self.rtol,
+                "is below what double precision can deliver (>= 1e-15)",
+            );
+        }
+        if self.rtol > 0.1 {
+            return bad("rtol", self.rtol, "is too loose to mean anything (<= 0.1)");
+        }
+        if let Some(&a) = self.atol.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
+            return bad("atol", a, "must be finite and >= 0");
+        }
+        if !(self.h_max > 0.0) {
+            return bad("h_max", self.h_max, "must be > 0");
+        }
+        if let Some(h) = self.h_initial {
+            if !(h.is_finite() && h > 0.0) {
+                return bad("h_initial", h, "must be finite and > 0");
+            }
+        }
+        if self.event_samples == 0 {
+            return bad("event_samples", 0.0, "must be >= 1");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,125 @@
+//! One trajectory of the model: builds the system from (Mach, options, motion, initial
+//! condition), integrates it with the chosen switching formulation, and reports to an
+//! observer. Everything above this (simulate, sweeps, bench) goes through [`trajectory`].
+
+use crate::error::ModelError;
+use crate::model::{Aeroelastic, InitialCondition, ModelOptions, Motion, Params, Switching};
+use crate::ode::{IntegrationError, Observer, Options, Outcome, integrate};
+
+/// Integrator settings of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub switching: Switching,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Largest step in s (∞: none).
+    pub h_max: f64,
+    /// Also locate the kinks (events formulation only).
+    pub locate_kinks: bool,
+    /// Guard samples per step (see [`Options::event_samples`]).
+    pub event_samples: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            switching: Switching::Events,
+            rtol: 1e-8,
+            atol: 1e-8,
+            h_max: f64::INFINITY,
+            locate_kinks: false,
+            event_samples: 3,
+        }
+    }
+}
+
+impl Settings {
+    pub fn with(switching: Switching, rtol: f64) -> Self {
+        Settings {
+            switching,
+            rtol,
+            atol: rtol,
+            ..Settings::default()
+        }
+    }
+
+    pub fn options(&self) -> Options<16> {
+        let mut o = Options::new(self.rtol, self.atol).with_h_max(self.h_max);
+        o.event_samples = self.event_samples;
+        o
+    }
+}
+
+/// A failed run, naming the layer that failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+}
+
+/// A trajectory's definition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spec {
+    pub mach: f64,
+    pub model: ModelOptions,
+    pub motion: Motion,
+    pub initial: InitialCondition,
+    /// τ_v at the start (None: no vortex shed yet [D8]).
+    pub tau_v0: Option<f64>,
+    pub span: f64,
+    pub settings: Settings,
+}
+
+impl Spec {
+    /// Free motion from (α0, ξ0) with aero states at rest, default model.
+    pub fn free(mach: f64, alpha0: f64, xi0: f64, span: f64, settings: Settings) -> Spec {
+        Spec {
+            mach,
+            model: ModelOptions::default(),
+            motion: Motion::Free,
+            initial: InitialCondition::new(alpha0, xi0),
+            tau_v0: None,
+            span,
+            settings,
+        }
+    }
+
+    /// The system and its initial state at s = 0.
+    pub fn build(&self) -> Result<(Aeroelastic, [f64; 16]), RunError> {
+        let p = Params::at_mach(self.mach, &self.model)?;
+        let y0 = self.initial.state(&p, &self.motion, 0.0)?;
+        if let Some(t) = self.tau_v0 {
+            if !(t >= 0.0) {
+                return Err(ModelError::OutOfDomain {
+                    name: "tau_v0",
+                    value: t,
+                    requirement: ">= 0",
+                }
+                .into());
+            }
+        }
+        let sys = Aeroelastic::new(
+            p,
+            self.motion,
+            self.settings.switching,
+            0.0,
+            &y0,
+            self.tau_v0,
+        )
+        .with_kinks(self.settings.locate_kinks);
+        Ok((sys, y0))
+    }
+}
+
+/// Integrates `spec` over [0, span], reporting to `obs`; returns the end and the system
+/// (in its final mode).
+pub fn trajectory<O: Observer<Aeroelastic, 16>>(
+    spec: &Spec,
+    obs: &mut O,
+) -> Result<(Outcome<16>, Aeroelastic), RunError> {
+    let (mut sys, y0) = spec.build()?;
+    let out = integrate(&mut sys, 0.0, &y0, spec.span, &spec.settings.options(), obs)?;
+    Ok((out, sys))
+}
