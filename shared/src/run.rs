@@ -59,13 +59,23 @@ pub enum RunError {
     Integration(#[from] IntegrationError),
 }
 
+/// Where a trajectory starts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Start {
+    /// (α0, α'0, ξ0, ξ'0) with the aero states at rest or steady [D9].
+    Condition(InitialCondition),
+    /// A full 16-state vector (e.g. the end of a previous run, for continuation); the
+    /// mode is read from it [D11].
+    State([f64; 16]),
+}
+
 /// A trajectory's definition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spec {
     pub mach: f64,
     pub model: ModelOptions,
     pub motion: Motion,
-    pub initial: InitialCondition,
+    pub start: Start,
     /// τ_v at the start (None: no vortex shed yet [D8]).
     pub tau_v0: Option<f64>,
     pub span: f64,
@@ -79,7 +89,7 @@ impl Spec {
             mach,
             model: ModelOptions::default(),
             motion: Motion::Free,
-            initial: InitialCondition::new(alpha0, xi0),
+            start: Start::Condition(InitialCondition::new(alpha0, xi0)),
             tau_v0: None,
             span,
             settings,
@@ -89,7 +99,19 @@ impl Spec {
     /// The system and its initial state at s = 0.
     pub fn build(&self) -> Result<(Aeroelastic, [f64; 16]), RunError> {
         let p = Params::at_mach(self.mach, &self.model)?;
-        let y0 = self.initial.state(&p, &self.motion, 0.0)?;
+        let y0 = match &self.start {
+            Start::Condition(ic) => ic.state(&p, &self.motion, 0.0)?,
+            Start::State(y) => {
+                if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+                    return Err(ModelError::NonFiniteState {
+                        index: i + 1,
+                        value: y[i],
+                    }
+                    .into());
+                }
+                *y
+            }
+        };
         if let Some(t) = self.tau_v0 {
             if !(t >= 0.0) {
                 return Err(ModelError::OutOfDomain {

@@ -1,1 +1,26 @@
-//! Test-only crate.
+//! Helpers shared by the end-to-end tests of the lbsweep library: run a trajectory and
+//! collect its α maxima, measure state differences, build attractor starts.
+
+use lbsweep::analysis::section::{Section, SectionRecorder};
+use lbsweep::run::{Spec, Start, trajectory};
+
+/// Largest component difference of two states.
+pub fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Local maxima of α (s, α in rad) after `s_from`, and the end state.
+pub fn alpha_maxima(spec: &Spec, s_from: f64) -> (Vec<(f64, f64)>, [f64; 16]) {
+    let mut rec = SectionRecorder::<16>::new(Section::ALPHA_MAXIMA, s_from);
+    let (out, _) = trajectory(spec, &mut rec).expect("trajectory");
+    (rec.points.iter().map(|(s, y)| (*s, y[12])).collect(), out.y)
+}
+
+/// End state of `spec`, used as a start on (or near) its attractor.
+pub fn settle(spec: &Spec) -> Start {
+    let (out, _) = trajectory(spec, &mut ()).expect("transient");
+    Start::State(out.y)
+}

@@ -11,16 +11,16 @@ use super::CliError;
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
     /// κ = U*/M, the airspeed coupling [D3]. Default: the calibrated value (see `lbsweep calibrate`).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
     pub kappa: Option<f64>,
     /// Speed of sound a in m/s; with --semichord and --omega-alpha sets κ = a/(b ω_α) [D3].
-    #[arg(long, value_name = "M_PER_S", requires_all = ["semichord", "omega_alpha"])]
+    #[arg(long, value_name = "M_PER_S", requires_all = ["semichord", "omega_alpha"], allow_negative_numbers = true)]
     pub sound_speed: Option<f64>,
     /// Semichord b in metres (see --sound-speed).
-    #[arg(long, value_name = "M", requires_all = ["sound_speed", "omega_alpha"])]
+    #[arg(long, value_name = "M", requires_all = ["sound_speed", "omega_alpha"], allow_negative_numbers = true)]
     pub semichord: Option<f64>,
     /// Uncoupled pitch frequency ω_α in rad/s (see --sound-speed).
-    #[arg(long, value_name = "RAD_PER_S", requires_all = ["sound_speed", "semichord"])]
+    #[arg(long, value_name = "RAD_PER_S", requires_all = ["sound_speed", "semichord"], allow_negative_numbers = true)]
     pub omega_alpha: Option<f64>,
     /// Moment coefficient at zero incidence C_M0.
     #[arg(long, value_name = "C", default_value_t = -0.004, allow_negative_numbers = true)]
@@ -32,7 +32,7 @@ pub struct ModelArgs {
     #[arg(long, value_enum, default_value_t = ChordArg::Printed)]
     pub chord_force: ChordArg,
     /// Mass ratio μ.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub mu: f64,
     /// Mass-centre offset x_α (semichords, aft positive).
     #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
@@ -41,16 +41,16 @@ pub struct ModelArgs {
     #[arg(long, default_value_t = -0.5, allow_negative_numbers = true)]
     pub a_h: f64,
     /// Radius of gyration r_α (semichords).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub r_alpha: f64,
     /// Frequency ratio ω̄ = ω_ξ/ω_α.
-    #[arg(long, default_value_t = 0.8)]
+    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
     pub omega_bar: f64,
     /// Pitch damping ratio ζ_α.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub zeta_alpha: f64,
     /// Plunge damping ratio ζ_ξ.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub zeta_xi: f64,
 }
 
@@ -111,19 +111,24 @@ pub struct IntegratorArgs {
     #[arg(long)]
     pub no_events: bool,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub rtol: f64,
     /// Absolute tolerance (every component). Default: equal to --rtol.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
     /// Largest step in s.
-    #[arg(long, value_name = "DS")]
+    #[arg(long, value_name = "DS", allow_negative_numbers = true)]
     pub max_step: Option<f64>,
     /// Also locate the kinks x10 = x12, |α_f| = α1, α_f = 0 (events mode).
     #[arg(long)]
     pub kinks: bool,
     /// Guard samples per step for the event monitor (catches root pairs inside a step).
-    #[arg(long, default_value_t = 3, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 3,
+        value_name = "N",
+        allow_negative_numbers = true
+    )]
     pub event_samples: usize,
 }
 

@@ -23,13 +23,13 @@ use super::simulate::run_error;
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Timing repetitions per measurement (the best is reported).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub repeat: usize,
     /// Span of the reference trajectory in s.
-    #[arg(long, default_value_t = 2000.0)]
+    #[arg(long, default_value_t = 2000.0, allow_negative_numbers = true)]
     pub span: f64,
     /// RHS evaluations timed for the throughput figure.
-    #[arg(long, default_value_t = 4_000_000)]
+    #[arg(long, default_value_t = 4_000_000, allow_negative_numbers = true)]
     pub rhs_evals: u64,
 }
 
@@ -88,6 +88,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         for i in 0..a.rhs_evals {
             let y = &xs[(i as usize) % xs.len()];
             sys.rhs(black_box(i as f64 * 1e-6), black_box(y), &mut dy);
+            black_box(&mut dy);
             acc += dy[13];
         }
         black_box(acc);

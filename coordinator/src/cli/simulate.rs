@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use lbsweep::model::{AeroStart, Harmonic, InitialCondition, Motion, Params, Switching};
-use lbsweep::run::{RunError, Spec, trajectory};
+use lbsweep::run::{RunError, Spec, Start, trajectory};
 
 use super::CliError;
 use super::args::{IntegratorArgs, ModelArgs};
@@ -21,7 +21,7 @@ use crate::progress::Progress;
 )]
 pub struct SimulateArgs {
     /// Mach number (0.30 to 0.80, Table 1; linear interpolation between columns) [D2].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mach: f64,
     /// Initial pitch α0 in radians (nose up).
     #[arg(long, allow_negative_numbers = true)]
@@ -39,13 +39,18 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = AeroArg::Rest)]
     pub aero: AeroArg,
     /// Initial vortex clock τ_v (default: no vortex shed yet, τ_v = +∞) [D8].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub tau_v0: Option<f64>,
     /// Span in nondimensional time s = V t / b (semichords travelled).
-    #[arg(long, value_name = "S", required_unless_present = "span_seconds")]
+    #[arg(
+        long,
+        value_name = "S",
+        required_unless_present = "span_seconds",
+        allow_negative_numbers = true
+    )]
     pub span: Option<f64>,
     /// Span in seconds instead; needs --sound-speed and --semichord (s = M a t / b).
-    #[arg(long, value_name = "T", conflicts_with = "span", requires_all = ["sound_speed", "semichord"])]
+    #[arg(long, value_name = "T", conflicts_with = "span", requires_all = ["sound_speed", "semichord"], allow_negative_numbers = true)]
     pub span_seconds: Option<f64>,
     /// Prescribed pitch MEAN,AMPLITUDE,K: α = mean + amplitude·sin(k s) (radians; k the
     /// reduced frequency per unit s). Bypasses the structure equations.
@@ -55,7 +60,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "MEAN,AMP,K", value_parser = parse_harmonic, allow_negative_numbers = true)]
     pub forced_plunge: Option<Harmonic>,
     /// Also record uniform samples of the dense output every DS in s.
-    #[arg(long, value_name = "DS")]
+    #[arg(long, value_name = "DS", allow_negative_numbers = true)]
     pub sample_every: Option<f64>,
     /// Output folder (created if missing; existing files of the same names are replaced).
     #[arg(long, default_value = "out/simulate")]
@@ -131,7 +136,7 @@ impl SimulateArgs {
             mach: self.mach,
             model: self.model.options()?,
             motion,
-            initial: InitialCondition {
+            start: Start::Condition(InitialCondition {
                 alpha: self.alpha0,
                 alpha_dot: self.alpha_dot0,
                 xi: self.xi0,
@@ -140,7 +145,7 @@ impl SimulateArgs {
                     AeroArg::Rest => AeroStart::Rest,
                     AeroArg::Steady => AeroStart::Steady,
                 },
-            },
+            }),
             tau_v0: self.tau_v0,
             span: self.span()?,
             settings: self.integrator.settings(),

@@ -11,7 +11,7 @@ use super::args::ModelArgs;
 #[derive(Debug, Args)]
 pub struct StabilityArgs {
     /// Mach number (0.30 to 0.80, Table 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mach: f64,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -20,7 +20,7 @@ pub struct StabilityArgs {
 #[derive(Debug, Args)]
 pub struct CalibrateArgs {
     /// Mach number at which the fixed point should lose stability.
-    #[arg(long, default_value_t = MACH_HOPF)]
+    #[arg(long, default_value_t = MACH_HOPF, allow_negative_numbers = true)]
     pub mach: f64,
     #[command(flatten)]
     pub model: ModelArgs,

@@ -20,14 +20,24 @@ pub fn illinois(
     debug_assert!(before(fa) && !before(fb));
     // side: +1 if the last update moved b, −1 if it moved a.
     let mut side = 0i8;
-    for _ in 0..200 {
-        if b - a <= tol {
+    let mut bisect = false;
+    for _ in 0..300 {
+        let w = b - a;
+        if w <= tol {
             break;
         }
-        let mut c = b - fb * (b - a) / (fb - fa);
+        let mut c = if bisect {
+            0.5 * (a + b)
+        } else {
+            b - fb * (b - a) / (fb - fa)
+        };
         if !(c > a && c < b) {
             c = 0.5 * (a + b);
         }
+        // Stay tol/2 inside the bracket: once the interpolation lands on the root, the
+        // next point then brackets it from the other side within the tolerance.
+        let h = 0.5 * tol;
+        c = c.clamp(a + h, b - h);
         if c <= a || c >= b {
             break; // adjacent doubles
         }
@@ -48,19 +58,8 @@ pub fn illinois(
             }
             side = 1;
         }
-        // Illinois converges superlinearly; when it stalls on one side, bisect.
-        if b - a > tol && (fa == 0.0 || fb == 0.0) {
-            let m = 0.5 * (a + b);
-            let fm = f(m);
-            *evals += 1;
-            if before(fm) {
-                a = m;
-                fa = fm;
-            } else {
-                b = m;
-                fb = fm;
-            }
-        }
+        // Safeguard: a step that did not halve the bracket is followed by a bisection.
+        bisect = b - a > 0.5 * w;
     }
     b
 }

@@ -96,18 +96,32 @@ pub(crate) fn separation_rates(
     (f, dx10, cv_dot, a1)
 }
 
+/// Sides of two factors such that "sides equal" ⇔ product ≥ 0, exactly also when a
+/// factor is zero (αα' ≥ 0 of eqs. 26, 27, 34 and α c_v' ≥ 0 of eq. 32 hold at a zero
+/// factor): a zero factor takes the side of the other one.
+#[inline(always)]
+pub(crate) fn product_sides(a: f64, b: f64) -> (bool, bool) {
+    match (a == 0.0, b == 0.0) {
+        (false, false) => (a >= 0.0, b >= 0.0),
+        (true, false) => (b >= 0.0, b >= 0.0),
+        (false, true) => (a >= 0.0, a >= 0.0),
+        (true, true) => (true, true),
+    }
+}
+
 /// Sides of the state-readable guards (x9 ± C_N1, x10 − 0.7, α, α') with the window of τ_v;
 /// the c_v' side is set by the caller once c_v' is known.
 #[inline(always)]
 pub(crate) fn sides_from_state(p: &Params, kin: &Kinematics, y: &[f64; 16], tau_v: f64) -> Mode {
     let cn1 = p.table.c_n1;
+    let (a, ad) = product_sides(kin.alpha, kin.alpha_dot);
     Mode::new(
         [
             y[8] - cn1 >= 0.0,
             y[8] + cn1 >= 0.0,
             x10_high(y[9]),
-            kin.alpha >= 0.0,
-            kin.alpha_dot >= 0.0,
+            a,
+            ad,
             true,
         ],
         [true; 3],
@@ -155,7 +169,7 @@ pub fn evaluate(
     let dx12 = (f - y[11]) * c.inv_x12_time;
     let feed = match feed_sides {
         Some(g) => g,
-        None => (fr.kin.alpha >= 0.0) == (cv_dot >= 0.0) && window.vortex_on_chord(),
+        None => fr.kin.alpha * cv_dot >= 0.0 && window.vortex_on_chord(),
     };
     let dx11 = if feed {
         cv_dot - y[10] * sched.inv_t_v

@@ -99,6 +99,22 @@ impl Window {
         }
     }
 
+    /// The window a (re)start at τ_v enters: like [`Window::of`], but an edge τ_v = T_vl
+    /// or 2T_vl belongs to the window after it, as a tiny step along the flow (τ_v' = 1)
+    /// shows [D11]. Otherwise a start exactly on an edge would arm a guard that sits at
+    /// zero and never leaves its side.
+    pub fn entered(tau_v: f64, t_vl: f64) -> Window {
+        if tau_v == f64::INFINITY {
+            Window::Never
+        } else if tau_v < t_vl {
+            Window::First
+        } else if tau_v < 2.0 * t_vl {
+            Window::Second
+        } else {
+            Window::Past
+        }
+    }
+
     /// 0 < τ_v < 2T_vl: the vortex is over the chord (feed of eq. 32, C_M^v of eq. 31).
     pub fn vortex_on_chord(self) -> bool {
         matches!(self, Window::First | Window::Second)

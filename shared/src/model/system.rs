@@ -8,7 +8,9 @@
 //! exactly [D8].
 
 use super::kinematics::Motion;
-use super::loads::{Loads, ModeSource, evaluate, front, separation_rates, sides_from_state};
+use super::loads::{
+    Loads, ModeSource, evaluate, front, product_sides, separation_rates, sides_from_state,
+};
 use super::mode::{Guard, Mode, Schedule, Window, alpha1};
 use super::params::Params;
 use crate::ode::{Crossing, Direction, Hybrid, System};
@@ -90,7 +92,7 @@ impl Aeroelastic {
                 let mut m = sides_from_state(&self.params, &fr.kin, y, self.tau_v(s));
                 let (_, _, cv, _) =
                     separation_rates(&self.params, &fr, y, &m.schedule(&self.params));
-                m.set_side(Guard::CvDot, cv >= 0.0);
+                m.set_side(Guard::CvDot, product_sides(fr.kin.alpha, cv).1);
                 m
             }
         }
@@ -154,9 +156,14 @@ impl Aeroelastic {
         }
         let vn = self.guard_value(g, s + NUDGE, &yn);
         if vn != 0.0 {
-            vn > 0.0
-        } else {
-            self.mode.side(g)
+            return vn > 0.0;
+        }
+        // Identically zero along the flow (e.g. α' under a constant prescribed α): a zero
+        // factor of αα' or α c_v' takes its partner's side, so the product reads ≥ 0.
+        match g {
+            Guard::AlphaDot | Guard::CvDot => self.mode.side(Guard::Alpha),
+            Guard::Alpha => self.mode.side(Guard::AlphaDot),
+            _ => self.mode.side(g),
         }
     }
 
@@ -180,7 +187,7 @@ impl Aeroelastic {
             }
         }
         if !fired_has(Guard::Clock) && !fired.iter().any(|c| sheds(c)) {
-            self.mode.window = Window::of(self.tau_v(s), self.params.table.t_vl);
+            self.mode.window = Window::entered(self.tau_v(s), self.params.table.t_vl);
         }
         let old = self.sched;
         self.sched = self.mode.schedule(&self.params);
