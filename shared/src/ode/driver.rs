@@ -232,7 +232,7 @@ fn attempt<S: Hybrid<N>, const N: usize>(
                 + E5 * k[4][i]
                 + E6 * k[5][i]
                 + E7 * k[6][i]);
-        let sk = opts.atol[i] + opts.rtol * y[i].abs().max(y1[i].abs());
+        let sk = opts.atol[i] + opts.rtol[i] * y[i].abs().max(y1[i].abs());
         sum += (e / sk) * (e / sk);
     }
     (sum / N as f64).sqrt()
@@ -247,7 +247,7 @@ fn initial_step<S: Hybrid<N>, const N: usize>(
     opts: &Options<N>,
     st: &mut Stats,
 ) -> f64 {
-    let sk = |i: usize| opts.atol[i] + opts.rtol * y[i].abs();
+    let sk = |i: usize| opts.atol[i] + opts.rtol[i] * y[i].abs();
     let (mut dnf, mut dny) = (0.0, 0.0);
     for i in 0..N {
         dnf += (f0[i] / sk(i)).powi(2);

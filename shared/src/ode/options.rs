@@ -4,8 +4,8 @@
 /// Tolerances and limits of one integration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options<const N: usize> {
-    /// Relative tolerance (scalar).
-    pub rtol: f64,
+    /// Relative tolerance per component.
+    pub rtol: [f64; N],
     /// Absolute tolerance per component.
     pub atol: [f64; N],
     /// Largest step (s-units); `f64::INFINITY` for none.
@@ -30,10 +30,10 @@ pub struct OptionsError {
 }
 
 impl<const N: usize> Options<N> {
-    /// Options with one rtol and the same atol for every component.
+    /// Options with the same rtol and atol for every component.
     pub fn new(rtol: f64, atol: f64) -> Self {
         Options {
-            rtol,
+            rtol: [rtol; N],
             atol: [atol; N],
             h_max: f64::INFINITY,
             h_initial: None,
@@ -50,18 +50,20 @@ impl<const N: usize> Options<N> {
     /// Checks every option (called by the driver before the first step).
     pub fn validate(&self) -> Result<(), OptionsError> {
         let bad = |name, value, why| Err(OptionsError { name, value, why });
-        if !(self.rtol.is_finite() && self.rtol > 0.0) {
-            return bad("rtol", self.rtol, "must be finite and > 0");
-        }
-        if self.rtol < 1e-15 {
-            return bad(
-                "rtol",
-                self.rtol,
-                "is below what double precision can deliver (>= 1e-15)",
-            );
-        }
-        if self.rtol > 0.1 {
-            return bad("rtol", self.rtol, "is too loose to mean anything (<= 0.1)");
+        for &r in &self.rtol {
+            if !(r.is_finite() && r > 0.0) {
+                return bad("rtol", r, "must be finite and > 0");
+            }
+            if r < 1e-15 {
+                return bad(
+                    "rtol",
+                    r,
+                    "is below what double precision can deliver (>= 1e-15)",
+                );
+            }
+            if r > 0.1 {
+                return bad("rtol", r, "is too loose to mean anything (<= 0.1)");
+            }
         }
         if let Some(&a) = self.atol.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
             return bad("atol", a, "must be finite and >= 0");
