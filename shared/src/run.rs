@@ -7,7 +7,7 @@ use crate::model::{Aeroelastic, InitialCondition, ModelOptions, Motion, Params, 
 use crate::ode::{IntegrationError, Observer, Options, Outcome, integrate};
 
 /// Integrator settings of a run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     pub switching: Switching,
     pub rtol: f64,

@@ -144,3 +144,14 @@ fn guards_at_zero_at_rest_take_their_side_from_the_flow() {
         "α' first rises through zero (the first minimum of α)"
     );
 }
+
+#[test]
+fn a_start_at_zero_pitch_and_rate_reads_alpha_from_the_flow() {
+    // α0 = α'0 = 0 with C_M0 < 0: α'' < 0, so both α and α' start on the negative side
+    // and αα' ≥ 0 (regression: α once took a placeholder side before α' was read).
+    let spec = Spec::free(0.315, 0.0, 0.0, 10.0, Settings::with(Switching::Events, 1e-10));
+    let (sys, y0) = spec.build().unwrap();
+    let m = sys.mode_at(0.0, &y0);
+    assert!(!m.side(Guard::AlphaDot) && !m.side(Guard::Alpha), "{}", m.label());
+    assert!(m.aa_nonneg());
+}

@@ -8,7 +8,7 @@ use crate::events::root::illinois;
 use crate::ode::{Control, Crossing, Dense, Observer};
 
 /// A section: component `index` (0-based) crossing `level`, rising or falling.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Section {
     pub index: usize,
     pub level: f64,

@@ -7,7 +7,7 @@ use super::separation::kirchhoff_f;
 use crate::error::ModelError;
 
 /// How the aerodynamic states x1–x12 start.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum AeroStart {
     /// x1…x9 = 0, x11 = 0, x10 = x12 = 1 (attached), τ_v = +∞ (default).
     #[default]
@@ -18,7 +18,7 @@ pub enum AeroStart {
 }
 
 /// An initial condition of the coupled system.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InitialCondition {
     pub alpha: f64,
     pub alpha_dot: f64,

@@ -5,7 +5,7 @@
 //! model is validated on forced-pitch hysteresis loops.
 
 /// `mean + amplitude · sin(k s + phase)`, with k the reduced frequency per semichord.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Harmonic {
     pub mean: f64,
     pub amplitude: f64,
@@ -39,7 +39,7 @@ impl Harmonic {
 }
 
 /// Where α, ξ and their rates come from.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     /// The aeroelastic system: structure equations of MODEL.md §6.
     #[default]

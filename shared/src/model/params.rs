@@ -36,7 +36,7 @@ pub const KAPPA_DEFAULT: f64 = 11.557_898_950_839_242;
 pub const MACH_HOPF: f64 = 0.3107;
 
 /// Sign convention of the chord force in eqs. 5–6 [D10].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum ChordForce {
     /// As printed: C_L = C_N cos α − C_C sin α, C_D = C_N sin α + C_C cos α (default).
     #[default]
@@ -47,7 +47,7 @@ pub enum ChordForce {
 }
 
 /// Structural parameters (paper §5), nondimensional.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Structure {
     pub mu: f64,
     pub x_alpha: f64,
@@ -73,7 +73,7 @@ impl Default for Structure {
 }
 
 /// How the reduced speed U* = κ·M is fixed [D3].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Airspeed {
     /// κ given directly.
     Kappa(f64),
@@ -99,7 +99,7 @@ impl Airspeed {
 }
 
 /// Everything about the model that is not the Mach number.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ModelOptions {
     pub airspeed: Airspeed,
     pub structure: Structure,
@@ -401,15 +401,14 @@ mod tests {
 }
 
 impl Params {
-    /// A short fingerprint of the model (Table 1 and every option; not the Mach number),
-    /// FNV-1a over their debug form: results of different models never share one.
+    /// A short fingerprint of the model (Table 1 and every option; not the Mach number):
+    /// results of different models never share one.
     pub fn fingerprint(&self) -> String {
-        let text = format!("{:?}|{:?}", super::table1::TABLE1, self.options);
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        format!("{h:016x}")
+        model_fingerprint(&self.options)
     }
+}
+
+/// The fingerprint of a model (Table 1 and `options`), FNV-1a over their debug form.
+pub fn model_fingerprint(options: &ModelOptions) -> String {
+    crate::codec::fingerprint(format!("{:?}|{:?}", super::table1::TABLE1, options).as_bytes())
 }

@@ -16,7 +16,7 @@ use super::params::Params;
 use crate::ode::{Crossing, Direction, Hybrid, System};
 
 /// The two switching formulations of MODEL.md §7.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Switching {
     /// Frozen mode within a step; crossings located on the dense output (default).
     #[default]

@@ -2,7 +2,7 @@
 //! reported by every run and written to the output tables.
 
 /// Counters of one integration.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Stats {
     /// Right-hand-side evaluations (stages, FSAL refreshes after events and the first step's estimate).
     pub rhs_evals: u64,

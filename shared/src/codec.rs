@@ -1,0 +1,68 @@
+//! The one place where lbsweep values become bytes and back (journal files now, network
+//! messages later): bincode 2.0.1 with its standard configuration and a decode size
+//! limit, so a corrupt or hostile payload is an error, never a huge allocation or a panic.
+//!
+//! bincode is pinned at 2.0.1 (3.0.0 is a tombstone release, RUSTSEC-2025-0141); keeping
+//! every call here lets the codec be swapped (postcard, wincode) without touching callers.
+
+use serde::{de::DeserializeOwned, Serialize};
+
+/// Largest payload decoded (bytes).
+pub const MAX_DECODE_BYTES: usize = 256 << 20;
+
+/// A value that could not be encoded or decoded.
+#[derive(Debug, thiserror::Error)]
+pub enum CodecError {
+    #[error("encode: {0}")]
+    Encode(String),
+    #[error("decode: {0}")]
+    Decode(String),
+    #[error("decode: {trailing} trailing bytes after the value")]
+    Trailing { trailing: usize },
+}
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard().with_limit::<MAX_DECODE_BYTES>()
+}
+
+pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CodecError> {
+    bincode::serde::encode_to_vec(value, config()).map_err(|e| CodecError::Encode(e.to_string()))
+}
+
+/// Decodes a whole buffer (trailing bytes are an error: the payload is not what it claims).
+pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
+    let (v, n) = bincode::serde::decode_from_slice(bytes, config()).map_err(|e| CodecError::Decode(e.to_string()))?;
+    if n != bytes.len() {
+        return Err(CodecError::Trailing { trailing: bytes.len() - n });
+    }
+    Ok(v)
+}
+
+/// FNV-1a 64-bit hash, hex: a stable fingerprint of bytes (plans, models).
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_corruption() {
+        let v: (u64, Vec<f64>, String) = (7, vec![1.5, -2.0], "x".into());
+        let b = encode(&v).unwrap();
+        assert_eq!(decode::<(u64, Vec<f64>, String)>(&b).unwrap(), v);
+        assert!(decode::<(u64, Vec<f64>, String)>(&b[..b.len() - 1]).is_err());
+        let mut longer = b.clone();
+        longer.push(0);
+        assert!(matches!(decode::<(u64, Vec<f64>, String)>(&longer), Err(CodecError::Trailing { .. })));
+        // A length prefix claiming an absurd size is refused, not allocated.
+        let bogus = [0u8, 0xfd, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f];
+        assert!(decode::<(u8, Vec<u8>)>(&bogus).is_err());
+    }
+}

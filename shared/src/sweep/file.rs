@@ -1,0 +1,185 @@
+//! The raw sweep file: serde structs that mirror the TOML keys one to one, with their
+//! defaults, and nothing else (no checks beyond types and unknown keys, no I/O).
+//! Every key is documented in `sweeps/README.md`; [`super::spec`] turns this into a
+//! checked [`super::spec::SweepSpec`].
+
+use serde::Deserialize;
+
+/// A whole sweep file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Name of the sweep (default: the file stem); the default output folder is out/NAME.
+    pub name: Option<String>,
+    /// Free text: what the sweep shows.
+    pub description: Option<String>,
+    #[serde(default)]
+    pub model: ModelKeys,
+    #[serde(default)]
+    pub integrator: IntegratorKeys,
+    #[serde(default)]
+    pub run: RunKeys,
+    #[serde(default)]
+    pub output: OutputKeys,
+    #[serde(default)]
+    pub classify: ClassifyKeys,
+    pub bifurcation: Option<BifurcationKeys>,
+    pub basins: Option<BasinsKeys>,
+    /// A list sweep: `[[runs]]` tables.
+    pub runs: Option<Vec<ListRunKeys>>,
+    /// Options of a list sweep.
+    pub list: Option<ListKeys>,
+}
+
+/// `[model]`: overrides of MODEL.md defaults.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelKeys {
+    pub kappa: Option<f64>,
+    pub sound_speed: Option<f64>,
+    pub semichord: Option<f64>,
+    pub omega_alpha: Option<f64>,
+    pub c_m0: Option<f64>,
+    pub pitch_rate_moment: Option<bool>,
+    pub chord_force: Option<String>,
+    pub mu: Option<f64>,
+    pub x_alpha: Option<f64>,
+    pub a_h: Option<f64>,
+    pub r_alpha: Option<f64>,
+    pub omega_bar: Option<f64>,
+    pub zeta_alpha: Option<f64>,
+    pub zeta_xi: Option<f64>,
+}
+
+/// `[integrator]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorKeys {
+    pub events: Option<bool>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub max_step: Option<f64>,
+    pub kinks: Option<bool>,
+    pub event_samples: Option<usize>,
+}
+
+/// `[run]`: what each run integrates.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunKeys {
+    pub transient: Option<f64>,
+    pub record: Option<f64>,
+    pub crossings: Option<u64>,
+    pub aero: Option<String>,
+    pub alpha_bound: Option<f64>,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputKeys {
+    pub tables: Option<Vec<String>>,
+    pub section: Option<SectionKeys>,
+    pub plots: Option<bool>,
+}
+
+/// A Poincaré section: component `x1`..`x16`, level, direction up/down.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SectionKeys {
+    pub component: String,
+    pub level: Option<f64>,
+    pub direction: Option<String>,
+}
+
+/// `[classify]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassifyKeys {
+    pub max_period: Option<u32>,
+    pub tolerance: Option<f64>,
+    pub fixed_point_amplitude: Option<f64>,
+    pub attractor_tolerance: Option<f64>,
+    pub lyapunov: Option<bool>,
+    pub lyapunov_span: Option<f64>,
+    pub lyapunov_interval: Option<f64>,
+}
+
+/// `[bifurcation]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BifurcationKeys {
+    pub mach: Option<RangeKeys>,
+    pub mach_values: Option<Vec<f64>>,
+    pub seeds: Option<Vec<SeedKeys>>,
+    pub continuation: Option<String>,
+    pub chunk: Option<usize>,
+}
+
+/// `{ from = .., to = .., points = .. }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeKeys {
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+}
+
+/// An initial condition (α0, α'0, ξ0, ξ'0).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedKeys {
+    pub alpha0: Option<f64>,
+    pub alpha_dot0: Option<f64>,
+    pub xi0: Option<f64>,
+    pub xi_dot0: Option<f64>,
+}
+
+/// `[basins]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BasinsKeys {
+    pub mach: f64,
+    pub x: AxisKeys,
+    pub y: AxisKeys,
+    pub base: Option<SeedKeys>,
+    pub block: Option<usize>,
+}
+
+/// One grid axis: an initial-condition component and its range.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisKeys {
+    pub component: Option<String>,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+}
+
+/// One `[[runs]]` entry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListRunKeys {
+    pub label: Option<String>,
+    pub mach: f64,
+    pub alpha0: Option<f64>,
+    pub alpha_dot0: Option<f64>,
+    pub xi0: Option<f64>,
+    pub xi_dot0: Option<f64>,
+    pub events: Option<bool>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub transient: Option<f64>,
+    pub record: Option<f64>,
+    pub trajectory: Option<bool>,
+}
+
+/// `[list]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ListKeys {
+    /// Label of the run the others' errors are measured against.
+    pub reference: Option<String>,
+    /// Label of the run the others' costs are divided by.
+    pub cost_base: Option<String>,
+}

@@ -1,0 +1,12 @@
+//! Sweeps: the sweep file ([`file`], raw TOML keys), the checked spec ([`spec`]), the
+//! plan that splits it into deterministic tasks ([`plan`]), and the pure execution of a
+//! task ([`task`]). Data flows one way: file → spec → plan → tasks → results.
+
+pub mod file;
+pub mod plan;
+pub mod spec;
+pub mod task;
+
+pub use plan::{Plan, RunMeta, RunSpec, StartSpec, Task};
+pub use spec::{Continuation, Kind, SpecError, SweepSpec};
+pub use task::{execute, Class, RunResult, RunStatus, TaskResult};
