@@ -46,28 +46,13 @@ const MAX_POINTS: usize = 60_000;
 
 fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let stride = points.len().div_ceil(MAX_POINTS).max(1);
-    points
-        .iter()
-        .step_by(stride)
-        .copied()
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
-        .collect()
+    points.iter().step_by(stride).copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
 }
 
 impl Figure {
     fn bounds(&self) -> (f64, f64, f64, f64) {
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for (x, y) in self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-        {
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (x, y) in self.series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| x.is_finite() && y.is_finite()) {
             x0 = x0.min(*x);
             x1 = x1.max(*x);
             y0 = y0.min(*y);
@@ -85,11 +70,7 @@ impl Figure {
             return (0.0, 1.0, 0.0, 1.0);
         }
         let pad = |a: f64, b: f64| {
-            let d = if b > a {
-                0.04 * (b - a)
-            } else {
-                0.5 * a.abs().max(1e-3)
-            };
+            let d = if b > a { 0.04 * (b - a) } else { 0.5 * a.abs().max(1e-3) };
             (a - d, b + d)
         };
         let (x0, x1) = pad(x0, x1);
@@ -119,10 +100,7 @@ impl Figure {
         let reference = RGBColor(200, 30, 30);
         for (v, label) in &self.vlines {
             chart
-                .draw_series(LineSeries::new(
-                    [(*v, y0), (*v, y1)],
-                    reference.stroke_width(1),
-                ))
+                .draw_series(LineSeries::new([(*v, y0), (*v, y1)], reference.stroke_width(1)))
                 .map_err(e)?
                 .label(label.clone())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], reference));
@@ -130,10 +108,7 @@ impl Figure {
         let reference_h = RGBColor(30, 140, 30);
         for (v, label) in &self.hlines {
             chart
-                .draw_series(LineSeries::new(
-                    [(x0, *v), (x1, *v)],
-                    reference_h.stroke_width(1),
-                ))
+                .draw_series(LineSeries::new([(x0, *v), (x1, *v)], reference_h.stroke_width(1)))
                 .map_err(e)?
                 .label(label.clone())
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], reference_h));
@@ -172,10 +147,8 @@ impl Figure {
         let size = (1000, 640);
         let png = base.with_extension("png");
         let svg = base.with_extension("svg");
-        self.draw(&BitMapBackend::new(&png, size).into_drawing_area())
-            .map_err(|m| format!("{}: {m}", png.display()))?;
-        self.draw(&SVGBackend::new(&svg, size).into_drawing_area())
-            .map_err(|m| format!("{}: {m}", svg.display()))?;
+        self.draw(&BitMapBackend::new(&png, size).into_drawing_area()).map_err(|m| format!("{}: {m}", png.display()))?;
+        self.draw(&SVGBackend::new(&svg, size).into_drawing_area()).map_err(|m| format!("{}: {m}", svg.display()))?;
         Ok(())
     }
 }

@@ -14,18 +14,12 @@ impl Progress {
     pub fn span(span: f64, label: &str) -> Progress {
         let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template(
-                "{msg} [{elapsed_precise}] {wide_bar} {percent:>3}% eta {eta}",
-            )
-            .expect("static template")
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{msg} [{elapsed_precise}] {wide_bar} {percent:>3}% eta {eta}")
+                .expect("static template")
+                .progress_chars("=> "),
         );
         bar.set_message(label.to_string());
-        Progress {
-            bar,
-            scale: 1000.0 / span,
-            last: std::cell::Cell::new(0),
-        }
+        Progress { bar, scale: 1000.0 / span, last: std::cell::Cell::new(0) }
     }
 
     pub fn set(&self, s: f64) {

@@ -8,10 +8,7 @@ use std::process::{Command, Output};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
 fn lbsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lbsweep"))
-        .args(args)
-        .output()
-        .expect("run lbsweep")
+    Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
 }
 
 fn tmpdir(name: &str) -> PathBuf {
@@ -23,19 +20,10 @@ fn tmpdir(name: &str) -> PathBuf {
 fn columns_and_rows(path: &Path) -> (Vec<String>, i64, Vec<(String, String)>) {
     let r = SerializedFileReader::new(File::open(path).unwrap()).unwrap();
     let meta = r.metadata().file_metadata();
-    let cols = meta
-        .schema_descr()
-        .columns()
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
+    let cols = meta.schema_descr().columns().iter().map(|c| c.name().to_string()).collect();
     let kv = meta
         .key_value_metadata()
-        .map(|v| {
-            v.iter()
-                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
-                .collect()
-        })
+        .map(|v| v.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
         .unwrap_or_default();
     (cols, meta.num_rows(), kv)
 }
@@ -67,33 +55,17 @@ fn simulate_writes_tables_and_figures() {
         assert!(cols.contains(w), "column {w} missing from {cols:?}");
     }
     assert!(rows > 300, "{rows} rows (steps, events and 300 samples)");
-    assert!(
-        kv.iter().any(|(k, _)| k == "model_fingerprint")
-            && kv.iter().any(|(k, _)| k == "lbsweep_version")
-    );
+    assert!(kv.iter().any(|(k, _)| k == "model_fingerprint") && kv.iter().any(|(k, _)| k == "lbsweep_version"));
     let (ecols, erows, _) = columns_and_rows(&out.join("events.parquet"));
     for w in ["s", "guard", "direction", "x9", "x10", "tau_v"] {
         assert!(ecols.contains(&w.to_string()), "events column {w} missing");
     }
     assert!(erows > 20, "{erows} events");
-    for f in [
-        "alpha.png",
-        "alpha.svg",
-        "phase_x9_x10.png",
-        "phase_x9_x10.svg",
-    ] {
-        assert!(
-            std::fs::metadata(out.join(f))
-                .map(|m| m.len() > 1000)
-                .unwrap_or(false),
-            "{f}"
-        );
+    for f in ["alpha.png", "alpha.svg", "phase_x9_x10.png", "phase_x9_x10.svg"] {
+        assert!(std::fs::metadata(out.join(f)).map(|m| m.len() > 1000).unwrap_or(false), "{f}");
     }
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        text.contains("rhs_evals") && text.contains("events"),
-        "{text}"
-    );
+    assert!(text.contains("rhs_evals") && text.contains("events"), "{text}");
     // The plain formulation records no events.
     let out2 = tmpdir("sim-plain");
     let o = lbsweep(&[
@@ -128,61 +100,18 @@ fn calibrate_and_stability_print_their_interface_lines() {
     let o = lbsweep(&["stability", "--mach", "0.313"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    let v: f64 = text
-        .lines()
-        .last()
-        .unwrap()
-        .strip_prefix("max_real_part = ")
-        .unwrap()
-        .parse()
-        .unwrap();
+    let v: f64 = text.lines().last().unwrap().strip_prefix("max_real_part = ").unwrap().parse().unwrap();
     assert!(v > 0.0, "unstable above the Hopf point: {v}");
 }
 
 #[test]
 fn bad_input_exits_2_with_one_clear_line() {
     let cases: [(&[&str], &str); 7] = [
-        (
-            &[
-                "simulate", "--mach", "0.9", "--alpha0", "0.1", "--xi0", "0", "--span", "10",
-            ],
-            "Mach",
-        ),
-        (
-            &[
-                "simulate", "--mach", "0.31", "--alpha0", "nan", "--xi0", "0", "--span", "10",
-            ],
-            "not finite",
-        ),
-        (
-            &[
-                "simulate", "--mach", "0.31", "--alpha0", "0.1", "--xi0", "0", "--span", "-5",
-            ],
-            "span",
-        ),
-        (
-            &[
-                "simulate", "--mach", "0.31", "--alpha0", "0.1", "--xi0", "0", "--span", "10",
-                "--rtol", "0",
-            ],
-            "rtol",
-        ),
-        (
-            &[
-                "simulate",
-                "--mach",
-                "0.31",
-                "--alpha0",
-                "0.1",
-                "--xi0",
-                "0",
-                "--span",
-                "10",
-                "--x-alpha",
-                "0.6",
-            ],
-            "mass matrix",
-        ),
+        (&["simulate", "--mach", "0.9", "--alpha0", "0.1", "--xi0", "0", "--span", "10"], "Mach"),
+        (&["simulate", "--mach", "0.31", "--alpha0", "nan", "--xi0", "0", "--span", "10"], "not finite"),
+        (&["simulate", "--mach", "0.31", "--alpha0", "0.1", "--xi0", "0", "--span", "-5"], "span"),
+        (&["simulate", "--mach", "0.31", "--alpha0", "0.1", "--xi0", "0", "--span", "10", "--rtol", "0"], "rtol"),
+        (&["simulate", "--mach", "0.31", "--alpha0", "0.1", "--xi0", "0", "--span", "10", "--x-alpha", "0.6"], "mass matrix"),
         (&["stability", "--mach", "0.2"], "Mach"),
         (&["simulate", "--mach", "0.31"], "required"),
     ];
@@ -190,15 +119,8 @@ fn bad_input_exits_2_with_one_clear_line() {
         let o = lbsweep(args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains(needle),
-            "{args:?}: expected {needle:?} in {err}"
-        );
-        assert_eq!(
-            err.trim().lines().count(),
-            1,
-            "{args:?}: one line, got {err}"
-        );
+        assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: one line, got {err}");
     }
 }
 

@@ -5,7 +5,7 @@
 //! bincode is pinned at 2.0.1 (3.0.0 is a tombstone release, RUSTSEC-2025-0141); keeping
 //! every call here lets the codec be swapped (postcard, wincode) without touching callers.
 
-use serde::{de::DeserializeOwned, Serialize};
+use serde::{Serialize, de::DeserializeOwned};
 
 /// Largest payload decoded (bytes).
 pub const MAX_DECODE_BYTES: usize = 256 << 20;

@@ -8,10 +8,12 @@
 //! [`analysis`].
 
 pub mod analysis;
+pub mod codec;
 pub mod error;
 pub mod events;
 pub mod model;
 pub mod ode;
 pub mod run;
+pub mod sweep;
 
 pub use error::ModelError;

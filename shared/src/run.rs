@@ -35,12 +35,7 @@ impl Default for Settings {
 
 impl Settings {
     pub fn with(switching: Switching, rtol: f64) -> Self {
-        Settings {
-            switching,
-            rtol,
-            atol: rtol,
-            ..Settings::default()
-        }
+        Settings { switching, rtol, atol: rtol, ..Settings::default() }
     }
 
     pub fn options(&self) -> Options<16> {
@@ -103,44 +98,25 @@ impl Spec {
             Start::Condition(ic) => ic.state(&p, &self.motion, 0.0)?,
             Start::State(y) => {
                 if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-                    return Err(ModelError::NonFiniteState {
-                        index: i + 1,
-                        value: y[i],
-                    }
-                    .into());
+                    return Err(ModelError::NonFiniteState { index: i + 1, value: y[i] }.into());
                 }
                 *y
             }
         };
         if let Some(t) = self.tau_v0 {
             if !(t >= 0.0) {
-                return Err(ModelError::OutOfDomain {
-                    name: "tau_v0",
-                    value: t,
-                    requirement: ">= 0",
-                }
-                .into());
+                return Err(ModelError::OutOfDomain { name: "tau_v0", value: t, requirement: ">= 0" }.into());
             }
         }
-        let sys = Aeroelastic::new(
-            p,
-            self.motion,
-            self.settings.switching,
-            0.0,
-            &y0,
-            self.tau_v0,
-        )
-        .with_kinks(self.settings.locate_kinks);
+        let sys = Aeroelastic::new(p, self.motion, self.settings.switching, 0.0, &y0, self.tau_v0)
+            .with_kinks(self.settings.locate_kinks);
         Ok((sys, y0))
     }
 }
 
 /// Integrates `spec` over [0, span], reporting to `obs`; returns the end and the system
 /// (in its final mode).
-pub fn trajectory<O: Observer<Aeroelastic, 16>>(
-    spec: &Spec,
-    obs: &mut O,
-) -> Result<(Outcome<16>, Aeroelastic), RunError> {
+pub fn trajectory<O: Observer<Aeroelastic, 16>>(spec: &Spec, obs: &mut O) -> Result<(Outcome<16>, Aeroelastic), RunError> {
     let (mut sys, y0) = spec.build()?;
     let out = integrate(&mut sys, 0.0, &y0, spec.span, &spec.settings.options(), obs)?;
     Ok((out, sys))

@@ -6,10 +6,7 @@ use lbsweep::run::{Spec, Start, trajectory};
 
 /// Largest component difference of two states.
 pub fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 /// Local maxima of α (s, α in rad) after `s_from`, and the end state.

@@ -13,23 +13,14 @@ const MACH: f64 = 0.323;
 const SPAN: f64 = 300.0;
 
 fn on_attractor() -> Start {
-    settle(&Spec::free(
-        MACH,
-        0.05,
-        0.0,
-        3000.0,
-        Settings::with(Switching::Events, 1e-12),
-    ))
+    settle(&Spec::free(MACH, 0.05, 0.0, 3000.0, Settings::with(Switching::Events, 1e-12)))
 }
 
 #[derive(Default)]
 struct X9Crossings(usize);
 impl Observer<Aeroelastic, 16> for X9Crossings {
     fn event(&mut self, _: &Aeroelastic, _: f64, _: &[f64; 16], c: &[Crossing]) -> Control {
-        self.0 += c
-            .iter()
-            .filter(|c| c.guard == Guard::X9Upper as usize || c.guard == Guard::X9Lower as usize)
-            .count();
+        self.0 += c.iter().filter(|c| c.guard == Guard::X9Upper as usize || c.guard == Guard::X9Lower as usize).count();
         Control::Continue
     }
 }
@@ -46,29 +37,15 @@ fn end(start: &Start, sw: Switching, rtol: f64) -> ([f64; 16], usize) {
 fn event_location_converges_and_plain_needs_tighter_tolerance() {
     let start = on_attractor();
     let (reference, crossings) = end(&start, Switching::Events, 1e-13);
-    assert!(
-        crossings >= 20,
-        "the orbit crosses x9 = ±C_N1 ({crossings} crossings in {SPAN})"
-    );
+    assert!(crossings >= 20, "the orbit crosses x9 = ±C_N1 ({crossings} crossings in {SPAN})");
     let tols = [1e-6, 1e-8, 1e-10, 1e-12];
-    let ev: Vec<[f64; 16]> = tols
-        .iter()
-        .map(|t| end(&start, Switching::Events, *t).0)
-        .collect();
-    let plain: Vec<[f64; 16]> = tols
-        .iter()
-        .map(|t| end(&start, Switching::FromState, *t).0)
-        .collect();
+    let ev: Vec<[f64; 16]> = tols.iter().map(|t| end(&start, Switching::Events, *t).0).collect();
+    let plain: Vec<[f64; 16]> = tols.iter().map(|t| end(&start, Switching::FromState, *t).0).collect();
     let err = |y: &[f64; 16]| max_diff(y, &reference);
     let ev_err: Vec<f64> = ev.iter().map(err).collect();
     let plain_err: Vec<f64> = plain.iter().map(err).collect();
     let successive: Vec<f64> = ev.windows(2).map(|w| max_diff(&w[0], &w[1])).collect();
-    let sci = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{x:.2e}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let sci = |v: &[f64]| v.iter().map(|x| format!("{x:.2e}")).collect::<Vec<_>>().join(", ");
     let msg = format!(
         "rtol 1e-6/1e-8/1e-10/1e-12: events error [{}], successive differences [{}]; plain error [{}]",
         sci(&ev_err),
@@ -85,13 +62,6 @@ fn event_location_converges_and_plain_needs_tighter_tolerance() {
     // The plain run at the same tolerance is much less accurate, and needs a tolerance at
     // least two orders tighter to match the event-located run at 1e-8.
     assert!(plain_err[1] > 10.0 * ev_err[1], "{msg}");
-    let needed = tols
-        .iter()
-        .zip(&plain_err)
-        .find(|(_, e)| **e <= ev_err[1])
-        .map(|(t, _)| *t);
-    assert!(
-        needed.is_none_or(|t| t <= 1e-10),
-        "plain matches events@1e-8 at rtol {needed:?}: {msg}"
-    );
+    let needed = tols.iter().zip(&plain_err).find(|(_, e)| **e <= ev_err[1]).map(|(t, _)| *t);
+    assert!(needed.is_none_or(|t| t <= 1e-10), "plain matches events@1e-8 at rtol {needed:?}: {msg}");
 }

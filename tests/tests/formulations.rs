@@ -18,11 +18,7 @@ fn frozen_and_from_state_agree_away_from_switching_surfaces() {
     let (a, b) = (run(Switching::Events), run(Switching::FromState));
     let d = max_diff(&a.y, &b.y);
     assert!(d < 1e-8, "end states differ by {d:e}");
-    assert!(
-        a.stats.events > 10,
-        "the α/α'/c_v' crossings are still located ({} events)",
-        a.stats.events
-    );
+    assert!(a.stats.events > 10, "the α/α'/c_v' crossings are still located ({} events)", a.stats.events);
 }
 
 /// After each event, compares the frozen mode with the from-state mode on every guard
@@ -39,43 +35,23 @@ impl Observer<Aeroelastic, 16> for ModeCheck {
         let mut probe = sys.clone();
         probe.switching = Switching::FromState;
         let read = probe.mode_at(s, y);
-        for g in [
-            Guard::X9Upper,
-            Guard::X9Lower,
-            Guard::X10,
-            Guard::Alpha,
-            Guard::AlphaDot,
-        ] {
+        for g in [Guard::X9Upper, Guard::X9Lower, Guard::X10, Guard::Alpha, Guard::AlphaDot] {
             if c.iter().any(|c| c.guard == g as usize) {
                 continue;
             }
             self.checked += 1;
             if frozen.side(g) != read.side(g) {
-                self.mismatches.push(format!(
-                    "s = {s}: {} frozen {} read {}",
-                    g.name(),
-                    frozen.side(g),
-                    read.side(g)
-                ));
+                self.mismatches.push(format!("s = {s}: {} frozen {} read {}", g.name(), frozen.side(g), read.side(g)));
             }
         }
         // The feed gate, unless c_v' or the window edge fired (on a window edge τ_v sits
         // exactly at T_vl or 2T_vl, where reading the window from τ_v is the boundary case).
-        let on_gate_surface = c
-            .iter()
-            .any(|c| c.guard == Guard::CvDot as usize || c.guard == Guard::Clock as usize);
+        let on_gate_surface = c.iter().any(|c| c.guard == Guard::CvDot as usize || c.guard == Guard::Clock as usize);
         if frozen.vortex_phase() == read.vortex_phase() && !on_gate_surface {
             self.checked += 1;
             if frozen.feed() != read.feed() && y[10].abs() > 0.0 {
-                let fired: Vec<&str> = c
-                    .iter()
-                    .map(|c| Guard::from_index(c.guard).name())
-                    .collect();
-                self.mismatches.push(format!(
-                    "s = {s}: feed frozen {} read {} after {fired:?}",
-                    frozen.feed(),
-                    read.feed()
-                ));
+                let fired: Vec<&str> = c.iter().map(|c| Guard::from_index(c.guard).name()).collect();
+                self.mismatches.push(format!("s = {s}: feed frozen {} read {} after {fired:?}", frozen.feed(), read.feed()));
             }
         }
         Control::Continue
@@ -84,17 +60,8 @@ impl Observer<Aeroelastic, 16> for ModeCheck {
 
 #[test]
 fn frozen_mode_after_events_matches_the_state() {
-    let spec = Spec::free(
-        0.325,
-        0.3,
-        0.1,
-        600.0,
-        Settings::with(Switching::Events, 1e-10),
-    );
-    let mut chk = ModeCheck {
-        checked: 0,
-        mismatches: Vec::new(),
-    };
+    let spec = Spec::free(0.325, 0.3, 0.1, 600.0, Settings::with(Switching::Events, 1e-10));
+    let mut chk = ModeCheck { checked: 0, mismatches: Vec::new() };
     let (out, _) = trajectory(&spec, &mut chk).unwrap();
     assert!(out.stats.events > 100);
     assert!(chk.checked > 500, "{} checks", chk.checked);

@@ -2,9 +2,7 @@
 //! global error, the order of the dense output, exact event times, and the monitor's
 //! interior samples finding a pair of roots inside one step.
 
-use lbsweep::ode::{
-    Control, Crossing, Dense, Direction, Hybrid, Observer, Options, System, integrate,
-};
+use lbsweep::ode::{Control, Crossing, Dense, Direction, Hybrid, Observer, Options, System, integrate};
 
 /// y0' = y1, y1' = −y0; from (0, 1), y0 = sin s. Guard y0 − level, both directions.
 struct Oscillator {
@@ -55,38 +53,18 @@ fn global_error_is_proportional_to_tolerance() {
     let mut pts = Vec::new();
     for k in 4..=11 {
         let tol = 10f64.powi(-k);
-        let out = integrate(
-            &mut Smooth,
-            0.0,
-            &[0.0, 1.0],
-            span,
-            &Options::new(tol, tol),
-            &mut (),
-        )
-        .unwrap();
-        let err = (out.y[0] - span.sin())
-            .abs()
-            .max((out.y[1] - span.cos()).abs());
+        let out = integrate(&mut Smooth, 0.0, &[0.0, 1.0], span, &Options::new(tol, tol), &mut ()).unwrap();
+        let err = (out.y[0] - span.sin()).abs().max((out.y[1] - span.cos()).abs());
         pts.push((tol.log10(), err.log10(), out.stats));
     }
     // Least-squares slope of log(error) against log(tol).
     let n = pts.len() as f64;
-    let (mx, my) = (
-        pts.iter().map(|p| p.0).sum::<f64>() / n,
-        pts.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
-        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-    assert!(
-        (0.75..=1.2).contains(&slope),
-        "error ∝ tol^{slope:.3}; expected ≈ 1 ({pts:?})"
-    );
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    assert!((0.75..=1.2).contains(&slope), "error ∝ tol^{slope:.3}; expected ≈ 1 ({pts:?})");
     // Cost grows like tol^(-1/5) for a 5th-order method: 7 decades → ×(10^1.4 ≈ 25) ± slack.
     let ratio = pts.last().unwrap().2.rhs_evals as f64 / pts[0].2.rhs_evals as f64;
-    assert!(
-        (8.0..=60.0).contains(&ratio),
-        "RHS evals grew ×{ratio:.1} over 7 decades of tolerance"
-    );
+    assert!((8.0..=60.0).contains(&ratio), "RHS evals grew ×{ratio:.1} over 7 decades of tolerance");
 }
 
 /// The dense output of one step of size h at mid-step, against sin.
@@ -112,11 +90,7 @@ fn midpoint_error(h: f64) -> f64 {
 fn dense_output_is_fourth_order() {
     // Local interpolation error of a 4th-order continuous extension is O(h^5): halving h
     // divides it by about 32.
-    let (e1, e2, e3) = (
-        midpoint_error(0.4),
-        midpoint_error(0.2),
-        midpoint_error(0.1),
-    );
+    let (e1, e2, e3) = (midpoint_error(0.4), midpoint_error(0.2), midpoint_error(0.1));
     let (r1, r2) = (e1 / e2, e2 / e3);
     assert!(
         (20.0..=45.0).contains(&r1) && (20.0..=45.0).contains(&r2),
@@ -128,33 +102,15 @@ fn dense_output_is_fourth_order() {
 fn event_times_of_sin_equals_half_are_exact() {
     let mut sys = Oscillator { level: 0.5 };
     let mut ev = Events::default();
-    let out = integrate(
-        &mut sys,
-        0.0,
-        &[0.0, 1.0],
-        20.0,
-        &Options::new(1e-12, 1e-12),
-        &mut ev,
-    )
-    .unwrap();
+    let out = integrate(&mut sys, 0.0, &[0.0, 1.0], 20.0, &Options::new(1e-12, 1e-12), &mut ev).unwrap();
     let pi = std::f64::consts::PI;
     let exact: Vec<f64> = (0..4)
-        .flat_map(|k| {
-            [
-                pi / 6.0 + 2.0 * pi * k as f64,
-                5.0 * pi / 6.0 + 2.0 * pi * k as f64,
-            ]
-        })
+        .flat_map(|k| [pi / 6.0 + 2.0 * pi * k as f64, 5.0 * pi / 6.0 + 2.0 * pi * k as f64])
         .filter(|s| *s < 20.0)
         .collect();
     assert_eq!(ev.0.len(), exact.len(), "{:?}", ev.0);
     for (c, s) in ev.0.iter().zip(&exact) {
-        assert!(
-            (c.s - s).abs() < 1e-10,
-            "event at {} vs exact {s}: {:e}",
-            c.s,
-            c.s - s
-        );
+        assert!((c.s - s).abs() < 1e-10, "event at {} vs exact {s}: {:e}", c.s, c.s - s);
     }
     assert!(ev.0[0].rising && !ev.0[1].rising);
     assert_eq!(out.stats.events as usize, exact.len());
@@ -192,25 +148,9 @@ fn two_roots_inside_one_step_are_both_found() {
 #[test]
 fn bad_options_are_errors() {
     for (rtol, atol) in [(0.0, 1e-8), (f64::NAN, 1e-8), (1e-8, -1.0), (1e-18, 1e-8)] {
-        let e = integrate(
-            &mut Smooth,
-            0.0,
-            &[0.0, 1.0],
-            1.0,
-            &Options::new(rtol, atol),
-            &mut (),
-        )
-        .unwrap_err();
+        let e = integrate(&mut Smooth, 0.0, &[0.0, 1.0], 1.0, &Options::new(rtol, atol), &mut ()).unwrap_err();
         assert!(e.to_string().contains("tol"), "{e}");
     }
-    let e = integrate(
-        &mut Smooth,
-        0.0,
-        &[f64::NAN, 1.0],
-        1.0,
-        &Options::new(1e-8, 1e-8),
-        &mut (),
-    )
-    .unwrap_err();
+    let e = integrate(&mut Smooth, 0.0, &[f64::NAN, 1.0], 1.0, &Options::new(1e-8, 1e-8), &mut ()).unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
 }

@@ -9,10 +9,7 @@ use lbsweep::run::{Settings, Spec, trajectory};
 
 fn settled(mach: f64, alpha: f64, switching: Switching) -> (Aeroelastic, [f64; 16]) {
     let mut spec = Spec::free(mach, alpha, 0.0, 600.0, Settings::with(switching, 1e-10));
-    spec.motion = Motion::Prescribed {
-        alpha: Harmonic::constant(alpha),
-        xi: Harmonic::constant(0.0),
-    };
+    spec.motion = Motion::Prescribed { alpha: Harmonic::constant(alpha), xi: Harmonic::constant(0.0) };
     let (out, sys) = trajectory(&spec, &mut ()).expect("prescribed run");
     (sys, out.y)
 }
@@ -24,47 +21,24 @@ fn check(mach: f64, alpha: f64, switching: Switching) {
     let f = kirchhoff_f(alpha, t.alpha10, 1.0 / t.s1, 1.0 / t.s2);
     let h = (0.5 * (1.0 + f.sqrt())).powi(2);
     let c_n_static = t.c_n_alpha * alpha * h; // eq. 11
-    let c_m_static =
-        (t.k0 + t.k1 * (1.0 - f) + t.k2 * (std::f64::consts::PI * f * f).sin()) * c_n_static; // eq. 12
+    let c_m_static = (t.k0 + t.k1 * (1.0 - f) + t.k2 * (std::f64::consts::PI * f * f).sin()) * c_n_static; // eq. 12
     let c_c_static = 0.97 * t.c_n_alpha * alpha * alpha * f.sqrt(); // eq. 13
     let l = sys.loads(600.0, &y);
     let what = format!("M = {mach}, alpha = {alpha}, {switching:?}");
-    assert!(
-        (l.c_n - c_n_static).abs() < 1e-8,
-        "C_N {} vs static {c_n_static} ({what})",
-        l.c_n
-    );
+    assert!((l.c_n - c_n_static).abs() < 1e-8, "C_N {} vs static {c_n_static} ({what})", l.c_n);
     assert!(
         (l.c_m - (p.options.c_m0 + c_m_static)).abs() < 1e-8,
         "C_M {} vs static {} ({what})",
         l.c_m,
         c_m_static + p.options.c_m0
     );
-    assert!(
-        (l.c_c - c_c_static).abs() < 1e-8,
-        "C_C {} vs static {c_c_static} ({what})",
-        l.c_c
-    );
-    assert!(
-        (y[9] - f).abs() < 1e-8 && (y[11] - f).abs() < 1e-8,
-        "x10, x12 -> f ({what})"
-    );
-    assert!(
-        y[10].abs() < 1e-8,
-        "vortex lift decayed ({what}): x11 = {}",
-        y[10]
-    );
+    assert!((l.c_c - c_c_static).abs() < 1e-8, "C_C {} vs static {c_c_static} ({what})", l.c_c);
+    assert!((y[9] - f).abs() < 1e-8 && (y[11] - f).abs() < 1e-8, "x10, x12 -> f ({what})");
+    assert!(y[10].abs() < 1e-8, "vortex lift decayed ({what}): x11 = {}", y[10]);
     // x9 settles to the attached C_N^C = C_Nα α: past C_N1 the run ends in the vortex phase.
-    assert!(
-        (y[8] - t.c_n_alpha * alpha).abs() < 1e-8,
-        "x9 -> C_Nα α ({what})"
-    );
+    assert!((y[8] - t.c_n_alpha * alpha).abs() < 1e-8, "x9 -> C_Nα α ({what})");
     let vortex = sys.mode_at(600.0, &y).vortex_phase();
-    assert_eq!(
-        vortex,
-        (t.c_n_alpha * alpha).abs() >= t.c_n1,
-        "phase at the end ({what})"
-    );
+    assert_eq!(vortex, (t.c_n_alpha * alpha).abs() >= t.c_n1, "phase at the end ({what})");
 }
 
 #[test]

@@ -25,8 +25,7 @@ struct Energy {
 impl Energy {
     fn of(&self, y: &[f64; 16]) -> f64 {
         let (a, ad, x, xd) = (y[12], y[13], y[14], y[15]);
-        0.5 * (xd * xd + 2.0 * self.xa * xd * ad + self.r2 * ad * ad)
-            + 0.5 * (self.k1 * x * x + self.k2 * a * a)
+        0.5 * (xd * xd + 2.0 * self.xa * xd * ad + self.r2 * ad * ad) + 0.5 * (self.k1 * x * x + self.k2 * a * a)
     }
 }
 
@@ -40,13 +39,7 @@ impl<S> Observer<S, 16> for Energy {
 
 #[test]
 fn energy_is_conserved_without_aerodynamic_loads() {
-    let mut spec = Spec::free(
-        0.32,
-        0.05,
-        0.02,
-        500.0,
-        Settings::with(Switching::Events, 1e-11),
-    );
+    let mut spec = Spec::free(0.32, 0.05, 0.02, 500.0, Settings::with(Switching::Events, 1e-11));
     spec.model = vacuum();
     let (sys, y0) = spec.build().unwrap();
     let p = &sys.params;
@@ -61,16 +54,8 @@ fn energy_is_conserved_without_aerodynamic_loads() {
     };
     let e0 = en.of(&y0);
     trajectory(&spec, &mut en).unwrap();
-    let drift = en
-        .values
-        .iter()
-        .map(|e| (e - e0).abs() / e0)
-        .fold(0.0, f64::max);
-    assert!(
-        drift < 1e-8,
-        "relative energy drift {drift:e} over {} steps",
-        en.values.len()
-    );
+    let drift = en.values.iter().map(|e| (e - e0).abs() / e0).fold(0.0, f64::max);
+    assert!(drift < 1e-8, "relative energy drift {drift:e} over {} steps", en.values.len());
 }
 
 #[test]
@@ -84,29 +69,12 @@ fn structural_frequencies_are_analytic() {
     // (r² − x_α²) ω⁴ − (k1 r² + k2) ω² + k1 k2 = 0
     let (a, b, c) = (r2 - xa2, -(k1 * r2 + k2), k1 * k2);
     let disc = (b * b - 4.0 * a * c).sqrt();
-    let w = [
-        ((-b - disc) / (2.0 * a)).sqrt(),
-        ((-b + disc) / (2.0 * a)).sqrt(),
-    ];
-    let mut found: Vec<f64> = lin
-        .eigenvalues
-        .iter()
-        .filter(|e| e.1 > 0.0)
-        .map(|e| e.1)
-        .collect();
+    let w = [((-b - disc) / (2.0 * a)).sqrt(), ((-b + disc) / (2.0 * a)).sqrt()];
+    let mut found: Vec<f64> = lin.eigenvalues.iter().filter(|e| e.1 > 0.0).map(|e| e.1).collect();
     found.sort_by(f64::total_cmp);
-    assert_eq!(
-        found.len(),
-        2,
-        "two oscillatory modes: {:?}",
-        lin.eigenvalues
-    );
+    assert_eq!(found.len(), 2, "two oscillatory modes: {:?}", lin.eigenvalues);
     for (f, w) in found.iter().zip(w) {
         assert!((f - w).abs() < 1e-6 * w, "frequency {f} vs analytic {w}");
     }
-    assert!(
-        lin.max_real_part.abs() < 1e-6,
-        "undamped: {}",
-        lin.max_real_part
-    );
+    assert!(lin.max_real_part.abs() < 1e-6, "undamped: {}", lin.max_real_part);
 }

@@ -13,13 +13,7 @@ struct Log(Vec<(f64, Guard, bool, f64, Window)>);
 impl Observer<Aeroelastic, 16> for Log {
     fn event(&mut self, sys: &Aeroelastic, s: f64, y: &[f64; 16], c: &[Crossing]) -> Control {
         for c in c {
-            self.0.push((
-                s,
-                Guard::from_index(c.guard),
-                c.rising,
-                sys.tau_v(s),
-                sys.mode_at(s, y).window,
-            ));
+            self.0.push((s, Guard::from_index(c.guard), c.rising, sys.tau_v(s), sys.mode_at(s, y).window));
         }
         Control::Continue
     }
@@ -33,13 +27,7 @@ fn events(spec: &Spec) -> (Vec<(f64, Guard, bool, f64, Window)>, u64) {
 
 #[test]
 fn vortex_clock_resets_at_upward_crossings_and_windows_follow_exactly() {
-    let spec = Spec::free(
-        0.325,
-        0.3,
-        0.1,
-        800.0,
-        Settings::with(Switching::Events, 1e-10),
-    );
+    let spec = Spec::free(0.325, 0.3, 0.1, 800.0, Settings::with(Switching::Events, 1e-10));
     let t_vl = spec.build().unwrap().0.params.table.t_vl;
     let (log, _) = events(&spec);
     let mut sheds = 0;
@@ -56,18 +44,8 @@ fn vortex_clock_resets_at_upward_crossings_and_windows_follow_exactly() {
             let edge = s - last_shed;
             let at_t_vl = (edge - t_vl).abs() < 1e-9;
             let at_2t_vl = (edge - 2.0 * t_vl).abs() < 1e-9;
-            assert!(
-                at_t_vl || at_2t_vl,
-                "window edge at τ_v = {edge}, T_vl = {t_vl}"
-            );
-            assert_eq!(
-                window,
-                if at_t_vl {
-                    Window::Second
-                } else {
-                    Window::Past
-                }
-            );
+            assert!(at_t_vl || at_2t_vl, "window edge at τ_v = {edge}, T_vl = {t_vl}");
+            assert_eq!(window, if at_t_vl { Window::Second } else { Window::Past });
         }
         // A downward |x9| crossing (entering reattachment) does not touch the clock.
         if (g == Guard::X9Upper && !rising) || (g == Guard::X9Lower && rising) {
@@ -77,12 +55,7 @@ fn vortex_clock_resets_at_upward_crossings_and_windows_follow_exactly() {
     assert!(sheds > 20, "{sheds} sheddings");
     // No guard fires twice at the same instant (restart on a surface does not re-fire).
     for w in log.windows(2) {
-        assert!(
-            !(w[0].1 == w[1].1 && (w[1].0 - w[0].0).abs() < 1e-9),
-            "{:?} fired twice at s = {}",
-            w[0].1,
-            w[0].0
-        );
+        assert!(!(w[0].1 == w[1].1 && (w[1].0 - w[0].0).abs() < 1e-9), "{:?} fired twice at s = {}", w[0].1, w[0].0);
     }
 }
 
@@ -91,13 +64,7 @@ fn a_start_exactly_on_a_window_edge_enters_the_next_window() {
     // Held in the vortex phase (α = 0.3 > α10 prescribed-free: a fixed attached start with
     // τ_v0 = T_vl exactly) the clock guard reads 0 at s = 0; it must neither fire at once
     // nor stick: the next edge is 2T_vl, reached at s = T_vl.
-    let mut spec = Spec::free(
-        0.31,
-        0.01,
-        0.0,
-        20.0,
-        Settings::with(Switching::Events, 1e-10),
-    );
+    let mut spec = Spec::free(0.31, 0.01, 0.0, 20.0, Settings::with(Switching::Events, 1e-10));
     let (sys, _) = spec.build().unwrap();
     let t_vl = sys.params.table.t_vl;
     spec.tau_v0 = Some(t_vl);
@@ -106,43 +73,21 @@ fn a_start_exactly_on_a_window_edge_enters_the_next_window() {
     let (log, _) = events(&spec);
     let clock: Vec<_> = log.iter().filter(|e| e.1 == Guard::Clock).collect();
     assert_eq!(clock.len(), 1, "{clock:?}");
-    assert!(
-        (clock[0].0 - t_vl).abs() < 1e-9 && clock[0].4 == Window::Past,
-        "{clock:?}"
-    );
+    assert!((clock[0].0 - t_vl).abs() < 1e-9 && clock[0].4 == Window::Past, "{clock:?}");
 }
 
 #[test]
 fn guards_at_zero_at_rest_take_their_side_from_the_flow() {
     // At rest α' = 0 and c_v' = 0 exactly. The first located events must be genuine
     // crossings, not artefacts at s = 0.
-    let spec = Spec::free(
-        0.315,
-        0.1,
-        0.0,
-        50.0,
-        Settings::with(Switching::Events, 1e-10),
-    );
+    let spec = Spec::free(0.315, 0.1, 0.0, 50.0, Settings::with(Switching::Events, 1e-10));
     let (sys, y0) = spec.build().unwrap();
     // α0 > 0 released from rest: the spring pulls α down, so α' < 0 immediately.
-    assert!(
-        !sys.mode_at(0.0, &y0).side(Guard::AlphaDot),
-        "α' side from the flow"
-    );
+    assert!(!sys.mode_at(0.0, &y0).side(Guard::AlphaDot), "α' side from the flow");
     let (log, _) = events(&spec);
-    assert!(
-        log.iter().all(|e| e.0 > 1e-6),
-        "no event at the start: {:?}",
-        &log[..log.len().min(3)]
-    );
-    let first_alpha_dot = log
-        .iter()
-        .find(|e| e.1 == Guard::AlphaDot)
-        .expect("α' changes sign");
-    assert!(
-        first_alpha_dot.2,
-        "α' first rises through zero (the first minimum of α)"
-    );
+    assert!(log.iter().all(|e| e.0 > 1e-6), "no event at the start: {:?}", &log[..log.len().min(3)]);
+    let first_alpha_dot = log.iter().find(|e| e.1 == Guard::AlphaDot).expect("α' changes sign");
+    assert!(first_alpha_dot.2, "α' first rises through zero (the first minimum of α)");
 }
 
 #[test]

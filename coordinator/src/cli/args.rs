@@ -64,29 +64,16 @@ pub enum ChordArg {
 
 impl ModelArgs {
     pub fn options(&self) -> Result<ModelOptions, CliError> {
-        let airspeed = match (
-            self.kappa,
-            self.sound_speed,
-            self.semichord,
-            self.omega_alpha,
-        ) {
+        let airspeed = match (self.kappa, self.sound_speed, self.semichord, self.omega_alpha) {
             (Some(_), Some(_), _, _) => {
                 return Err(CliError::input(lbsweep::ModelError::KappaTwice));
             }
             (Some(k), None, _, _) => Airspeed::Kappa(k),
-            (None, Some(a), Some(b), Some(w)) => Airspeed::Dimensional {
-                sound_speed: a,
-                semichord: b,
-                omega_alpha: w,
-            },
+            (None, Some(a), Some(b), Some(w)) => Airspeed::Dimensional { sound_speed: a, semichord: b, omega_alpha: w },
             _ => Airspeed::Kappa(KAPPA_DEFAULT),
         };
-        let mut o = ModelOptions {
-            airspeed,
-            c_m0: self.cm0,
-            pitch_rate_moment: !self.no_pitch_rate_moment,
-            ..ModelOptions::default()
-        };
+        let mut o =
+            ModelOptions { airspeed, c_m0: self.cm0, pitch_rate_moment: !self.no_pitch_rate_moment, ..ModelOptions::default() };
         o.chord_force = match self.chord_force {
             ChordArg::Printed => ChordForce::Printed,
             ChordArg::Forward => ChordForce::Forward,
@@ -123,23 +110,14 @@ pub struct IntegratorArgs {
     #[arg(long)]
     pub kinks: bool,
     /// Guard samples per step for the event monitor (catches root pairs inside a step).
-    #[arg(
-        long,
-        default_value_t = 3,
-        value_name = "N",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 3, value_name = "N", allow_negative_numbers = true)]
     pub event_samples: usize,
 }
 
 impl IntegratorArgs {
     pub fn settings(&self) -> Settings {
         Settings {
-            switching: if self.no_events {
-                Switching::FromState
-            } else {
-                Switching::Events
-            },
+            switching: if self.no_events { Switching::FromState } else { Switching::Events },
             rtol: self.rtol,
             atol: self.atol.unwrap_or(self.rtol),
             h_max: self.max_step.unwrap_or(f64::INFINITY),

@@ -62,18 +62,12 @@ fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError
 }
 
 fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 pub fn run(a: BenchArgs) -> Result<(), CliError> {
     if !(a.span.is_finite() && a.span > 0.0) {
-        return Err(CliError::Input(format!(
-            "--span must be finite and > 0 (got {})",
-            a.span
-        )));
+        return Err(CliError::Input(format!("--span must be finite and > 0 (got {})", a.span)));
     }
     // 1. RHS throughput.
     let spec = reference(a.span, Switching::Events, 1e-8);
@@ -95,23 +89,24 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         best = best.min(t0.elapsed().as_secs_f64());
     }
     let rhs_rate = a.rhs_evals as f64 / best;
-    println!(
-        "rhs: {} evaluations over {} trajectory states, best of {}: {:.3} s",
-        a.rhs_evals,
-        xs.len(),
-        a.repeat,
-        best
-    );
+    crate::outln!("rhs: {} evaluations over {} trajectory states, best of {}: {:.3} s", a.rhs_evals, xs.len(), a.repeat, best);
 
     // 2–3. The reference trajectory, events vs plain.
-    println!(
+    crate::outln!(
         "reference trajectory: M = 0.325, alpha0 = 0.3, xi0 = 0.1, span {} (error: max |x_i - x_i,ref| at the end)",
         a.span
     );
     let (_, _, y_ref) = timed(&reference(a.span, Switching::Events, 1e-13), 1)?;
-    println!(
+    crate::outln!(
         "{:<10} {:>7} {:>10} {:>11} {:>9} {:>8} {:>8} {:>11}",
-        "formulation", "rtol", "wall_s", "rhs_evals", "accepted", "events", "cost", "error"
+        "formulation",
+        "rtol",
+        "wall_s",
+        "rhs_evals",
+        "accepted",
+        "events",
+        "cost",
+        "error"
     );
     let mut base_wall = f64::NAN;
     let mut steps_rate = f64::NAN;
@@ -122,12 +117,8 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 base_wall = wall;
                 steps_rate = st.accepted as f64 / wall;
             }
-            let name = if sw == Switching::Events {
-                "events"
-            } else {
-                "plain"
-            };
-            println!(
+            let name = if sw == Switching::Events { "events" } else { "plain" };
+            crate::outln!(
                 "{:<11} {:>7.0e} {:>10.4} {:>11} {:>9} {:>8} {:>7.2}x {:>11.3e}",
                 name,
                 rtol,
@@ -140,11 +131,11 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             );
         }
     }
-    println!(
+    crate::outln!(
         "(cost: wall time over the event-located run at rtol 1e-8; the paper reports 1.3x/3.2x/14.4x for plain at 1e-8/1e-10/1e-12)"
     );
-    println!("rhs_evals_per_s = {rhs_rate:.0}");
-    println!("accepted_steps_per_s = {steps_rate:.0}");
-    println!("reference_trajectory_s = {base_wall:.6}");
+    crate::outln!("rhs_evals_per_s = {rhs_rate:.0}");
+    crate::outln!("accepted_steps_per_s = {steps_rate:.0}");
+    crate::outln!("reference_trajectory_s = {base_wall:.6}");
     Ok(())
 }

@@ -3,6 +3,9 @@
 
 mod args;
 mod bench;
+mod inspect;
+mod plot;
+mod run;
 mod simulate;
 mod stability;
 
@@ -17,12 +20,7 @@ use clap::{Parser, Subcommand};
 /// Dormand–Prince 5(4) with event location at the model's switching surfaces.
 /// Time is nondimensional, s = V t / b (semichords travelled); angles are radians.
 #[derive(Debug, Parser)]
-#[command(
-    name = "lbsweep",
-    version,
-    propagate_version = true,
-    max_term_width = 100
-)]
+#[command(name = "lbsweep", version, propagate_version = true, max_term_width = 100)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -30,6 +28,12 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a sweep file in local mode: bifurcation diagrams, basins, lists of runs.
+    Run(run::RunArgs),
+    /// Redraw the figures of a sweep output folder from its tables.
+    Plot(plot::PlotArgs),
+    /// List the tables of an output folder: schemas, row counts, provenance.
+    Inspect(inspect::InspectArgs),
     /// Integrate one trajectory; write trajectory.parquet, events.parquet and figures.
     Simulate(simulate::SimulateArgs),
     /// Linear stability of the fixed point at one Mach number (eigenvalues, margin).
@@ -87,20 +91,37 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Writes a line to stdout; a closed pipe (`lbsweep inspect out | head`) ends the process
+/// quietly with success, as ripgrep does, instead of panicking in `println!`.
+pub fn emit(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{args}") {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+    }
+}
+
+/// `println!` through [`emit`].
+#[macro_export]
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::cli::emit(format_args!($($t)*)) };
+}
+
 /// Clap's message folded onto one line: everything before its usage block, joined.
 fn one_line(rendered: &str) -> String {
-    let body: Vec<&str> = rendered
-        .lines()
-        .take_while(|l| !l.starts_with("Usage:"))
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect();
+    let body: Vec<&str> =
+        rendered.lines().take_while(|l| !l.starts_with("Usage:")).map(str::trim).filter(|l| !l.is_empty()).collect();
     format!("{} (see --help)", body.join(" "))
 }
 
 /// Dispatches a parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Run(a) => run::run(a),
+        Command::Plot(a) => plot::run(a),
+        Command::Inspect(a) => inspect::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Stability(a) => stability::run_stability(a),
         Command::Calibrate(a) => stability::run_calibrate(a),

@@ -16,9 +16,7 @@ use crate::plot::{Figure, PALETTE, Series};
 use crate::progress::Progress;
 
 #[derive(Debug, Args)]
-#[command(
-    after_help = "Example: lbsweep simulate --mach 0.325 --alpha0 0.3 --xi0 0.1 --span 2000 --out out/sim"
-)]
+#[command(after_help = "Example: lbsweep simulate --mach 0.325 --alpha0 0.3 --xi0 0.1 --span 2000 --out out/sim")]
 pub struct SimulateArgs {
     /// Mach number (0.30 to 0.80, Table 1; linear interpolation between columns) [D2].
     #[arg(long, allow_negative_numbers = true)]
@@ -42,12 +40,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub tau_v0: Option<f64>,
     /// Span in nondimensional time s = V t / b (semichords travelled).
-    #[arg(
-        long,
-        value_name = "S",
-        required_unless_present = "span_seconds",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "S", required_unless_present = "span_seconds", allow_negative_numbers = true)]
     pub span: Option<f64>,
     /// Span in seconds instead; needs --sound-speed and --semichord (s = M a t / b).
     #[arg(long, value_name = "T", conflicts_with = "span", requires_all = ["sound_speed", "semichord"], allow_negative_numbers = true)]
@@ -81,17 +74,10 @@ pub enum AeroArg {
 }
 
 fn parse_harmonic(s: &str) -> Result<Harmonic, String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}")))
-        .collect::<Result<_, _>>()?;
+    let v: Vec<f64> =
+        s.split(',').map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}"))).collect::<Result<_, _>>()?;
     match v[..] {
-        [mean, amplitude, k] if v.iter().all(|x| x.is_finite()) => Ok(Harmonic {
-            mean,
-            amplitude,
-            k,
-            phase: 0.0,
-        }),
+        [mean, amplitude, k] if v.iter().all(|x| x.is_finite()) => Ok(Harmonic { mean, amplitude, k, phase: 0.0 }),
         _ => Err("expected three finite numbers MEAN,AMPLITUDE,K".into()),
     }
 }
@@ -101,18 +87,13 @@ impl SimulateArgs {
         let span = match (self.span, self.span_seconds) {
             (Some(s), _) => s,
             (None, Some(t)) => {
-                let (a, b) = (
-                    self.model.sound_speed.unwrap_or(f64::NAN),
-                    self.model.semichord.unwrap_or(f64::NAN),
-                );
+                let (a, b) = (self.model.sound_speed.unwrap_or(f64::NAN), self.model.semichord.unwrap_or(f64::NAN));
                 self.mach * a * t / b
             }
             (None, None) => unreachable!("clap requires one of --span, --span-seconds"),
         };
         if !(span.is_finite() && span > 0.0) {
-            return Err(CliError::Input(format!(
-                "the span must be finite and > 0 (got {span})"
-            )));
+            return Err(CliError::Input(format!("the span must be finite and > 0 (got {span})")));
         }
         Ok(span)
     }
@@ -127,9 +108,7 @@ impl SimulateArgs {
         };
         if let Some(ds) = self.sample_every {
             if !(ds.is_finite() && ds > 0.0) {
-                return Err(CliError::Input(format!(
-                    "--sample-every must be finite and > 0 (got {ds})"
-                )));
+                return Err(CliError::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
             }
         }
         Ok(Spec {
@@ -162,13 +141,9 @@ pub fn run_error(e: RunError) -> CliError {
 
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let spec = a.spec()?;
-    spec.settings
-        .options()
-        .validate()
-        .map_err(CliError::input)?;
+    spec.settings.options().validate().map_err(CliError::input)?;
     let (sys0, y0) = spec.build().map_err(run_error)?;
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| CliError::Input(format!("cannot create {}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("cannot create {}: {e}", a.out.display())))?;
 
     let progress = Progress::span(spec.span, "simulate");
     let mut rec = Recorder::new(a.sample_every, Some(progress));
@@ -181,18 +156,14 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let params = &sys0.params;
     write_tables(&a, &rec, params, &spec)?;
     let (out, sys) = result.map_err(|e| {
-        eprintln!(
-            "note: the {} rows recorded before the failure are in {}",
-            rec.rows(),
-            a.out.display()
-        );
+        eprintln!("note: the {} rows recorded before the failure are in {}", rec.rows(), a.out.display());
         run_error(e)
     })?;
     if !a.no_plots {
         draw(&a, &rec, params)?;
     }
     let st = out.stats;
-    println!(
+    crate::outln!(
         "M = {}  kappa = {}  formulation = {}",
         spec.mach,
         params.kappa(),
@@ -201,21 +172,17 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             Switching::FromState => "no events",
         }
     );
-    println!(
+    crate::outln!(
         "s = {}  accepted {}  rejected {}  rhs_evals {}  events {}  wall {:.3} s",
-        out.s, st.accepted, st.rejected, st.rhs_evals, st.events, wall
+        out.s,
+        st.accepted,
+        st.rejected,
+        st.rhs_evals,
+        st.events,
+        wall
     );
-    println!(
-        "final alpha = {:.6} deg  mode = {}",
-        out.y[12].to_degrees(),
-        sys.mode_at(out.s, &out.y).label()
-    );
-    println!(
-        "wrote {}/trajectory.parquet ({} rows), events.parquet ({} rows)",
-        a.out.display(),
-        rec.rows(),
-        rec.events()
-    );
+    crate::outln!("final alpha = {:.6} deg  mode = {}", out.y[12].to_degrees(), sys.mode_at(out.s, &out.y).label());
+    crate::outln!("wrote {}/trajectory.parquet ({} rows), events.parquet ({} rows)", a.out.display(), rec.rows(), rec.events());
     Ok(())
 }
 
@@ -227,12 +194,8 @@ fn write_tables(a: &SimulateArgs, rec: &Recorder, p: &Params, spec: &Spec) -> Re
             .meta("command", cmd.join(" "))
             .meta("spec", format!("{spec:?}"))
     };
-    meta(rec.trajectory_table())
-        .write(&a.out.join("trajectory.parquet"))
-        .map_err(CliError::internal)?;
-    meta(rec.events_table())
-        .write(&a.out.join("events.parquet"))
-        .map_err(CliError::internal)?;
+    meta(rec.trajectory_table()).write(&a.out.join("trajectory.parquet")).map_err(CliError::internal)?;
+    meta(rec.events_table()).write(&a.out.join("events.parquet")).map_err(CliError::internal)?;
     Ok(())
 }
 
@@ -243,12 +206,7 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
         title: format!("pitch angle, {title}"),
         x_label: "s (semichords)".into(),
         y_label: "alpha (deg)".into(),
-        series: vec![Series {
-            label: "alpha".into(),
-            points: rec.alpha_history(),
-            color: PALETTE[0],
-            scatter: false,
-        }],
+        series: vec![Series { label: "alpha".into(), points: rec.alpha_history(), color: PALETTE[0], scatter: false }],
         ..Figure::default()
     }
     .save(&a.out.join("alpha"))
@@ -257,12 +215,7 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
         title: format!("x9-x10 phase plane, {title}"),
         x_label: "x9 = C'_N".into(),
         y_label: "x10 = f'".into(),
-        series: vec![Series {
-            label: "trajectory".into(),
-            points: rec.series(8, 9),
-            color: PALETTE[0],
-            scatter: false,
-        }],
+        series: vec![Series { label: "trajectory".into(), points: rec.series(8, 9), color: PALETTE[0], scatter: false }],
         vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
         hlines: vec![(0.7, "x10 = 0.7".into())],
     }

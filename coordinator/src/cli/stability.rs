@@ -36,27 +36,15 @@ fn classify(e: StabilityError) -> CliError {
 pub fn run_stability(a: StabilityArgs) -> Result<(), CliError> {
     let opts = a.model.options()?;
     let lin = linearise(a.mach, &opts).map_err(classify)?;
-    println!(
-        "M = {}  kappa = {}  U* = {}",
-        lin.mach,
-        lin.kappa,
-        lin.kappa * lin.mach
-    );
-    println!(
-        "equilibrium: alpha = {:.6e} rad, xi = {:.6e}",
-        lin.equilibrium[12], lin.equilibrium[14]
-    );
-    println!("eigenvalues of the frozen-mode Jacobian (per unit s), by decreasing real part:");
+    crate::outln!("M = {}  kappa = {}  U* = {}", lin.mach, lin.kappa, lin.kappa * lin.mach);
+    crate::outln!("equilibrium: alpha = {:.6e} rad, xi = {:.6e}", lin.equilibrium[12], lin.equilibrium[14]);
+    crate::outln!("eigenvalues of the frozen-mode Jacobian (per unit s), by decreasing real part:");
     for (re, im) in &lin.eigenvalues {
-        println!("  {re:+.10e} {im:+.10e}i");
+        crate::outln!("  {re:+.10e} {im:+.10e}i");
     }
-    let verdict = if lin.max_real_part < 0.0 {
-        "stable"
-    } else {
-        "unstable"
-    };
-    println!("fixed point: {verdict}");
-    println!("max_real_part = {:e}", lin.max_real_part);
+    let verdict = if lin.max_real_part < 0.0 { "stable" } else { "unstable" };
+    crate::outln!("fixed point: {verdict}");
+    crate::outln!("max_real_part = {:e}", lin.max_real_part);
     Ok(())
 }
 
@@ -66,18 +54,12 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), CliError> {
     opts = opts.with_kappa(kappa);
     let lin = linearise(a.mach, &opts).map_err(classify)?;
     let crit = lin.eigenvalues[0];
-    println!("target Hopf Mach number: {}", a.mach);
-    println!(
-        "critical pair at the target: {:+.3e} ± {:.6}i (frequency per unit s)",
-        crit.0,
-        crit.1.abs()
-    );
-    println!("reduced speed U* = kappa M = {}", kappa * a.mach);
-    if let Some(mh) =
-        hopf_mach(&opts, (a.mach - 0.005).max(0.3), (a.mach + 0.005).min(0.8)).map_err(classify)?
-    {
-        println!("check: margin changes sign at M = {mh:.8}");
+    crate::outln!("target Hopf Mach number: {}", a.mach);
+    crate::outln!("critical pair at the target: {:+.3e} ± {:.6}i (frequency per unit s)", crit.0, crit.1.abs());
+    crate::outln!("reduced speed U* = kappa M = {}", kappa * a.mach);
+    if let Some(mh) = hopf_mach(&opts, (a.mach - 0.005).max(0.3), (a.mach + 0.005).min(0.8)).map_err(classify)? {
+        crate::outln!("check: margin changes sign at M = {mh:.8}");
     }
-    println!("kappa = {kappa:.17}");
+    crate::outln!("kappa = {kappa:.17}");
     Ok(())
 }

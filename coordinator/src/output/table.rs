@@ -23,6 +23,8 @@ pub enum Column {
     /// Nullable floats (None is written as null, e.g. τ_v before the first shedding).
     OptF64(Vec<Option<f64>>),
     U64(Vec<u64>),
+    /// Nullable unsigned integers (e.g. the attractor id of a diverged run).
+    OptU64(Vec<Option<u64>>),
     Bool(Vec<bool>),
     Str(Vec<String>),
 }
@@ -33,6 +35,7 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::OptF64(v) => v.len(),
             Column::U64(v) => v.len(),
+            Column::OptU64(v) => v.len(),
             Column::Bool(v) => v.len(),
             Column::Str(v) => v.len(),
         }
@@ -40,31 +43,12 @@ impl Column {
 
     fn to_arrow(&self) -> (DataType, bool, ArrayRef) {
         match self {
-            Column::F64(v) => (
-                DataType::Float64,
-                false,
-                Arc::new(Float64Array::from(v.clone())),
-            ),
-            Column::OptF64(v) => (
-                DataType::Float64,
-                true,
-                Arc::new(Float64Array::from(v.clone())),
-            ),
-            Column::U64(v) => (
-                DataType::UInt64,
-                false,
-                Arc::new(UInt64Array::from(v.clone())),
-            ),
-            Column::Bool(v) => (
-                DataType::Boolean,
-                false,
-                Arc::new(BooleanArray::from(v.clone())),
-            ),
-            Column::Str(v) => (
-                DataType::Utf8,
-                false,
-                Arc::new(StringArray::from(v.clone())),
-            ),
+            Column::F64(v) => (DataType::Float64, false, Arc::new(Float64Array::from(v.clone()))),
+            Column::OptF64(v) => (DataType::Float64, true, Arc::new(Float64Array::from(v.clone()))),
+            Column::U64(v) => (DataType::UInt64, false, Arc::new(UInt64Array::from(v.clone()))),
+            Column::OptU64(v) => (DataType::UInt64, true, Arc::new(UInt64Array::from(v.clone()))),
+            Column::Bool(v) => (DataType::Boolean, false, Arc::new(BooleanArray::from(v.clone()))),
+            Column::Str(v) => (DataType::Utf8, false, Arc::new(StringArray::from(v.clone()))),
         }
     }
 }
@@ -80,21 +64,11 @@ pub struct Table {
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
     #[error("column {name} has {len} rows, expected {expected}")]
-    Ragged {
-        name: String,
-        len: usize,
-        expected: usize,
-    },
+    Ragged { name: String, len: usize, expected: usize },
     #[error("writing {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
     #[error("encoding {path}: {source}")]
-    Parquet {
-        path: String,
-        source: parquet::errors::ParquetError,
-    },
+    Parquet { path: String, source: parquet::errors::ParquetError },
     #[error("arrow: {0}")]
     Arrow(#[from] arrow_schema::ArrowError),
 }
@@ -129,11 +103,7 @@ impl Table {
         let mut arrays = Vec::with_capacity(self.columns.len());
         for (name, c) in &self.columns {
             if c.len() != n {
-                return Err(TableError::Ragged {
-                    name: name.clone(),
-                    len: c.len(),
-                    expected: n,
-                });
+                return Err(TableError::Ragged { name: name.clone(), len: c.len(), expected: n });
             }
             let (dt, nullable, a) = c.to_arrow();
             fields.push(Field::new(name, dt, nullable));
@@ -141,32 +111,16 @@ impl Table {
         }
         let schema = Arc::new(Schema::new(fields));
         let batch = RecordBatch::try_new(schema.clone(), arrays)?;
-        let kv = self
-            .metadata
-            .iter()
-            .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
-            .collect();
-        let props = WriterProperties::builder()
-            .set_compression(Compression::SNAPPY)
-            .set_key_value_metadata(Some(kv))
-            .build();
+        let kv = self.metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+        let props = WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(kv)).build();
         let p = path.display().to_string();
         let tmp = path.with_extension("parquet.tmp");
-        let file = File::create(&tmp).map_err(|source| TableError::Io {
-            path: p.clone(),
-            source,
-        })?;
-        let perr = |source| TableError::Parquet {
-            path: p.clone(),
-            source,
-        };
+        let file = File::create(&tmp).map_err(|source| TableError::Io { path: p.clone(), source })?;
+        let perr = |source| TableError::Parquet { path: p.clone(), source };
         let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(perr)?;
         w.write(&batch).map_err(perr)?;
         w.close().map_err(perr)?;
-        std::fs::rename(&tmp, path).map_err(|source| TableError::Io {
-            path: p.clone(),
-            source,
-        })?;
+        std::fs::rename(&tmp, path).map_err(|source| TableError::Io { path: p.clone(), source })?;
         Ok(())
     }
 }

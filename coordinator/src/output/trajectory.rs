@@ -125,11 +125,7 @@ impl Recorder {
     }
 
     pub fn alpha_history(&self) -> Vec<(f64, f64)> {
-        self.s
-            .iter()
-            .zip(&self.x)
-            .map(|(s, x)| (*s, x[12].to_degrees()))
-            .collect()
+        self.s.iter().zip(&self.x).map(|(s, x)| (*s, x[12].to_degrees())).collect()
     }
 
     pub fn finish_progress(&self) {
@@ -140,10 +136,7 @@ impl Recorder {
 
     fn state_columns(t: &mut Table, x: &[[f64; 16]]) {
         for i in 0..16 {
-            t.push(
-                format!("x{}", i + 1),
-                Column::F64(x.iter().map(|r| r[i]).collect()),
-            );
+            t.push(format!("x{}", i + 1), Column::F64(x.iter().map(|r| r[i]).collect()));
         }
     }
 
@@ -156,26 +149,16 @@ impl Recorder {
         }
         t.push("tau_v", Column::OptF64(self.tau_v.clone()));
         t.push("mode", Column::Str(self.mode.clone()));
-        t.push(
-            "row_kind",
-            Column::Str(self.kind.iter().map(|k| k.name().to_string()).collect()),
-        );
+        t.push("row_kind", Column::Str(self.kind.iter().map(|k| k.name().to_string()).collect()));
         t
     }
 
     /// The events table: s, guard, direction, x1..x16, tau_v (after the event), mode after.
     pub fn events_table(&self) -> Table {
-        let mut t = Table::new()
-            .column("s", Column::F64(self.ev_s.clone()))
-            .column("guard", Column::Str(self.ev_guard.clone()))
-            .column(
+        let mut t =
+            Table::new().column("s", Column::F64(self.ev_s.clone())).column("guard", Column::Str(self.ev_guard.clone())).column(
                 "direction",
-                Column::Str(
-                    self.ev_rising
-                        .iter()
-                        .map(|r| if *r { "up" } else { "down" }.to_string())
-                        .collect(),
-                ),
+                Column::Str(self.ev_rising.iter().map(|r| if *r { "up" } else { "down" }.to_string()).collect()),
             );
         Self::state_columns(&mut t, &self.ev_x);
         t.push("tau_v", Column::OptF64(self.ev_tau.clone()));
@@ -196,14 +179,7 @@ impl Recorder {
 }
 
 impl Observer<Aeroelastic, 16> for Recorder {
-    fn step(
-        &mut self,
-        sys: &Aeroelastic,
-        dense: &Dense<16>,
-        s: f64,
-        y: &[f64; 16],
-        cut: bool,
-    ) -> Control {
+    fn step(&mut self, sys: &Aeroelastic, dense: &Dense<16>, s: f64, y: &[f64; 16], cut: bool) -> Control {
         self.samples(sys, dense, s);
         if !cut {
             self.row(sys, s, y, RowKind::Step);
@@ -214,19 +190,12 @@ impl Observer<Aeroelastic, 16> for Recorder {
         Control::Continue
     }
 
-    fn event(
-        &mut self,
-        sys: &Aeroelastic,
-        s: f64,
-        y: &[f64; 16],
-        crossings: &[Crossing],
-    ) -> Control {
+    fn event(&mut self, sys: &Aeroelastic, s: f64, y: &[f64; 16], crossings: &[Crossing]) -> Control {
         self.row(sys, s, y, RowKind::Event);
         let mode = sys.mode_at(s, y).label();
         for c in crossings {
             self.ev_s.push(c.s);
-            self.ev_guard
-                .push(Guard::from_index(c.guard).name().to_string());
+            self.ev_guard.push(Guard::from_index(c.guard).name().to_string());
             self.ev_rising.push(c.rising);
             self.ev_x.push(*y);
             self.ev_tau.push(finite_or_null(sys.tau_v(s)));

@@ -1,5 +1,9 @@
 //! Analysis on top of trajectories: section crossings and local maxima ([`section`]),
-//! linear stability, the Hopf point and the κ calibration ([`stability`]).
+//! attractor classification ([`classify`]), the largest Lyapunov exponent
+//! ([`lyapunov`]), linear stability, the Hopf point and the κ calibration ([`stability`]).
 
+pub mod attractors;
+pub mod classify;
+pub mod lyapunov;
 pub mod section;
 pub mod stability;

@@ -17,11 +17,7 @@ pub struct Section {
 
 impl Section {
     /// Local maxima of α: α' = x14 (index 13) falling through 0.
-    pub const ALPHA_MAXIMA: Section = Section {
-        index: 13,
-        level: 0.0,
-        rising: false,
-    };
+    pub const ALPHA_MAXIMA: Section = Section { index: 13, level: 0.0, rising: false };
 }
 
 /// Records section points (s, full state) after `s_from`.
@@ -37,13 +33,7 @@ pub struct SectionRecorder<const N: usize> {
 
 impl<const N: usize> SectionRecorder<N> {
     pub fn new(section: Section, s_from: f64) -> Self {
-        SectionRecorder {
-            section,
-            s_from,
-            points: Vec::new(),
-            samples: 2,
-            last: None,
-        }
+        SectionRecorder { section, s_from, points: Vec::new(), samples: 2, last: None }
     }
 
     fn value(&self, y: &[f64; N]) -> f64 {
@@ -51,11 +41,7 @@ impl<const N: usize> SectionRecorder<N> {
     }
 
     fn crossed(&self, a: f64, b: f64) -> bool {
-        if self.section.rising {
-            a < 0.0 && b >= 0.0
-        } else {
-            a > 0.0 && b <= 0.0
-        }
+        if self.section.rising { a < 0.0 && b >= 0.0 } else { a > 0.0 && b <= 0.0 }
     }
 
     fn scan(&mut self, dense: &Dense<N>, s: f64, y: &[f64; N]) {

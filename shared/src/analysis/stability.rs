@@ -11,9 +11,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::ModelError;
-use crate::model::{
-    AeroStart, Aeroelastic, InitialCondition, MACH_HOPF, ModelOptions, Motion, Params, Switching,
-};
+use crate::model::{AeroStart, Aeroelastic, InitialCondition, MACH_HOPF, ModelOptions, Motion, Params, Switching};
 use crate::ode::System;
 
 /// Why a stability analysis failed.
@@ -21,9 +19,7 @@ use crate::ode::System;
 pub enum StabilityError {
     #[error(transparent)]
     Model(#[from] ModelError),
-    #[error(
-        "no equilibrium found near alpha = 0 (residual {residual:e}); with omega_bar = 0 the plunge has no spring"
-    )]
+    #[error("no equilibrium found near alpha = 0 (residual {residual:e}); with omega_bar = 0 the plunge has no spring")]
     NoEquilibrium { residual: f64 },
     #[error("no loss of stability found for kappa in [{lo}, {hi}] at M = {mach}")]
     NoCrossing { mach: f64, lo: f64, hi: f64 },
@@ -44,20 +40,13 @@ pub struct Linearisation {
 /// The frozen-mode system at the steady state for α (α' = ξ' = 0), with ξ solving the
 /// plunge equation, and the pitch acceleration there.
 fn steady(p: &Params, alpha: f64) -> Result<(Aeroelastic, [f64; 16], f64), ModelError> {
-    let ic = InitialCondition {
-        alpha,
-        alpha_dot: 0.0,
-        xi: 0.0,
-        xi_dot: 0.0,
-        aero: AeroStart::Steady,
-    };
+    let ic = InitialCondition { alpha, alpha_dot: 0.0, xi: 0.0, xi_dot: 0.0, aero: AeroStart::Steady };
     let mut y = ic.state(p, &Motion::Free, 0.0)?;
     let sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y, None);
     // Plunge equation at rest: −C_L/(πμ) − (ω̄/U*)² ξ = 0; C_L does not depend on ξ.
     let c_l = sys.loads(0.0, &y).c_l;
     let st = &p.options.structure;
-    y[14] =
-        -c_l * p.u_star * p.u_star / (std::f64::consts::PI * st.mu * st.omega_bar * st.omega_bar);
+    y[14] = -c_l * p.u_star * p.u_star / (std::f64::consts::PI * st.mu * st.omega_bar * st.omega_bar);
     let mut dy = [0.0; 16];
     sys.rhs(0.0, &y, &mut dy);
     Ok((sys, y, dy[13]))
@@ -118,13 +107,7 @@ pub fn linearise(mach: f64, opts: &ModelOptions) -> Result<Linearisation, Stabil
     let mut eigenvalues: Vec<(f64, f64)> = ev.iter().map(|z| (z.re, z.im)).collect();
     eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
     let max_real_part = eigenvalues[0].0;
-    Ok(Linearisation {
-        mach,
-        kappa,
-        equilibrium: y,
-        eigenvalues,
-        max_real_part,
-    })
+    Ok(Linearisation { mach, kappa, equilibrium: y, eigenvalues, max_real_part })
 }
 
 /// The stability margin (largest real part) at (M, κ).
@@ -154,11 +137,7 @@ pub fn calibrate_kappa_at(mach: f64, base: &ModelOptions) -> Result<f64, Stabili
                 if c <= a || c >= b {
                     break;
                 }
-                if margin(mach, c, base)? < 0.0 {
-                    a = c
-                } else {
-                    b = c
-                }
+                if margin(mach, c, base)? < 0.0 { a = c } else { b = c }
             }
             return Ok(0.5 * (a + b));
         }
@@ -171,10 +150,7 @@ pub fn calibrate_kappa_at(mach: f64, base: &ModelOptions) -> Result<f64, Stabili
 /// [m_lo, m_hi] (the Hopf point of the linearisation).
 pub fn hopf_mach(base: &ModelOptions, m_lo: f64, m_hi: f64) -> Result<Option<f64>, StabilityError> {
     let (mut a, mut b) = (m_lo, m_hi);
-    let (fa, fb) = (
-        linearise(a, base)?.max_real_part,
-        linearise(b, base)?.max_real_part,
-    );
+    let (fa, fb) = (linearise(a, base)?.max_real_part, linearise(b, base)?.max_real_part);
     if fa.signum() == fb.signum() {
         return Ok(None);
     }

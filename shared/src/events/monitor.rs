@@ -41,33 +41,16 @@ pub fn root_tol(s: f64) -> f64 {
 }
 
 impl Monitor {
-    pub fn new<S: Hybrid<N>, const N: usize>(
-        sys: &S,
-        s: f64,
-        y: &[f64; N],
-        samples: usize,
-        st: &mut Stats,
-    ) -> Self {
+    pub fn new<S: Hybrid<N>, const N: usize>(sys: &S, s: f64, y: &[f64; N], samples: usize, st: &mut Stats) -> Self {
         let n = sys.guard_count();
         assert!(n <= MAX_GUARDS, "at most {MAX_GUARDS} guards");
-        let mut m = Monitor {
-            n,
-            samples: samples.max(1),
-            g0: [0.0; MAX_GUARDS],
-            s0: s,
-        };
+        let mut m = Monitor { n, samples: samples.max(1), g0: [0.0; MAX_GUARDS], s0: s };
         m.restart(sys, s, y, st);
         m
     }
 
     /// Re-reads the start values after the mode changed (or the state was reset).
-    pub fn restart<S: Hybrid<N>, const N: usize>(
-        &mut self,
-        sys: &S,
-        s: f64,
-        y: &[f64; N],
-        st: &mut Stats,
-    ) {
+    pub fn restart<S: Hybrid<N>, const N: usize>(&mut self, sys: &S, s: f64, y: &[f64; N], st: &mut Stats) {
         if self.n > 0 {
             sys.guards(s, y, &mut self.g0[..self.n]);
             st.guard_evals += 1;
@@ -95,11 +78,7 @@ impl Monitor {
         let mut cur = [0.0; MAX_GUARDS];
         let mut y = [0.0; N];
         for j in 1..=self.samples {
-            let s = if j == self.samples {
-                s1
-            } else {
-                s0 + (s1 - s0) * (j as f64 / self.samples as f64)
-            };
+            let s = if j == self.samples { s1 } else { s0 + (s1 - s0) * (j as f64 / self.samples as f64) };
             let yj = if j == self.samples {
                 y1
             } else {
@@ -109,49 +88,24 @@ impl Monitor {
             sys.guards(s, yj, &mut cur[..n]);
             st.guard_evals += 1;
             let mut any = false;
-            let mut found = Found {
-                s: f64::INFINITY,
-                list: [Crossing {
-                    s: 0.0,
-                    guard: 0,
-                    rising: false,
-                }; MAX_GUARDS],
-                len: 0,
-            };
+            let mut found = Found { s: f64::INFINITY, list: [Crossing { s: 0.0, guard: 0, rising: false }; MAX_GUARDS], len: 0 };
             for k in 0..n {
                 let dir = sys.armed(k);
                 if dir.crossed(prev[k], cur[k]) {
                     any = true;
                     let rising = prev[k] < 0.0;
                     let sk = locate(sys, dense, k, dir, rising, s_prev, prev[k], s, cur[k], st);
-                    found.list[found.len] = Crossing {
-                        s: sk,
-                        guard: k,
-                        rising,
-                    };
+                    found.list[found.len] = Crossing { s: sk, guard: k, rising };
                     found.len += 1;
                 }
             }
             if any {
-                let first = found
-                    .crossings()
-                    .iter()
-                    .map(|c| c.s)
-                    .fold(f64::INFINITY, f64::min);
+                let first = found.crossings().iter().map(|c| c.s).fold(f64::INFINITY, f64::min);
                 let tol = root_tol(first);
                 // Keep the crossings simultaneous with the first one, in time order.
-                let mut keep: Vec<Crossing> = found
-                    .crossings()
-                    .iter()
-                    .copied()
-                    .filter(|c| c.s <= first + 2.0 * tol)
-                    .collect();
+                let mut keep: Vec<Crossing> = found.crossings().iter().copied().filter(|c| c.s <= first + 2.0 * tol).collect();
                 keep.sort_by(|a, b| a.s.total_cmp(&b.s).then(a.guard.cmp(&b.guard)));
-                let mut out = Found {
-                    s: keep.last().map_or(first, |c| c.s),
-                    list: found.list,
-                    len: keep.len(),
-                };
+                let mut out = Found { s: keep.last().map_or(first, |c| c.s), list: found.list, len: keep.len() };
                 out.list[..keep.len()].copy_from_slice(&keep);
                 return Some(out);
             }

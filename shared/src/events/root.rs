@@ -26,11 +26,7 @@ pub fn illinois(
         if w <= tol {
             break;
         }
-        let mut c = if bisect {
-            0.5 * (a + b)
-        } else {
-            b - fb * (b - a) / (fb - fa)
-        };
+        let mut c = if bisect { 0.5 * (a + b) } else { b - fb * (b - a) / (fb - fa) };
         if !(c > a && c < b) {
             c = 0.5 * (a + b);
         }
@@ -71,16 +67,7 @@ mod tests {
     #[test]
     fn finds_roots_to_tolerance() {
         let mut n = 0;
-        let r = illinois(
-            |x| x * x - 2.0,
-            |v| v < 0.0,
-            0.0,
-            -2.0,
-            2.0,
-            2.0,
-            1e-13,
-            &mut n,
-        );
+        let r = illinois(|x| x * x - 2.0, |v| v < 0.0, 0.0, -2.0, 2.0, 2.0, 1e-13, &mut n);
         assert!((r - 2f64.sqrt()).abs() < 1e-13, "{r}");
         assert!(r >= 2f64.sqrt() - 1e-15, "after side");
         assert!(n < 40, "{n} evaluations");

@@ -29,26 +29,14 @@ pub struct InitialCondition {
 
 impl InitialCondition {
     pub fn new(alpha: f64, xi: f64) -> Self {
-        InitialCondition {
-            alpha,
-            alpha_dot: 0.0,
-            xi,
-            xi_dot: 0.0,
-            aero: AeroStart::Rest,
-        }
+        InitialCondition { alpha, alpha_dot: 0.0, xi, xi_dot: 0.0, aero: AeroStart::Rest }
     }
 
     /// The 16-state vector at s0 (for a prescribed motion, x13–x16 come from the motion).
     pub fn state(&self, p: &Params, motion: &Motion, s0: f64) -> Result<[f64; 16], ModelError> {
-        for (i, v) in [self.alpha, self.alpha_dot, self.xi, self.xi_dot]
-            .into_iter()
-            .enumerate()
-        {
+        for (i, v) in [self.alpha, self.alpha_dot, self.xi, self.xi_dot].into_iter().enumerate() {
             if !v.is_finite() {
-                return Err(ModelError::NonFiniteState {
-                    index: 13 + i,
-                    value: v,
-                });
+                return Err(ModelError::NonFiniteState { index: 13 + i, value: v });
             }
         }
         let mut y = [0.0; 16];
@@ -74,12 +62,7 @@ impl InitialCondition {
                 y[i] = inputs[i] / pole[i];
             }
             y[8] = p.c.cnc1 * y[0] + p.c.cnc2 * y[1];
-            let f = kirchhoff_f(
-                y[8] * p.c.inv_c_n_alpha,
-                p.table.alpha10,
-                p.c.inv_s1,
-                p.c.inv_s2,
-            );
+            let f = kirchhoff_f(y[8] * p.c.inv_c_n_alpha, p.table.alpha10, p.c.inv_s1, p.c.inv_s2);
             y[9] = f;
             y[11] = f;
         }

@@ -15,12 +15,7 @@ pub struct Harmonic {
 
 impl Harmonic {
     pub fn constant(value: f64) -> Self {
-        Harmonic {
-            mean: value,
-            amplitude: 0.0,
-            k: 0.0,
-            phase: 0.0,
-        }
+        Harmonic { mean: value, amplitude: 0.0, k: 0.0, phase: 0.0 }
     }
 
     /// (value, d/ds, d²/ds²) at s.
@@ -30,11 +25,7 @@ impl Harmonic {
             return (self.mean, 0.0, 0.0);
         }
         let (sn, cs) = (self.k * s + self.phase).sin_cos();
-        (
-            self.mean + self.amplitude * sn,
-            self.amplitude * self.k * cs,
-            -self.amplitude * self.k * self.k * sn,
-        )
+        (self.mean + self.amplitude * sn, self.amplitude * self.k * cs, -self.amplitude * self.k * self.k * sn)
     }
 }
 
@@ -73,15 +64,7 @@ impl Motion {
             }
         };
         let (sin_a, cos_a) = alpha.sin_cos();
-        Kinematics {
-            alpha,
-            alpha_dot,
-            xi,
-            xi_dot,
-            sin_a,
-            cos_a,
-            prescribed_accel: acc,
-        }
+        Kinematics { alpha, alpha_dot, xi, xi_dot, sin_a, cos_a, prescribed_accel: acc }
     }
 }
 
@@ -103,15 +86,7 @@ mod tests {
 
     fn kin(alpha: f64, alpha_dot: f64, xi_dot: f64) -> Kinematics {
         let (sin_a, cos_a) = alpha.sin_cos();
-        Kinematics {
-            alpha,
-            alpha_dot,
-            xi: 0.0,
-            xi_dot,
-            sin_a,
-            cos_a,
-            prescribed_accel: None,
-        }
+        Kinematics { alpha, alpha_dot, xi: 0.0, xi_dot, sin_a, cos_a, prescribed_accel: None }
     }
 
     #[test]
@@ -133,12 +108,7 @@ mod tests {
 
     #[test]
     fn harmonic_derivatives() {
-        let h = Harmonic {
-            mean: 0.1,
-            amplitude: 0.2,
-            k: 0.3,
-            phase: 0.4,
-        };
+        let h = Harmonic { mean: 0.1, amplitude: 0.2, k: 0.3, phase: 0.4 };
         let (v, d, dd) = h.eval(2.0);
         let e = 1e-5;
         let (vp, dp, _) = h.eval(2.0 + e);

@@ -77,12 +77,7 @@ pub(crate) fn front(p: &Params, motion: &Motion, s: f64, y: &[f64; 16]) -> Front
 
 /// f target, x10' and c_v' (eqs. 24, 33) under a schedule.
 #[inline(always)]
-pub(crate) fn separation_rates(
-    p: &Params,
-    fr: &Front,
-    y: &[f64; 16],
-    sched: &Schedule,
-) -> (f64, f64, f64, f64) {
+pub(crate) fn separation_rates(p: &Params, fr: &Front, y: &[f64; 16], sched: &Schedule) -> (f64, f64, f64, f64) {
     let c = &p.c;
     let x10 = y[9];
     let a1 = alpha1(p, sched.reduced_alpha1, x10);
@@ -91,8 +86,7 @@ pub(crate) fn separation_rates(
     let dx10 = (f - x10) * sched.inv_t_f;
     let sq = x10.sqrt();
     let half = 0.5 * (1.0 + sq);
-    let cv_dot = -fr.c_n_c * (0.25 * dx10) * (1.0 + 1.0 / sq)
-        + (c.cnc1 * fr.dx1 + c.cnc2 * fr.dx2) * (1.0 - half * half);
+    let cv_dot = -fr.c_n_c * (0.25 * dx10) * (1.0 + 1.0 / sq) + (c.cnc1 * fr.dx1 + c.cnc2 * fr.dx2) * (1.0 - half * half);
     (f, dx10, cv_dot, a1)
 }
 
@@ -118,7 +112,7 @@ pub(crate) fn sides_from_state(p: &Params, kin: &Kinematics, y: &[f64; 16], tau_
     Mode::new(
         [
             y[8] - cn1 >= 0.0,
-            y[8] + cn1 >= 0.0,
+            y[8] + cn1 > 0.0, // x9 = −C_N1 exactly is the vortex phase (|x9| ≥ C_N1)
             x10_high(y[9]),
             a,
             ad,
@@ -132,15 +126,7 @@ pub(crate) fn sides_from_state(p: &Params, kin: &Kinematics, y: &[f64; 16], tau_
 /// Evaluates the right-hand side into `dy` and returns the loads. `tau_v` is s − s_shed
 /// (+∞ before the first shedding, [D8]).
 #[inline(always)]
-pub fn evaluate(
-    p: &Params,
-    motion: &Motion,
-    s: f64,
-    y: &[f64; 16],
-    tau_v: f64,
-    src: ModeSource,
-    dy: &mut [f64; 16],
-) -> Loads {
+pub fn evaluate(p: &Params, motion: &Motion, s: f64, y: &[f64; 16], tau_v: f64, src: ModeSource, dy: &mut [f64; 16]) -> Loads {
     let c = &p.c;
     let fr = front(p, motion, s, y);
     let (ah, q) = (fr.alpha_hat, fr.q);
@@ -169,13 +155,10 @@ pub fn evaluate(
     let dx12 = (f - y[11]) * c.inv_x12_time;
     let feed = match feed_sides {
         Some(g) => g,
-        None => fr.kin.alpha * cv_dot >= 0.0 && window.vortex_on_chord(),
+        // Eq. 32 literally: 0 < τ_v < 2T_vl (the frozen mode uses the right-hand limit).
+        None => fr.kin.alpha * cv_dot >= 0.0 && tau_v > 0.0 && tau_v < 2.0 * p.table.t_vl,
     };
-    let dx11 = if feed {
-        cv_dot - y[10] * sched.inv_t_v
-    } else {
-        -y[10] * sched.inv_t_v
-    };
+    let dx11 = if feed { cv_dot - y[10] * sched.inv_t_v } else { -y[10] * sched.inv_t_v };
 
     // Loads (eqs. 19–22, 30–31) and totals [D6].
     let sq10 = y[9].sqrt();
@@ -184,18 +167,10 @@ pub fn evaluate(
     let xh = y[9].max(y[11]);
     let hh = 0.5 * (1.0 + xh.sqrt());
     let t = &p.table;
-    let c_m_f =
-        (t.k0 + t.k1 * (1.0 - xh) + t.k2 * (std::f64::consts::PI * xh.powi(lb::M_EXP)).sin())
-            * fr.c_n_c
-            * hh
-            * hh;
+    let c_m_f = (t.k0 + t.k1 * (1.0 - xh) + t.k2 * (std::f64::consts::PI * xh.powi(lb::M_EXP)).sin()) * fr.c_n_c * hh * hh;
     let c_c = c.cc_factor * fr.c_n_c * fr.c_n_c * sq10;
     let c_n_v = y[10];
-    let c_m_v = if window.vortex_on_chord() {
-        -0.25 * (1.0 - (c.pi_over_t_vl * tau_v).cos()) * y[10]
-    } else {
-        0.0
-    };
+    let c_m_v = if window.vortex_on_chord() { -0.25 * (1.0 - (c.pi_over_t_vl * tau_v).cos()) * y[10] } else { 0.0 };
     let c_n = c_n_i + c_n_f + c_n_v;
     let c_m = p.options.c_m0 + c_m_i + c_m_q + c_m_f + c_m_v;
     let k = &fr.kin;
@@ -225,10 +200,7 @@ pub fn evaluate(
         None => {
             // Structure, MODEL.md §6: (C_L cos α + C_D sin α) of eq. 2 is C_N.
             let r1 = c.lift_factor * c_l + c.plunge_damp * k.xi_dot + c.plunge_stiff * k.xi;
-            let r2 = c.normal_factor * c_n
-                + c.moment_factor * c_m
-                + c.pitch_damp * k.alpha_dot
-                + c.pitch_stiff * k.alpha;
+            let r2 = c.normal_factor * c_n + c.moment_factor * c_m + c.pitch_damp * k.alpha_dot + c.pitch_stiff * k.alpha;
             dy[15] = c.minv[0][0] * r1 + c.minv[0][1] * r2;
             dy[13] = c.minv[1][0] * r1 + c.minv[1][1] * r2;
         }

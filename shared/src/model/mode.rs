@@ -162,11 +162,7 @@ impl Mode {
     }
 
     fn set_side_index(&mut self, k: usize, nonneg: bool) {
-        if nonneg {
-            self.sides |= 1 << k
-        } else {
-            self.sides &= !(1 << k)
-        }
+        if nonneg { self.sides |= 1 << k } else { self.sides &= !(1 << k) }
     }
 
     /// Vortex-shedding phase |x9| ≥ C_N1.
@@ -190,13 +186,7 @@ impl Mode {
     /// The schedule of MODEL.md §5 (eqs. 26–29, 34).
     #[inline]
     pub fn schedule(&self, p: &Params) -> Schedule {
-        schedule(
-            p,
-            self.vortex_phase(),
-            self.aa_nonneg(),
-            self.window,
-            self.side(Guard::X10),
-        )
+        schedule(p, self.vortex_phase(), self.aa_nonneg(), self.window, self.side(Guard::X10))
     }
 
     /// A compact label for tables: phase, αα' sign, x10 side, feed gate, window,
@@ -220,13 +210,7 @@ impl Mode {
 
 /// The schedule table of MODEL.md §5 as a pure function of the discrete state.
 #[inline]
-pub fn schedule(
-    p: &Params,
-    vortex: bool,
-    aa_nonneg: bool,
-    window: Window,
-    x10_high: bool,
-) -> Schedule {
+pub fn schedule(p: &Params, vortex: bool, aa_nonneg: bool, window: Window, x10_high: bool) -> Schedule {
     let t = &p.table;
     let (t_f, t_v, reduced) = if vortex {
         match (window, aa_nonneg) {
@@ -238,23 +222,13 @@ pub fn schedule(
     } else {
         (if x10_high { t.t_f0 } else { 2.0 * t.t_f0 }, t.t_v0, false)
     };
-    Schedule {
-        inv_t_f: 1.0 / t_f,
-        inv_t_v: 1.0 / t_v,
-        reduced_alpha1: reduced,
-        vortex_phase: vortex,
-        aa_nonneg,
-    }
+    Schedule { inv_t_f: 1.0 / t_f, inv_t_v: 1.0 / t_v, reduced_alpha1: reduced, vortex_phase: vortex, aa_nonneg }
 }
 
 /// α1 of eqs. 27 and 29.
 #[inline]
 pub fn alpha1(p: &Params, reduced: bool, x10: f64) -> f64 {
-    if reduced {
-        p.table.alpha10 - (1.0 - x10).max(0.0).sqrt().sqrt() * p.table.d_alpha1
-    } else {
-        p.table.alpha10
-    }
+    if reduced { p.table.alpha10 - (1.0 - x10).max(0.0).sqrt().sqrt() * p.table.d_alpha1 } else { p.table.alpha10 }
 }
 
 /// x10 ≥ 0.7 (eq. 28).
@@ -295,11 +269,7 @@ mod tests {
 
     #[test]
     fn mode_bits_and_derived_gates() {
-        let mut m = Mode::new(
-            [false, true, true, true, true, true],
-            [false; 3],
-            Window::First,
-        );
+        let mut m = Mode::new([false, true, true, true, true, true], [false; 3], Window::First);
         assert!(!m.vortex_phase() && m.aa_nonneg() && m.feed());
         m.set_side(Guard::X9Upper, true);
         assert!(m.vortex_phase());

@@ -60,15 +60,7 @@ pub struct Structure {
 
 impl Default for Structure {
     fn default() -> Self {
-        Structure {
-            mu: 100.0,
-            x_alpha: 0.25,
-            a_h: -0.5,
-            r_alpha: 0.5,
-            omega_bar: 0.8,
-            zeta_alpha: 0.0,
-            zeta_xi: 0.0,
-        }
+        Structure { mu: 100.0, x_alpha: 0.25, a_h: -0.5, r_alpha: 0.5, omega_bar: 0.8, zeta_alpha: 0.0, zeta_xi: 0.0 }
     }
 }
 
@@ -78,22 +70,14 @@ pub enum Airspeed {
     /// κ given directly.
     Kappa(f64),
     /// κ = a / (b ω_α): speed of sound a (m/s), semichord b (m), pitch frequency ω_α (rad/s).
-    Dimensional {
-        sound_speed: f64,
-        semichord: f64,
-        omega_alpha: f64,
-    },
+    Dimensional { sound_speed: f64, semichord: f64, omega_alpha: f64 },
 }
 
 impl Airspeed {
     pub fn kappa(&self) -> f64 {
         match *self {
             Airspeed::Kappa(k) => k,
-            Airspeed::Dimensional {
-                sound_speed,
-                semichord,
-                omega_alpha,
-            } => sound_speed / (semichord * omega_alpha),
+            Airspeed::Dimensional { sound_speed, semichord, omega_alpha } => sound_speed / (semichord * omega_alpha),
         }
     }
 }
@@ -186,37 +170,17 @@ pub(crate) struct Coefficients {
 }
 
 fn finite(name: &'static str, value: f64) -> Result<f64, ModelError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(ModelError::NonFinite { name, value })
-    }
+    if value.is_finite() { Ok(value) } else { Err(ModelError::NonFinite { name, value }) }
 }
 
 fn positive(name: &'static str, value: f64) -> Result<f64, ModelError> {
     finite(name, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(ModelError::OutOfDomain {
-            name,
-            value,
-            requirement: "> 0",
-        })
-    }
+    if value > 0.0 { Ok(value) } else { Err(ModelError::OutOfDomain { name, value, requirement: "> 0" }) }
 }
 
 fn non_negative(name: &'static str, value: f64) -> Result<f64, ModelError> {
     finite(name, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(ModelError::OutOfDomain {
-            name,
-            value,
-            requirement: ">= 0",
-        })
-    }
+    if value >= 0.0 { Ok(value) } else { Err(ModelError::OutOfDomain { name, value, requirement: ">= 0" }) }
 }
 
 impl Params {
@@ -228,12 +192,7 @@ impl Params {
         let table = Table1Row::at_mach(mach)?;
         let st = &options.structure;
         let kappa = positive("kappa", options.airspeed.kappa())?;
-        if let Airspeed::Dimensional {
-            sound_speed,
-            semichord,
-            omega_alpha,
-        } = options.airspeed
-        {
+        if let Airspeed::Dimensional { sound_speed, semichord, omega_alpha } = options.airspeed {
             positive("sound_speed", sound_speed)?;
             positive("semichord", semichord)?;
             positive("omega_alpha", omega_alpha)?;
@@ -248,11 +207,7 @@ impl Params {
         finite("c_m0", options.c_m0)?;
         let det = 1.0 - st.x_alpha * st.x_alpha / (st.r_alpha * st.r_alpha);
         if !(det > 0.0) {
-            return Err(ModelError::SingularMassMatrix {
-                det,
-                x_alpha: st.x_alpha,
-                r_alpha: st.r_alpha,
-            });
+            return Err(ModelError::SingularMassMatrix { det, x_alpha: st.x_alpha, r_alpha: st.r_alpha });
         }
 
         let m = mach;
@@ -288,11 +243,7 @@ impl Params {
             cmi5: -A3 / m,
             cmi6: -A4 / m,
             cmi8: -7.0 / (12.0 * m),
-            cmq: if options.pitch_rate_moment {
-                -(pi / 8.0) * B5 * beta
-            } else {
-                0.0
-            },
+            cmq: if options.pitch_rate_moment { -(pi / 8.0) * B5 * beta } else { 0.0 },
             inv_t_p: 1.0 / table.t_p,
             inv_c_n_alpha: 1.0 / table.c_n_alpha,
             inv_s1: 1.0 / table.s1,
@@ -304,10 +255,7 @@ impl Params {
                 ChordForce::Forward => 1.0,
             },
             pi_over_t_vl: pi / table.t_vl,
-            minv: [
-                [1.0 / det, -st.x_alpha / det],
-                [-st.x_alpha / (r2 * det), 1.0 / det],
-            ],
+            minv: [[1.0 / det, -st.x_alpha / det], [-st.x_alpha / (r2 * det), 1.0 / det]],
             lift_factor: -1.0 / pmu,
             plunge_damp: -2.0 * st.zeta_xi * st.omega_bar / u_star,
             plunge_stiff: -(st.omega_bar / u_star).powi(2),
@@ -317,18 +265,7 @@ impl Params {
             pitch_stiff: -1.0 / (u_star * u_star),
             pitch_arm: 0.5 + st.a_h,
         };
-        Ok(Params {
-            mach,
-            table,
-            options: *options,
-            beta,
-            k_alpha,
-            k_q,
-            k_alpha_m,
-            k_q_m,
-            u_star,
-            c,
-        })
+        Ok(Params { mach, table, options: *options, beta, k_alpha, k_q, k_alpha_m, k_q_m, u_star, c })
     }
 
     /// κ = U*/M in force [D3].
@@ -354,27 +291,12 @@ mod tests {
     #[test]
     fn bad_values_are_errors_naming_the_parameter() {
         let o = ModelOptions::default().with_kappa(f64::NAN);
-        assert!(
-            Params::at_mach(0.31, &o)
-                .unwrap_err()
-                .to_string()
-                .contains("kappa")
-        );
+        assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("kappa"));
         let o = ModelOptions::default().with_kappa(-1.0);
-        assert!(
-            Params::at_mach(0.31, &o)
-                .unwrap_err()
-                .to_string()
-                .contains("kappa")
-        );
+        assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("kappa"));
         let mut o = ModelOptions::default();
         o.structure.mu = 0.0;
-        assert!(
-            Params::at_mach(0.31, &o)
-                .unwrap_err()
-                .to_string()
-                .contains("mu")
-        );
+        assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("mu"));
         assert!(Params::at_mach(0.81, &ModelOptions::default()).is_err());
     }
 
@@ -389,11 +311,7 @@ mod tests {
         assert!((p.u_star - 0.3 * KAPPA_DEFAULT).abs() < 1e-12);
         // Dimensional airspeed gives κ = a/(b ω_α).
         let o = ModelOptions {
-            airspeed: Airspeed::Dimensional {
-                sound_speed: 340.0,
-                semichord: 0.5,
-                omega_alpha: 100.0,
-            },
+            airspeed: Airspeed::Dimensional { sound_speed: 340.0, semichord: 0.5, omega_alpha: 100.0 },
             ..ModelOptions::default()
         };
         assert!((Params::at_mach(0.3, &o).unwrap().kappa() - 6.8).abs() < 1e-12);

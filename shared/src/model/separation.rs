@@ -5,11 +5,7 @@
 #[inline]
 pub fn kirchhoff_f(z: f64, alpha1: f64, inv_s1: f64, inv_s2: f64) -> f64 {
     let d = z.abs() - alpha1;
-    if d <= 0.0 {
-        1.0 - 0.3 * (d * inv_s1).exp()
-    } else {
-        0.04 + 0.66 * (-d * inv_s2).exp()
-    }
+    if d <= 0.0 { 1.0 - 0.3 * (d * inv_s1).exp() } else { 0.04 + 0.66 * (-d * inv_s2).exp() }
 }
 
 #[cfg(test)]
@@ -22,15 +18,9 @@ mod tests {
         let lo = kirchhoff_f(a1 - 1e-12, a1, 1.0 / s1, 1.0 / s2);
         let hi = kirchhoff_f(a1 + 1e-12, a1, 1.0 / s1, 1.0 / s2);
         assert!((lo - 0.7).abs() < 1e-9 && (hi - 0.7).abs() < 1e-9);
-        assert!(
-            (kirchhoff_f(0.0, a1, 1.0 / s1, 1.0 / s2) - (1.0 - 0.3 * (-a1 / s1).exp())).abs()
-                < 1e-15
-        );
+        assert!((kirchhoff_f(0.0, a1, 1.0 / s1, 1.0 / s2) - (1.0 - 0.3 * (-a1 / s1).exp())).abs() < 1e-15);
         assert!((kirchhoff_f(10.0, a1, 1.0 / s1, 1.0 / s2) - 0.04).abs() < 1e-12);
         // Even in z.
-        assert_eq!(
-            kirchhoff_f(-0.3, a1, 1.0 / s1, 1.0 / s2),
-            kirchhoff_f(0.3, a1, 1.0 / s1, 1.0 / s2)
-        );
+        assert_eq!(kirchhoff_f(-0.3, a1, 1.0 / s1, 1.0 / s2), kirchhoff_f(0.3, a1, 1.0 / s1, 1.0 / s2));
     }
 }

@@ -8,9 +8,7 @@
 //! exactly [D8].
 
 use super::kinematics::Motion;
-use super::loads::{
-    Loads, ModeSource, evaluate, front, product_sides, separation_rates, sides_from_state,
-};
+use super::loads::{Loads, ModeSource, evaluate, front, product_sides, separation_rates, sides_from_state};
 use super::mode::{Guard, Mode, Schedule, Window, alpha1};
 use super::params::Params;
 use crate::ode::{Crossing, Direction, Hybrid, System};
@@ -45,14 +43,7 @@ impl Aeroelastic {
     /// A system at (s0, y0). `tau_v0` sets the vortex clock (None: no vortex shed yet,
     /// τ_v = +∞ [D8]). The mode is read from the state; a guard exactly at zero takes its
     /// side from a tiny step along the flow [D11].
-    pub fn new(
-        params: Params,
-        motion: Motion,
-        switching: Switching,
-        s0: f64,
-        y0: &[f64; 16],
-        tau_v0: Option<f64>,
-    ) -> Self {
+    pub fn new(params: Params, motion: Motion, switching: Switching, s0: f64, y0: &[f64; 16], tau_v0: Option<f64>) -> Self {
         let s_shed = match tau_v0 {
             Some(t) => s0 - t,
             None => f64::NEG_INFINITY,
@@ -60,17 +51,15 @@ impl Aeroelastic {
         let kin = motion.at(s0, y0);
         let mode = sides_from_state(&params, &kin, y0, s0 - s_shed);
         let sched = mode.schedule(&params);
-        let mut sys = Aeroelastic {
-            params,
-            motion,
-            switching,
-            locate_kinks: false,
-            mode,
-            sched,
-            s_shed,
-        };
+        let mut sys = Aeroelastic { params, motion, switching, locate_kinks: false, mode, sched, s_shed };
         sys.reread(s0, y0, &[]);
         sys
+    }
+
+    /// Re-reads the whole mode from the state (after the state was changed from outside,
+    /// e.g. a Lyapunov renormalisation); the vortex clock is kept.
+    pub fn resync(&mut self, s: f64, y: &[f64; 16]) {
+        self.reread(s, y, &[]);
     }
 
     pub fn with_kinks(mut self, on: bool) -> Self {
@@ -90,8 +79,7 @@ impl Aeroelastic {
             Switching::FromState => {
                 let fr = front(&self.params, &self.motion, s, y);
                 let mut m = sides_from_state(&self.params, &fr.kin, y, self.tau_v(s));
-                let (_, _, cv, _) =
-                    separation_rates(&self.params, &fr, y, &m.schedule(&self.params));
+                let (_, _, cv, _) = separation_rates(&self.params, &fr, y, &m.schedule(&self.params));
                 m.set_side(Guard::CvDot, product_sides(fr.kin.alpha, cv).1);
                 m
             }
@@ -134,9 +122,7 @@ impl Aeroelastic {
                 Window::Never | Window::Past => 1.0,
             },
             Guard::KinkXhat => y[9] - y[11],
-            Guard::KinkBreak => {
-                (y[8] * p.c.inv_c_n_alpha).abs() - alpha1(p, self.sched.reduced_alpha1, y[9])
-            }
+            Guard::KinkBreak => (y[8] * p.c.inv_c_n_alpha).abs() - alpha1(p, self.sched.reduced_alpha1, y[9]),
             Guard::KinkZero => y[8] * p.c.inv_c_n_alpha,
         }
     }
@@ -172,13 +158,8 @@ impl Aeroelastic {
     /// formulas and the feed gate set from it.
     fn reread(&mut self, s: f64, y: &[f64; 16], fired: &[Crossing]) {
         let fired_has = |g: Guard| fired.iter().any(|c| c.guard == g as usize);
-        let readable = [
-            Guard::X9Upper,
-            Guard::X9Lower,
-            Guard::X10,
-            Guard::Alpha,
-            Guard::AlphaDot,
-        ];
+        // α' before α: when both are zero, α takes α''s side from the flow (α ≈ α''δ²/2).
+        let readable = [Guard::X9Upper, Guard::X9Lower, Guard::X10, Guard::AlphaDot, Guard::Alpha];
         let kinks = [Guard::KinkXhat, Guard::KinkBreak, Guard::KinkZero];
         for g in readable {
             if !fired_has(g) {
@@ -206,8 +187,7 @@ impl Aeroelastic {
 
 /// Does this crossing shed a vortex (|x9| rising through C_N1) [D8]?
 fn sheds(c: &Crossing) -> bool {
-    (c.guard == Guard::X9Upper as usize && c.rising)
-        || (c.guard == Guard::X9Lower as usize && !c.rising)
+    (c.guard == Guard::X9Upper as usize && c.rising) || (c.guard == Guard::X9Lower as usize && !c.rising)
 }
 
 impl System<16> for Aeroelastic {

@@ -68,22 +68,7 @@ const fn row(
     t_vl: f64,
     c_n1: f64,
 ) -> Table1Row {
-    Table1Row {
-        c_n_alpha,
-        alpha10,
-        d_alpha1,
-        s1,
-        s2,
-        k0,
-        k1,
-        k2,
-        d_f,
-        t_f0,
-        t_p,
-        t_v0,
-        t_vl,
-        c_n1,
-    }
+    Table1Row { c_n_alpha, alpha10, d_alpha1, s1, s2, k0, k1, k2, d_f, t_f0, t_p, t_v0, t_vl, c_n1 }
 }
 
 impl Table1Row {
@@ -95,10 +80,7 @@ impl Table1Row {
         if !m.is_finite() || !(lo..=hi).contains(&m) {
             return Err(ModelError::MachOutOfRange { mach: m, lo, hi });
         }
-        let j = MACH_COLUMNS
-            .windows(2)
-            .position(|w| m <= w[1])
-            .unwrap_or(MACH_COLUMNS.len() - 2);
+        let j = MACH_COLUMNS.windows(2).position(|w| m <= w[1]).unwrap_or(MACH_COLUMNS.len() - 2);
         let (m0, m1) = (MACH_COLUMNS[j], MACH_COLUMNS[j + 1]);
         let t = (m - m0) / (m1 - m0);
         Ok(TABLE1[j].lerp(&TABLE1[j + 1], t))
@@ -137,15 +119,9 @@ mod tests {
         }
         // Spot values copied from the paper's printed table.
         let r = Table1Row::at_mach(0.30).unwrap();
-        assert_eq!(
-            (r.c_n_alpha, r.alpha10, r.c_n1, r.t_vl),
-            (6.6211, 0.2529, 1.45, 5.25)
-        );
+        assert_eq!((r.c_n_alpha, r.alpha10, r.c_n1, r.t_vl), (6.6211, 0.2529, 1.45, 5.25));
         let r = Table1Row::at_mach(0.80).unwrap();
-        assert_eq!(
-            (r.c_n_alpha, r.k0, r.t_v0, r.c_n1),
-            (13.6407, -0.0500, 4.0, 0.18)
-        );
+        assert_eq!((r.c_n_alpha, r.k0, r.t_v0, r.c_n1), (13.6407, -0.0500, 4.0, 0.18));
     }
 
     #[test]
@@ -155,10 +131,7 @@ mod tests {
             let r = Table1Row::at_mach(m).unwrap();
             let (a, b) = (TABLE1[j], TABLE1[j + 1]);
             let close = |x: f64, y: f64| (x - 0.5 * y).abs() < 1e-12;
-            assert!(
-                close(r.c_n_alpha, a.c_n_alpha + b.c_n_alpha),
-                "C_Nα at M = {m}"
-            );
+            assert!(close(r.c_n_alpha, a.c_n_alpha + b.c_n_alpha), "C_Nα at M = {m}");
             assert!(close(r.c_n1, a.c_n1 + b.c_n1), "C_N1 at M = {m}");
             assert!(close(r.t_vl, a.t_vl + b.t_vl), "T_vl at M = {m}");
             assert!(close(r.s2, a.s2 + b.s2), "S2 at M = {m}");

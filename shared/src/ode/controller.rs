@@ -24,10 +24,7 @@ pub enum Verdict {
 
 impl Default for Controller {
     fn default() -> Self {
-        Controller {
-            err_prev: 1e-4,
-            rejected_last: false,
-        }
+        Controller { err_prev: 1e-4, rejected_last: false }
     }
 }
 
@@ -37,15 +34,12 @@ impl Controller {
     pub fn judge(&mut self, h: f64, err: f64) -> Verdict {
         if !err.is_finite() {
             self.rejected_last = true;
-            return Verdict::Reject {
-                h_next: h * FAC_MIN,
-            };
+            return Verdict::Reject { h_next: h * FAC_MIN };
         }
         let expo = 0.2 - BETA * 0.75;
         let fac11 = err.powf(expo);
         if err <= 1.0 {
-            let fac =
-                (fac11 / self.err_prev.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = (fac11 / self.err_prev.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_next = h / fac;
             if self.rejected_last {
                 h_next = h_next.min(h);
@@ -55,9 +49,7 @@ impl Controller {
             Verdict::Accept { h_next }
         } else {
             self.rejected_last = true;
-            Verdict::Reject {
-                h_next: h / (fac11 / SAFETY).min(1.0 / FAC_MIN),
-            }
+            Verdict::Reject { h_next: h / (fac11 / SAFETY).min(1.0 / FAC_MIN) }
         }
     }
 

@@ -12,22 +12,11 @@ pub struct Dense<const N: usize> {
 
 impl<const N: usize> Dense<N> {
     pub(crate) fn new() -> Self {
-        Dense {
-            s0: 0.0,
-            h: 0.0,
-            r: [[0.0; N]; 5],
-        }
+        Dense { s0: 0.0, h: 0.0, r: [[0.0; N]; 5] }
     }
 
     /// Builds the interpolant from y0, y1, the step h, and the stages k1..k7 (k2 unused).
-    pub(crate) fn build(
-        &mut self,
-        s0: f64,
-        h: f64,
-        y0: &[f64; N],
-        y1: &[f64; N],
-        k: &[[f64; N]; 7],
-    ) {
+    pub(crate) fn build(&mut self, s0: f64, h: f64, y0: &[f64; N], y1: &[f64; N], k: &[[f64; N]; 7]) {
         use super::tableau::*;
         self.s0 = s0;
         self.h = h;
@@ -38,13 +27,7 @@ impl<const N: usize> Dense<N> {
             self.r[1][i] = ydiff;
             self.r[2][i] = bspl;
             self.r[3][i] = ydiff - h * k[6][i] - bspl;
-            self.r[4][i] = h
-                * (D1 * k[0][i]
-                    + D3 * k[2][i]
-                    + D4 * k[3][i]
-                    + D5 * k[4][i]
-                    + D6 * k[5][i]
-                    + D7 * k[6][i]);
+            self.r[4][i] = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
         }
     }
 

@@ -18,9 +18,7 @@ pub enum IntegrationError {
     Options(#[from] OptionsError),
     #[error("the initial state is not finite (component {index} = {value})")]
     NonFiniteInitialState { index: usize, value: f64 },
-    #[error(
-        "step size {h:e} too small at s = {s} (the solution is probably diverging or not finite)"
-    )]
+    #[error("step size {h:e} too small at s = {s} (the solution is probably diverging or not finite)")]
     StepSizeTooSmall { s: f64, h: f64 },
     #[error("more than {max_steps} step attempts before s = {s}")]
     TooManySteps { s: f64, max_steps: u64 },
@@ -62,10 +60,7 @@ where
 {
     opts.validate()?;
     if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
-        return Err(IntegrationError::NonFiniteInitialState {
-            index: i,
-            value: y0[i],
-        });
+        return Err(IntegrationError::NonFiniteInitialState { index: i, value: y0[i] });
     }
     if !(s_end > s0) || !s0.is_finite() || !s_end.is_finite() {
         return Err(IntegrationError::EmptySpan { s0, s_end });
@@ -92,10 +87,7 @@ where
     loop {
         attempts += 1;
         if attempts > opts.max_steps {
-            return Err(IntegrationError::TooManySteps {
-                s,
-                max_steps: opts.max_steps,
-            });
+            return Err(IntegrationError::TooManySteps { s, max_steps: opts.max_steps });
         }
         let last = s + 1.01 * h >= s_end;
         if last {
@@ -132,20 +124,10 @@ where
                     ctl.reset();
                     h = h_next.min(opts.h_max);
                     if c1 == Control::Stop || c2 == Control::Stop {
-                        return Ok(Outcome {
-                            s,
-                            y,
-                            stats: st,
-                            stop: StopReason::Observer,
-                        });
+                        return Ok(Outcome { s, y, stats: st, stop: StopReason::Observer });
                     }
                     if s >= s_end {
-                        return Ok(Outcome {
-                            s,
-                            y,
-                            stats: st,
-                            stop: StopReason::SpanEnd,
-                        });
+                        return Ok(Outcome { s, y, stats: st, stop: StopReason::SpanEnd });
                     }
                     continue;
                 }
@@ -161,20 +143,10 @@ where
                     monitor.restart(sys, s, &y, &mut st);
                 }
                 if c == Control::Stop {
-                    return Ok(Outcome {
-                        s,
-                        y,
-                        stats: st,
-                        stop: StopReason::Observer,
-                    });
+                    return Ok(Outcome { s, y, stats: st, stop: StopReason::Observer });
                 }
                 if last || s >= s_end {
-                    return Ok(Outcome {
-                        s,
-                        y,
-                        stats: st,
-                        stop: StopReason::SpanEnd,
-                    });
+                    return Ok(Outcome { s, y, stats: st, stop: StopReason::SpanEnd });
                 }
                 h = h_next.min(opts.h_max);
             }
@@ -214,24 +186,16 @@ fn attempt<S: Hybrid<N>, const N: usize>(
     }
     sys.rhs(s + C5 * h, yt, &mut k[4]);
     for i in 0..N {
-        yt[i] = y[i]
-            + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
+        yt[i] = y[i] + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
     }
     sys.rhs(s + h, yt, &mut k[5]);
     for i in 0..N {
-        y1[i] = y[i]
-            + h * (A71 * k[0][i] + A73 * k[2][i] + A74 * k[3][i] + A75 * k[4][i] + A76 * k[5][i]);
+        y1[i] = y[i] + h * (A71 * k[0][i] + A73 * k[2][i] + A74 * k[3][i] + A75 * k[4][i] + A76 * k[5][i]);
     }
     sys.rhs(s + h, y1, &mut k[6]);
     let mut sum = 0.0;
     for i in 0..N {
-        let e = h
-            * (E1 * k[0][i]
-                + E3 * k[2][i]
-                + E4 * k[3][i]
-                + E5 * k[4][i]
-                + E6 * k[5][i]
-                + E7 * k[6][i]);
+        let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
         let sk = opts.atol[i] + opts.rtol[i] * y[i].abs().max(y1[i].abs());
         sum += (e / sk) * (e / sk);
     }
@@ -253,11 +217,7 @@ fn initial_step<S: Hybrid<N>, const N: usize>(
         dnf += (f0[i] / sk(i)).powi(2);
         dny += (y[i] / sk(i)).powi(2);
     }
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-        1e-6
-    } else {
-        (dny / dnf).sqrt() * 0.01
-    };
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
     h = h.min(opts.h_max);
     let mut y1 = [0.0; N];
     for i in 0..N {
@@ -272,11 +232,7 @@ fn initial_step<S: Hybrid<N>, const N: usize>(
     }
     let der2 = der2.sqrt() / h;
     let der12 = der2.max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 {
-        (h * 1e-3).max(1e-6)
-    } else {
-        (0.01 / der12).powf(0.2)
-    };
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
     let h = (100.0 * h).min(h1).min(opts.h_max);
     debug_assert!(MAX_GUARDS > 0);
     if h.is_finite() && h > 0.0 { h } else { 1e-6 }

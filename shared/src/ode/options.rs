@@ -55,11 +55,7 @@ impl<const N: usize> Options<N> {
                 return bad("rtol", r, "must be finite and > 0");
             }
             if r < 1e-15 {
-                return bad(
-                    "rtol",
-                    r,
-                    "is below what double precision can deliver (>= 1e-15)",
-                );
+                return bad("rtol", r, "is below what double precision can deliver (>= 1e-15)");
             }
             if r > 0.1 {
                 return bad("rtol", r, "is too loose to mean anything (<= 0.1)");

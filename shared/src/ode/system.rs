@@ -89,14 +89,7 @@ pub enum Control {
 pub trait Observer<S, const N: usize> {
     /// An accepted step (or the part of it before an event): `dense` covers
     /// [dense.s0, s]; `y` is the state at `s`; `sys` is still in the mode of the step.
-    fn step(
-        &mut self,
-        _sys: &S,
-        _dense: &Dense<N>,
-        _s: f64,
-        _y: &[f64; N],
-        _cut_by_event: bool,
-    ) -> Control {
+    fn step(&mut self, _sys: &S, _dense: &Dense<N>, _s: f64, _y: &[f64; N], _cut_by_event: bool) -> Control {
         Control::Continue
     }
     /// Crossings handled at (s, y); `sys` is already in the new mode.

@@ -9,4 +9,4 @@ pub mod task;
 
 pub use plan::{Plan, RunMeta, RunSpec, StartSpec, Task};
 pub use spec::{Continuation, Kind, SpecError, SweepSpec};
-pub use task::{execute, Class, RunResult, RunStatus, TaskResult};
+pub use task::{Class, RunResult, RunStatus, TaskResult, execute};

@@ -202,7 +202,9 @@ fn locate(text: &str, path: &[&str], index: Option<usize>) -> Option<usize> {
             continue;
         }
         let in_table = current == table && (index.is_none() || Some(seen) == index.map(|i| i + 1));
-        if in_table && (l.starts_with(&format!("{key} ")) || l.starts_with(&format!("{key}=")) || l.starts_with(&format!("{key}."))) {
+        if in_table
+            && (l.starts_with(&format!("{key} ")) || l.starts_with(&format!("{key}=")) || l.starts_with(&format!("{key}.")))
+        {
             return Some(n + 1);
         }
     }
@@ -339,9 +341,11 @@ impl Kind {
 
 fn model_options(cx: &Ctx, k: &ModelKeys) -> Result<ModelOptions, SpecError> {
     let mut o = ModelOptions::default();
-    let p = |key: &'static str| [ "model", key ];
+    let p = |key: &'static str| ["model", key];
     match (k.kappa, k.sound_speed, k.semichord, k.omega_alpha) {
-        (Some(_), Some(_), _, _) => return Err(cx.err(&p("kappa"), None, "give kappa or (sound_speed, semichord, omega_alpha), not both")),
+        (Some(_), Some(_), _, _) => {
+            return Err(cx.err(&p("kappa"), None, "give kappa or (sound_speed, semichord, omega_alpha), not both"));
+        }
         (Some(kp), None, None, None) => o.airspeed = Airspeed::Kappa(cx.positive(&p("kappa"), kp)?),
         (None, Some(a), Some(b), Some(w)) => {
             o.airspeed = Airspeed::Dimensional {
@@ -437,7 +441,11 @@ fn output_config(cx: &Ctx, k: &OutputKeys) -> Result<OutputConfig, SpecError> {
                 "basins" => t.basins = true,
                 "events" => t.events = true,
                 other => {
-                    return Err(cx.err(&["output", "tables"], None, format!("unknown table \"{other}\" (runs, maxima, poincare, basins, events)")));
+                    return Err(cx.err(
+                        &["output", "tables"],
+                        None,
+                        format!("unknown table \"{other}\" (runs, maxima, poincare, basins, events)"),
+                    ));
                 }
             }
         }
@@ -453,7 +461,9 @@ fn output_config(cx: &Ctx, k: &OutputKeys) -> Result<OutputConfig, SpecError> {
         let rising = match s.direction.as_deref().unwrap_or("down") {
             "up" => true,
             "down" => false,
-            other => return Err(cx.err(&["output", "section"], None, format!("direction \"{other}\" is not one of \"up\", \"down\""))),
+            other => {
+                return Err(cx.err(&["output", "section"], None, format!("direction \"{other}\" is not one of \"up\", \"down\"")));
+            }
         };
         section = Section { index: n - 1, level, rising };
     }
@@ -509,7 +519,13 @@ fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecError> {
             }
             v.clone()
         }
-        _ => return Err(cx.err(&["bifurcation", "mach"], None, "give exactly one of mach = { from, to, points } or mach_values = [..]")),
+        _ => {
+            return Err(cx.err(
+                &["bifurcation", "mach"],
+                None,
+                "give exactly one of mach = { from, to, points } or mach_values = [..]",
+            ));
+        }
     };
     for m in &mach {
         cx.mach(&["bifurcation", if b.mach.is_some() { "mach" } else { "mach_values" }], None, *m)?;
@@ -525,7 +541,11 @@ fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecError> {
         "down" => Continuation::Down,
         "both" => Continuation::Both,
         other => {
-            return Err(cx.err(&["bifurcation", "continuation"], None, format!("\"{other}\" is not one of \"fresh\", \"up\", \"down\", \"both\"")));
+            return Err(cx.err(
+                &["bifurcation", "continuation"],
+                None,
+                format!("\"{other}\" is not one of \"fresh\", \"up\", \"down\", \"both\""),
+            ));
         }
     };
     if b.chunk == Some(0) {
@@ -569,7 +589,13 @@ fn list(cx: &Ctx, runs: &[ListRunKeys], opts: Option<&ListKeys>, base: &Settings
     for (i, r) in runs.iter().enumerate() {
         let at = |k: &'static str| ["runs", k];
         let mach = cx.mach(&at("mach"), Some(i), r.mach)?;
-        let seed = seed(cx, &SeedKeys { alpha0: r.alpha0, alpha_dot0: r.alpha_dot0, xi0: r.xi0, xi_dot0: r.xi_dot0 }, &["runs"], Some(i), REST)?;
+        let seed = seed(
+            cx,
+            &SeedKeys { alpha0: r.alpha0, alpha_dot0: r.alpha_dot0, xi0: r.xi0, xi_dot0: r.xi_dot0 },
+            &["runs"],
+            Some(i),
+            REST,
+        )?;
         let mut settings = base.clone();
         if let Some(e) = r.events {
             settings.switching = if e { Switching::Events } else { Switching::FromState };
@@ -597,7 +623,9 @@ fn list(cx: &Ctx, runs: &[ListRunKeys], opts: Option<&ListKeys>, base: &Settings
     }
     let find = |key: &'static str, l: &Option<String>| -> Result<Option<String>, SpecError> {
         match l {
-            Some(l) if !out.iter().any(|r| &r.label == l) => Err(cx.err(&["list", key], None, format!("no run is labelled \"{l}\""))),
+            Some(l) if !out.iter().any(|r| &r.label == l) => {
+                Err(cx.err(&["list", key], None, format!("no run is labelled \"{l}\"")))
+            }
             other => Ok(other.clone()),
         }
     };

@@ -1,0 +1,76 @@
+//! Reading Parquet tables back (for `lbsweep plot` and `lbsweep inspect`): whole columns
+//! by name, nulls as NaN / None, with errors naming the file and the column.
+
+use std::fs::File;
+use std::path::Path;
+
+use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
+use arrow_schema::SchemaRef;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+/// A table read into memory.
+pub struct ReadTable {
+    pub path: String,
+    pub schema: SchemaRef,
+    pub metadata: Vec<(String, String)>,
+    batches: Vec<RecordBatch>,
+}
+
+impl ReadTable {
+    pub fn open(path: &Path) -> Result<ReadTable, String> {
+        let p = path.display().to_string();
+        let file = File::open(path).map_err(|e| format!("{p}: {e}"))?;
+        let b = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| format!("{p}: not a readable Parquet file ({e})"))?;
+        let metadata = b
+            .metadata()
+            .file_metadata()
+            .key_value_metadata()
+            .map(|kv| kv.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
+            .unwrap_or_default();
+        let schema = b.schema().clone();
+        let reader = b.build().map_err(|e| format!("{p}: {e}"))?;
+        let batches = reader.collect::<Result<Vec<_>, _>>().map_err(|e| format!("{p}: {e}"))?;
+        Ok(ReadTable { path: p, schema, metadata, batches })
+    }
+
+    pub fn rows(&self) -> usize {
+        self.batches.iter().map(|b| b.num_rows()).sum()
+    }
+
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+    }
+
+    fn column<T: 'static>(&self, name: &str) -> Result<Vec<&T>, String> {
+        self.batches
+            .iter()
+            .map(|b| {
+                b.column_by_name(name)
+                    .ok_or_else(|| format!("{}: no column {name}", self.path))?
+                    .as_any()
+                    .downcast_ref::<T>()
+                    .ok_or_else(|| format!("{}: column {name} has an unexpected type", self.path))
+            })
+            .collect()
+    }
+
+    pub fn f64(&self, name: &str) -> Result<Vec<f64>, String> {
+        Ok(self
+            .column::<Float64Array>(name)?
+            .iter()
+            .flat_map(|a| (0..a.len()).map(|i| if a.is_null(i) { f64::NAN } else { a.value(i) }))
+            .collect())
+    }
+
+    pub fn u64(&self, name: &str) -> Result<Vec<Option<u64>>, String> {
+        Ok(self
+            .column::<UInt64Array>(name)?
+            .iter()
+            .flat_map(|a| (0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))))
+            .collect())
+    }
+
+    pub fn str(&self, name: &str) -> Result<Vec<String>, String> {
+        Ok(self.column::<StringArray>(name)?.iter().flat_map(|a| (0..a.len()).map(|i| a.value(i).to_string())).collect())
+    }
+}

@@ -1,0 +1,144 @@
+//! The figures of a sweep folder, drawn from its Parquet tables (so `lbsweep plot OUTDIR`
+//! redraws them without recomputing): the bifurcation diagram (Mach vs α maxima, coloured
+//! by attractor type), the basin map (grid coloured by attractor id), the Poincaré map
+//! (α against ξ at the section), and for runs with a recorded trajectory the x9–x10
+//! phase plot with the discontinuity lines and the α time history.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use lbsweep::model::table1::Table1Row;
+
+use crate::output::read::ReadTable;
+use crate::plot::{Figure, PALETTE, Series};
+
+fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, String> {
+    let p = out.join(format!("{name}.parquet"));
+    if p.exists() { ReadTable::open(&p).map(Some) } else { Ok(None) }
+}
+
+fn color(k: usize) -> plotters::style::RGBColor {
+    PALETTE[k % PALETTE.len()]
+}
+
+/// Groups points by a key, in key order, as coloured scatter series.
+fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
+    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true }).collect()
+}
+
+/// Draws every figure the folder's tables allow; returns the file stems written.
+pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
+    let runs = open(out, "runs")?.ok_or_else(|| format!("{} has no runs.parquet: not a sweep output folder", out.display()))?;
+    let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
+    let run_ids = runs.u64("run_id")?;
+    let types = runs.str("attractor_type")?;
+    let labels = runs.str("label")?;
+    let machs = runs.f64("mach")?;
+    let type_of = |id: u64| run_ids.iter().position(|r| *r == Some(id)).map(|i| types[i].clone()).unwrap_or_default();
+    let label_of = |id: u64| {
+        run_ids
+            .iter()
+            .position(|r| *r == Some(id))
+            .map(|i| if labels[i].is_empty() { format!("run {id}") } else { labels[i].clone() })
+            .unwrap_or_default()
+    };
+    let mut drawn = Vec::new();
+
+    if runs.meta("sweep_kind") == Some("bifurcation") {
+        if let Some(m) = open(out, "maxima")? {
+            let (ids, mach, al) = (m.u64("run_id")?, m.f64("mach")?, m.f64("alpha_deg")?);
+            let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+            for i in 0..ids.len() {
+                g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
+            }
+            Figure {
+                title: format!("{name}: bifurcation diagram (local maxima of alpha after the transient)"),
+                x_label: "Mach number".into(),
+                y_label: "alpha max (deg)".into(),
+                series: scatter(g),
+                ..Figure::default()
+            }
+            .save(&out.join("bifurcation"))?;
+            drawn.push("bifurcation".into());
+        }
+    }
+
+    if let Some(b) = open(out, "basins")? {
+        let (xn, yn) = (b.schema.field(2).name().clone(), b.schema.field(3).name().clone());
+        let (x, y, att, ty) = (b.f64(&xn)?, b.f64(&yn)?, b.u64("attractor_id")?, b.str("attractor_type")?);
+        let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+        for i in 0..x.len() {
+            let key = match att[i] {
+                Some(id) => format!("attractor {id}: {}", ty[i]),
+                None => ty[i].clone(),
+            };
+            g.entry(key).or_default().push((x[i], y[i]));
+        }
+        Figure {
+            title: format!("{name}: basins of attraction at M = {}", machs.first().copied().unwrap_or(f64::NAN)),
+            x_label: xn,
+            y_label: yn,
+            series: scatter(g),
+            ..Figure::default()
+        }
+        .save(&out.join("basins"))?;
+        drawn.push("basins".into());
+    }
+
+    if let Some(p) = open(out, "poincare")? {
+        let ids = p.u64("run_id")?;
+        let distinct: std::collections::BTreeSet<u64> = ids.iter().flatten().copied().collect();
+        if !distinct.is_empty() && distinct.len() <= 16 {
+            let (a, x) = (p.f64("x13")?, p.f64("x15")?);
+            let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+            for i in 0..ids.len() {
+                g.entry(label_of(ids[i].unwrap_or(0))).or_default().push((a[i].to_degrees(), x[i]));
+            }
+            Figure {
+                title: format!("{name}: Poincare section points"),
+                x_label: "alpha (deg)".into(),
+                y_label: "xi".into(),
+                series: scatter(g),
+                ..Figure::default()
+            }
+            .save(&out.join("poincare"))?;
+            drawn.push("poincare".into());
+        }
+    }
+
+    if let Some(t) = open(out, "trajectories")? {
+        let (ids, s, x9, x10, a) = (t.u64("run_id")?, t.f64("s")?, t.f64("x9")?, t.f64("x10")?, t.f64("x13")?);
+        let mut per: BTreeMap<u64, (Vec<(f64, f64)>, Vec<(f64, f64)>)> = BTreeMap::new();
+        for i in 0..ids.len() {
+            let e = per.entry(ids[i].unwrap_or(0)).or_default();
+            e.0.push((x9[i], x10[i]));
+            e.1.push((s[i], a[i].to_degrees()));
+        }
+        for (id, (phase, hist)) in per {
+            let label = label_of(id);
+            let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
+            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| e.to_string())?;
+            let stem = label.replace([' ', '/'], "_");
+            Figure {
+                title: format!("{label}: x9-x10 phase plane, M = {mach}"),
+                x_label: "x9 = C'_N".into(),
+                y_label: "x10 = f'".into(),
+                series: vec![Series { label: type_of(id), points: phase, color: PALETTE[0], scatter: false }],
+                vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
+                hlines: vec![(0.7, "x10 = 0.7".into())],
+            }
+            .save(&out.join(format!("phase_{stem}")))?;
+            Figure {
+                title: format!("{label}: pitch angle, M = {mach}"),
+                x_label: "s (semichords)".into(),
+                y_label: "alpha (deg)".into(),
+                series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false }],
+                ..Figure::default()
+            }
+            .save(&out.join(format!("alpha_{stem}")))?;
+            drawn.push(format!("phase_{stem}"));
+            drawn.push(format!("alpha_{stem}"));
+        }
+    }
+    Ok(drawn)
+}

@@ -1,0 +1,88 @@
+//! Attractor identity across the runs of a sweep: runs at the same Mach number (and
+//! model) that land on the same attractor get the same id, so a basin map shows which
+//! attractor each initial condition reaches, not only its class.
+//!
+//! Two runs match when their classes and discontinuity signatures (does the attractor
+//! cross x9 = ±C_N1, x10 = 0.7?) agree and
+//! - fixed points: the final states are within `tol` (max-norm);
+//! - period-k: each of the last k section points of one is within `tol` of one of the
+//!   other's (the same cycle, whatever the phase at which it was entered);
+//! - nonperiodic: the sets of α maxima are within a Hausdorff distance of
+//!   max(tol, 15% of the α-maximum spread) (a statistical match of the chaotic sets).
+//! Diverged, unconverged and failed runs get no id.
+
+use super::classify::{Class, distance};
+use crate::sweep::task::RunResult;
+
+/// Does the attractor cross x9 = ±C_N1 / x10 = 0.7?
+pub fn signature(r: &RunResult) -> (bool, bool) {
+    (r.x9_crossings > 0, r.x10_crossings > 0)
+}
+
+/// A readable attractor type: class and the discontinuity lines it crosses.
+pub fn attractor_type(r: &RunResult) -> String {
+    let lines = match signature(r) {
+        (false, false) => "no crossing",
+        (true, false) => "crosses x9=±CN1",
+        (false, true) => "crosses x10=0.7",
+        (true, true) => "crosses x9=±CN1 and x10=0.7",
+    };
+    format!("{}, {lines}", r.class.name())
+}
+
+fn hausdorff_1d(a: &[f64], b: &[f64]) -> f64 {
+    let one = |a: &[f64], b: &[f64]| {
+        a.iter().map(|x| b.iter().map(|y| (x - y).abs()).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max)
+    };
+    one(a, b).max(one(b, a))
+}
+
+fn same(a: &RunResult, b: &RunResult, tol: f64) -> bool {
+    if a.class != b.class || signature(a) != signature(b) {
+        return false;
+    }
+    match a.class {
+        Class::FixedPoint => distance(&a.final_state, &b.final_state) < tol,
+        Class::Periodic(k) => {
+            let k = k as usize;
+            let (pa, pb) = (&a.section[a.section.len().saturating_sub(k)..], &b.section[b.section.len().saturating_sub(k)..]);
+            let covered =
+                |p: &[(f64, [f64; 16])], q: &[(f64, [f64; 16])]| p.iter().all(|x| q.iter().any(|y| distance(&x.1, &y.1) < tol));
+            !pa.is_empty() && covered(pa, pb) && covered(pb, pa)
+        }
+        Class::Nonperiodic => {
+            let ma: Vec<f64> = a.maxima.iter().map(|m| m.1).collect();
+            let mb: Vec<f64> = b.maxima.iter().map(|m| m.1).collect();
+            if ma.is_empty() || mb.is_empty() {
+                return false;
+            }
+            let spread =
+                |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min);
+            hausdorff_1d(&ma, &mb) < tol.max(0.15 * spread(&ma).max(spread(&mb)))
+        }
+        Class::Diverged | Class::Unconverged | Class::Failed => false,
+    }
+}
+
+/// Ids for `runs` (in run-id order) with Mach numbers `mach`: deterministic, numbered
+/// from 0 in order of first appearance.
+pub fn assign_ids(runs: &[&RunResult], mach: &[f64], tol: f64) -> Vec<Option<u64>> {
+    let mut reps: Vec<(u64, usize)> = Vec::new();
+    let mut out = Vec::with_capacity(runs.len());
+    for (i, r) in runs.iter().enumerate() {
+        if matches!(r.class, Class::Diverged | Class::Unconverged | Class::Failed) {
+            out.push(None);
+            continue;
+        }
+        let found = reps.iter().find(|(_, j)| mach[*j].to_bits() == mach[i].to_bits() && same(runs[*j], r, tol));
+        match found {
+            Some((id, _)) => out.push(Some(*id)),
+            None => {
+                let id = reps.len() as u64;
+                reps.push((id, i));
+                out.push(Some(id));
+            }
+        }
+    }
+    out
+}

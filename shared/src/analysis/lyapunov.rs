@@ -1,0 +1,52 @@
+//! The largest Lyapunov exponent by two-trajectory renormalisation (Benettin et al. 1980):
+//! a reference and a perturbed copy, both integrated with event location (each with its own
+//! mode and vortex clock), the separation measured every `interval` and rescaled to `d0`.
+//! Valid across switching events because both copies switch at their own located
+//! crossings; after each rescaling the copy re-reads its mode from its new state [D11].
+
+use crate::model::Aeroelastic;
+use crate::ode::{IntegrationError, Options, Stats, integrate};
+
+fn norm(a: &[f64; 16], b: &[f64; 16]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}
+
+/// λ (per unit s) over `span` from (s0, y0) with the system `sys` in its current mode.
+pub fn largest_lyapunov(
+    sys: &Aeroelastic,
+    s0: f64,
+    y0: &[f64; 16],
+    span: f64,
+    interval: f64,
+    d0: f64,
+    opts: &Options<16>,
+    stats: &mut Stats,
+) -> Result<f64, IntegrationError> {
+    let mut reference = sys.clone();
+    let mut perturbed = sys.clone();
+    let mut y = *y0;
+    let mut yp = *y0;
+    let u = 1.0 / 4.0; // unit vector (1, …, 1)/4 in the 2-norm
+    for v in yp.iter_mut() {
+        *v += d0 * u;
+    }
+    perturbed.resync(s0, &yp);
+    let mut s = s0;
+    let mut sum = 0.0;
+    while s < s0 + span - 1e-9 {
+        let s1 = (s + interval).min(s0 + span);
+        let a = integrate(&mut reference, s, &y, s1, opts, &mut ())?;
+        let b = integrate(&mut perturbed, s, &yp, s1, opts, &mut ())?;
+        *stats += a.stats;
+        *stats += b.stats;
+        y = a.y;
+        let d = norm(&b.y, &y).max(1e-300);
+        sum += (d / d0).ln();
+        for i in 0..16 {
+            yp[i] = y[i] + (b.y[i] - y[i]) * (d0 / d);
+        }
+        perturbed.resync(s1, &yp);
+        s = s1;
+    }
+    Ok(sum / (s - s0))
+}

@@ -1,0 +1,198 @@
+//! SweepSpec → Plan → tasks. The split is deterministic (it depends on the spec only) and
+//! every task carries everything it needs (model, settings, analysis choices), so any
+//! executor — the local rayon pool or a remote worker — produces the same results.
+//!
+//! - bifurcation, fresh: blocks of `chunk` Mach values (default 8) × every seed;
+//! - bifurcation, up/down/both: one chain per seed and direction over contiguous Mach
+//!   values, each run starting from the previous run's final state; `chunk` splits a
+//!   chain into contiguous pieces that each restart from the seed (more parallelism,
+//!   less continuation);
+//! - basins: blocks of `block` grid points in row-major order (y outer, x inner);
+//! - list: one task per run.
+
+use serde::{Deserialize, Serialize};
+
+use super::spec::{ClassifyConfig, Continuation, Kind, RunConfig, Seed, SweepSpec};
+use crate::analysis::section::Section;
+use crate::model::ModelOptions;
+use crate::run::Settings;
+
+/// Where a run sits in its sweep (for the tables).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct RunMeta {
+    pub seed: Option<u32>,
+    /// "fresh", "up" or "down" for bifurcation runs.
+    pub direction: Option<String>,
+    /// (i, j) on a basin grid.
+    pub grid: Option<(u32, u32)>,
+    pub label: Option<String>,
+}
+
+/// Where a run starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum StartSpec {
+    /// From an initial condition.
+    Seed(Seed),
+    /// From the final state of the previous run of the same task (continuation); the seed
+    /// is used if there is none.
+    Continue(Seed),
+}
+
+/// One run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSpec {
+    pub run_id: u64,
+    pub mach: f64,
+    pub start: StartSpec,
+    pub settings: Settings,
+    pub transient: f64,
+    pub record: f64,
+    /// Keep the recorded trajectory (phase plots).
+    pub trajectory: bool,
+    pub meta: RunMeta,
+}
+
+/// A unit of work: runs executed in order by one thread.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Task {
+    pub id: u64,
+    pub model: ModelOptions,
+    pub run: RunConfig,
+    pub classify: ClassifyConfig,
+    pub section: Section,
+    pub record_events: bool,
+    pub runs: Vec<RunSpec>,
+}
+
+/// The tasks of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub tasks: Vec<Task>,
+    pub runs: usize,
+}
+
+impl Plan {
+    pub fn new(spec: &SweepSpec) -> Plan {
+        let mut b = Builder { spec, tasks: Vec::new(), next_run: 0 };
+        match &spec.kind {
+            Kind::Bifurcation { mach, seeds, continuation, chunk } => {
+                if *continuation == Continuation::Fresh {
+                    for block in mach.chunks(chunk.unwrap_or(8)) {
+                        let runs: Vec<_> = block
+                            .iter()
+                            .flat_map(|m| seeds.iter().enumerate().map(move |(k, s)| (*m, k, *s)))
+                            .map(|(m, k, s)| (m, StartSpec::Seed(s), bif_meta(k, "fresh")))
+                            .collect();
+                        b.task(runs);
+                    }
+                } else {
+                    let mut asc = mach.clone();
+                    asc.sort_by(f64::total_cmp);
+                    let mut desc = asc.clone();
+                    desc.reverse();
+                    let dirs: Vec<(&str, &Vec<f64>)> = match continuation {
+                        Continuation::Up => vec![("up", &asc)],
+                        Continuation::Down => vec![("down", &desc)],
+                        _ => vec![("up", &asc), ("down", &desc)],
+                    };
+                    for (dir, order) in dirs {
+                        for (k, s) in seeds.iter().enumerate() {
+                            for piece in order.chunks(chunk.unwrap_or(order.len())) {
+                                b.task(piece.iter().map(|m| (*m, StartSpec::Continue(*s), bif_meta(k, dir))).collect());
+                            }
+                        }
+                    }
+                }
+            }
+            Kind::Basins { mach, x, y, base, block } => {
+                let mut points = Vec::with_capacity(x.values.len() * y.values.len());
+                for (j, yv) in y.values.iter().enumerate() {
+                    for (i, xv) in x.values.iter().enumerate() {
+                        let mut s = *base;
+                        x.component.set(&mut s, *xv);
+                        y.component.set(&mut s, *yv);
+                        let meta = RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() };
+                        points.push((*mach, StartSpec::Seed(s), meta));
+                    }
+                }
+                for blk in points.chunks(*block) {
+                    b.task(blk.to_vec());
+                }
+            }
+            Kind::List { runs, .. } => {
+                for r in runs {
+                    let meta = RunMeta { label: Some(r.label.clone()), ..RunMeta::default() };
+                    let id = b.next_run;
+                    b.next_run += 1;
+                    let run = RunSpec {
+                        run_id: id,
+                        mach: r.mach,
+                        start: StartSpec::Seed(r.seed),
+                        settings: r.settings.clone(),
+                        transient: r.transient,
+                        record: r.record,
+                        trajectory: r.trajectory,
+                        meta,
+                    };
+                    b.push(vec![run]);
+                }
+            }
+        }
+        let runs = b.next_run as usize;
+        Plan { tasks: b.tasks, runs }
+    }
+
+    /// A fingerprint of the plan (tasks and this build's version): a different sweep in
+    /// the same output folder has a different one.
+    pub fn fingerprint(&self) -> String {
+        let bytes = crate::codec::encode(&self.tasks).expect("plans encode");
+        crate::codec::fingerprint(&[bytes.as_slice(), env!("CARGO_PKG_VERSION").as_bytes()].concat())
+    }
+}
+
+fn bif_meta(seed: usize, dir: &str) -> RunMeta {
+    RunMeta { seed: Some(seed as u32), direction: Some(dir.to_string()), ..RunMeta::default() }
+}
+
+struct Builder<'a> {
+    spec: &'a SweepSpec,
+    tasks: Vec<Task>,
+    next_run: u64,
+}
+
+impl Builder<'_> {
+    fn task(&mut self, runs: Vec<(f64, StartSpec, RunMeta)>) {
+        let sp = self.spec;
+        let runs = runs
+            .into_iter()
+            .map(|(mach, start, meta)| {
+                let id = self.next_run;
+                self.next_run += 1;
+                RunSpec {
+                    run_id: id,
+                    mach,
+                    start,
+                    settings: sp.settings.clone(),
+                    transient: sp.run.transient,
+                    record: sp.run.record,
+                    trajectory: false,
+                    meta,
+                }
+            })
+            .collect();
+        self.push(runs);
+    }
+
+    fn push(&mut self, runs: Vec<RunSpec>) {
+        let sp = self.spec;
+        self.tasks.push(Task {
+            id: self.tasks.len() as u64,
+            model: sp.model,
+            run: sp.run.clone(),
+            classify: sp.classify.clone(),
+            section: sp.output.section,
+            record_events: sp.output.tables.events,
+            runs,
+        });
+    }
+}

@@ -1,0 +1,264 @@
+//! Executing a task: each run is integrated (continuing from the previous run's final
+//! state where the plan says so), watched by [`RunObserver`] after its transient, and
+//! classified. Pure: the same task gives bit-identical results on any host and thread
+//! count (only `wall_s` measures the machine).
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+pub use crate::analysis::classify::Class;
+use crate::analysis::classify::classify;
+use crate::analysis::lyapunov::largest_lyapunov;
+use crate::analysis::section::{Section, SectionRecorder};
+use crate::model::{Aeroelastic, InitialCondition, Motion};
+use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Stats};
+use crate::run::{RunError, Spec, Start, trajectory};
+
+use super::plan::{RunSpec, StartSpec, Task};
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum RunStatus {
+    Ok,
+    /// Stopped as diverged (the reason).
+    Diverged(String),
+    /// Failed (the error); what was recorded before is kept.
+    Failed(String),
+}
+
+impl RunStatus {
+    pub fn text(&self) -> String {
+        match self {
+            RunStatus::Ok => "ok".into(),
+            RunStatus::Diverged(m) => format!("diverged: {m}"),
+            RunStatus::Failed(m) => format!("failed: {m}"),
+        }
+    }
+}
+
+/// Everything a run reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    pub run_id: u64,
+    /// Started from the previous run's final state (continuation).
+    pub continued: bool,
+    pub status: RunStatus,
+    pub class: Class,
+    pub period_s: Option<f64>,
+    /// Range of α over the record (rad).
+    pub alpha_min: f64,
+    pub alpha_max: f64,
+    /// Local maxima of α after the transient: (s, α rad).
+    pub maxima: Vec<(f64, f64)>,
+    /// Poincaré points of the configured section after the transient.
+    pub section: Vec<(f64, [f64; 16])>,
+    /// Crossings of x9 = ±C_N1 and of x10 = 0.7 during the record.
+    pub x9_crossings: u64,
+    pub x10_crossings: u64,
+    pub lyapunov: Option<f64>,
+    pub stats: Stats,
+    pub wall_s: f64,
+    pub s_end: f64,
+    pub final_state: [f64; 16],
+    pub final_tau_v: Option<f64>,
+    /// Located events during the record: (s, guard index, rising).
+    pub events: Vec<(f64, u8, bool)>,
+    /// The recorded trajectory at step ends, when asked for.
+    pub trajectory: Vec<(f64, [f64; 16])>,
+}
+
+impl RunResult {
+    /// Cycles in the record: local maxima of α.
+    pub fn cycles(&self) -> usize {
+        self.maxima.len()
+    }
+}
+
+/// The results of a task, in run order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskResult {
+    pub id: u64,
+    pub runs: Vec<RunResult>,
+}
+
+/// Watches one run after its transient.
+struct RunObserver {
+    s_from: f64,
+    maxima: SectionRecorder<16>,
+    section: Option<SectionRecorder<16>>,
+    stop_after: Option<u64>,
+    alpha_bound: f64,
+    diverged: Option<String>,
+    cn1: f64,
+    last: Option<[f64; 16]>,
+    x9: u64,
+    x10: u64,
+    a_min: f64,
+    a_max: f64,
+    events: Option<Vec<(f64, u8, bool)>>,
+    trajectory: Option<Vec<(f64, [f64; 16])>>,
+}
+
+impl RunObserver {
+    fn section_points(&self) -> u64 {
+        match &self.section {
+            Some(s) => s.points.len() as u64,
+            None => self.maxima.points.len() as u64,
+        }
+    }
+
+    fn watch(&mut self, s: f64, y: &[f64; 16]) -> Control {
+        if !y[12].is_finite() || y[12].abs() > self.alpha_bound {
+            self.diverged =
+                Some(format!("|alpha| = {:.3} rad exceeds the bound {} at s = {s:.3}", y[12].abs(), self.alpha_bound));
+            return Control::Stop;
+        }
+        if s <= self.s_from {
+            self.last = Some(*y);
+            return Control::Continue;
+        }
+        if let Some(l) = &self.last {
+            let c = self.cn1;
+            let flip = |a: f64, b: f64| (a >= 0.0) != (b >= 0.0);
+            self.x9 += flip(l[8] - c, y[8] - c) as u64 + flip(l[8] + c, y[8] + c) as u64;
+            self.x10 += flip(l[9] - 0.7, y[9] - 0.7) as u64;
+        }
+        self.last = Some(*y);
+        self.a_min = self.a_min.min(y[12]);
+        self.a_max = self.a_max.max(y[12]);
+        if let Some(t) = &mut self.trajectory {
+            t.push((s, *y));
+        }
+        match self.stop_after {
+            Some(n) if self.section_points() >= n => Control::Stop,
+            _ => Control::Continue,
+        }
+    }
+}
+
+impl Observer<Aeroelastic, 16> for RunObserver {
+    fn step(&mut self, sys: &Aeroelastic, dense: &Dense<16>, s: f64, y: &[f64; 16], cut: bool) -> Control {
+        self.maxima.step(sys, dense, s, y, cut);
+        if let Some(sec) = &mut self.section {
+            sec.step(sys, dense, s, y, cut);
+        }
+        self.watch(s, y)
+    }
+
+    fn event(&mut self, sys: &Aeroelastic, s: f64, y: &[f64; 16], crossings: &[Crossing]) -> Control {
+        Observer::<Aeroelastic, 16>::event(&mut self.maxima, sys, s, y, crossings);
+        if let Some(sec) = &mut self.section {
+            Observer::<Aeroelastic, 16>::event(sec, sys, s, y, crossings);
+        }
+        if s > self.s_from {
+            if let Some(ev) = &mut self.events {
+                ev.extend(crossings.iter().map(|c| (c.s, c.guard as u8, c.rising)));
+            }
+        }
+        Control::Continue
+    }
+}
+
+/// Executes every run of `task` in order.
+pub fn execute(task: &Task) -> TaskResult {
+    let mut runs: Vec<RunResult> = Vec::with_capacity(task.runs.len());
+    for r in &task.runs {
+        let prev = runs.last().filter(|p| p.status == RunStatus::Ok).map(|p| (p.final_state, p.final_tau_v));
+        runs.push(execute_run(task, r, prev));
+    }
+    TaskResult { id: task.id, runs }
+}
+
+fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {
+    let t0 = Instant::now();
+    let continued = matches!(r.start, StartSpec::Continue(_)) && prev.is_some();
+    let (start, tau_v0) = match (&r.start, prev) {
+        (StartSpec::Continue(_), Some((y, tau))) => (Start::State(y), tau),
+        (StartSpec::Seed(s) | StartSpec::Continue(s), _) => {
+            let ic =
+                InitialCondition { alpha: s.alpha0, alpha_dot: s.alpha_dot0, xi: s.xi0, xi_dot: s.xi_dot0, aero: task.run.aero };
+            (Start::Condition(ic), None)
+        }
+    };
+    let spec = Spec {
+        mach: r.mach,
+        model: task.model,
+        motion: Motion::Free,
+        start,
+        tau_v0,
+        span: r.transient + r.record,
+        settings: r.settings.clone(),
+    };
+    let cn1 = crate::model::table1::Table1Row::at_mach(r.mach).map(|t| t.c_n1).unwrap_or(f64::NAN);
+    let mut obs = RunObserver {
+        s_from: r.transient,
+        maxima: SectionRecorder::new(Section::ALPHA_MAXIMA, r.transient),
+        section: (task.section != Section::ALPHA_MAXIMA).then(|| SectionRecorder::new(task.section, r.transient)),
+        stop_after: task.run.crossings,
+        alpha_bound: task.run.alpha_bound,
+        diverged: None,
+        cn1,
+        last: None,
+        x9: 0,
+        x10: 0,
+        a_min: f64::INFINITY,
+        a_max: f64::NEG_INFINITY,
+        events: task.record_events.then(Vec::new),
+        trajectory: r.trajectory.then(Vec::new),
+    };
+    let result = trajectory(&spec, &mut obs);
+    let (status, stats, s_end, y_end, sys) = match result {
+        Ok((out, sys)) => (RunStatus::Ok, out.stats, out.s, out.y, Some(sys)),
+        Err(RunError::Integration(IntegrationError::StepSizeTooSmall { s, h })) => {
+            (RunStatus::Diverged(format!("step size {h:e} too small at s = {s}")), Stats::default(), s, [f64::NAN; 16], None)
+        }
+        Err(e) => (RunStatus::Failed(e.to_string()), Stats::default(), 0.0, [f64::NAN; 16], None),
+    };
+    let status = match (status, &obs.diverged) {
+        (RunStatus::Ok, Some(why)) => RunStatus::Diverged(why.clone()),
+        (s, _) => s,
+    };
+    let section: Vec<(f64, [f64; 16])> = match &obs.section {
+        Some(s) => s.points.clone(),
+        None => obs.maxima.points.clone(),
+    };
+    let range = if obs.a_max >= obs.a_min { obs.a_max - obs.a_min } else { 0.0 };
+    let cfg = &task.classify;
+    let (class, period_s) = match &status {
+        RunStatus::Ok => {
+            let c = classify(&section, range, cfg.max_period, cfg.tolerance, cfg.fixed_point_amplitude);
+            (c.class, c.period_s)
+        }
+        RunStatus::Diverged(_) => (Class::Diverged, None),
+        RunStatus::Failed(_) => (Class::Failed, None),
+    };
+    let mut stats = stats;
+    let mut lyapunov = None;
+    if let (Some(ly), RunStatus::Ok, Some(sys)) = (cfg.lyapunov, &status, &sys) {
+        let opts = r.settings.options();
+        lyapunov = largest_lyapunov(sys, s_end, &y_end, ly.span, ly.interval, ly.d0, &opts, &mut stats).ok();
+    }
+    let final_tau_v = sys.as_ref().map(|s| s.tau_v(s_end)).filter(|t| t.is_finite());
+    RunResult {
+        run_id: r.run_id,
+        continued,
+        status,
+        class,
+        period_s,
+        alpha_min: if range > 0.0 { obs.a_min } else { y_end[12] },
+        alpha_max: if range > 0.0 { obs.a_max } else { y_end[12] },
+        maxima: obs.maxima.points.iter().map(|(s, y)| (*s, y[12])).collect(),
+        section,
+        x9_crossings: obs.x9,
+        x10_crossings: obs.x10,
+        lyapunov,
+        stats,
+        wall_s: t0.elapsed().as_secs_f64(),
+        s_end,
+        final_state: y_end,
+        final_tau_v,
+        events: obs.events.unwrap_or_default(),
+        trajectory: obs.trajectory.unwrap_or_default(),
+    }
+}
