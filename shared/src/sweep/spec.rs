@@ -462,7 +462,11 @@ fn output_config(cx: &Ctx, k: &OutputKeys) -> Result<OutputConfig, SpecError> {
             "up" => true,
             "down" => false,
             other => {
-                return Err(cx.err(&["output", "section"], None, format!("direction \"{other}\" is not one of \"up\", \"down\"")));
+                return Err(cx.err(
+                    &["output", "section"],
+                    None,
+                    format!("direction \"{other}\" is not one of \"up\", \"down\""),
+                ));
             }
         };
         section = Section { index: n - 1, level, rising };

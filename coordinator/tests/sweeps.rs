@@ -1,0 +1,232 @@
+//! `lbsweep run` end to end on small sweeps: the physics the diagrams must show (fixed
+//! point → Hopf → growing cycle; hysteresis between up and down continuation; coexisting
+//! attractors in a basin grid), and the machinery (resume after a kill, thread-count
+//! independence, refusal of a foreign journal, malformed files that write nothing).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+fn lbsweep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lbsweep-sweeps-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Writes `toml` into `dir/NAME.toml` and runs it into `dir/out` with extra args.
+fn run_sweep(dir: &Path, name: &str, toml: &str, extra: &[&str]) -> (Output, PathBuf) {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, toml).unwrap();
+    let out = dir.join(format!("out-{name}"));
+    let mut args = vec!["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"];
+    args.extend_from_slice(extra);
+    (lbsweep(&args), out)
+}
+
+fn read(path: &Path) -> RecordBatch {
+    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 20).build().unwrap();
+    let batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
+    assert_eq!(batches.len(), 1, "test tables fit one batch");
+    batches.into_iter().next().unwrap()
+}
+
+fn f64s(b: &RecordBatch, c: &str) -> Vec<f64> {
+    let a = b.column_by_name(c).unwrap_or_else(|| panic!("column {c}")).as_any().downcast_ref::<Float64Array>().unwrap();
+    (0..a.len()).map(|i| if a.is_null(i) { f64::NAN } else { a.value(i) }).collect()
+}
+
+fn strs(b: &RecordBatch, c: &str) -> Vec<String> {
+    let a = b.column_by_name(c).unwrap().as_any().downcast_ref::<StringArray>().unwrap();
+    (0..a.len()).map(|i| a.value(i).to_string()).collect()
+}
+
+fn ids(b: &RecordBatch, c: &str) -> Vec<Option<u64>> {
+    let a = b.column_by_name(c).unwrap().as_any().downcast_ref::<UInt64Array>().unwrap();
+    (0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))).collect()
+}
+
+/// A table without its wall-time columns (the only ones that measure the machine).
+fn deterministic(b: &RecordBatch) -> RecordBatch {
+    let keep: Vec<usize> =
+        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
+    b.project(&keep).unwrap()
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn bifurcation_shows_fixed_point_then_a_growing_cycle() {
+    let d = tmp("hopf");
+    let (o, out) = run_sweep(
+        &d,
+        "hopf",
+        "[run]\ntransient = 20000.0\nrecord = 1000.0\n[bifurcation]\nmach_values = [0.306, 0.313, 0.316, 0.319]\nseeds = [{ alpha0 = 0.002 }]\ncontinuation = \"up\"\n",
+        &[],
+    );
+    ok(&o);
+    let r = read(&out.join("runs.parquet"));
+    let (class, amp, mach) = (strs(&r, "class"), f64s(&r, "amplitude_deg"), f64s(&r, "mach"));
+    assert_eq!(mach, vec![0.306, 0.313, 0.316, 0.319]);
+    assert_eq!(class[0], "fixed_point", "below the Hopf point at 0.3107: {class:?} {amp:?}");
+    assert!(class[1..].iter().all(|c| c == "period_1"), "periodic above it: {class:?}");
+    assert!(amp[1] < amp[2] && amp[2] < amp[3], "amplitude grows with M: {amp:?}");
+    assert!(f64s(&r, "x9_crossings_per_cycle").iter().all(|x| x.is_nan() || *x == 0.0), "the Hopf branch meets no discontinuity");
+    let m = read(&out.join("maxima.parquet"));
+    assert!(m.num_rows() > 30, "{} maxima", m.num_rows());
+}
+
+#[test]
+fn continuation_up_and_down_find_different_attractors() {
+    // Our model's hysteresis interval (the paper's 0.31615–0.31670 counterpart): the Hopf
+    // branch (no crossing) going up, the upper branch crossing x9 = ±C_N1 going down.
+    let d = tmp("hyst");
+    let (o, out) = run_sweep(
+        &d,
+        "hyst",
+        "[run]\ntransient = 3000.0\nrecord = 1000.0\n[bifurcation]\nmach = { from = 0.3205, to = 0.3220, points = 4 }\nseeds = [{ alpha0 = 0.05 }]\ncontinuation = \"both\"\n",
+        &[],
+    );
+    ok(&o);
+    let r = read(&out.join("runs.parquet"));
+    let (mach, dir, ty) = (f64s(&r, "mach"), strs(&r, "direction"), strs(&r, "attractor_type"));
+    let at =
+        |m: f64, d: &str| (0..mach.len()).find(|&i| (mach[i] - m).abs() < 1e-9 && dir[i] == d).map(|i| ty[i].clone()).unwrap();
+    assert_eq!(at(0.3210, "up"), "period_1, no crossing", "{ty:?}");
+    assert_eq!(at(0.3210, "down"), "period_1, crosses x9=±CN1", "{ty:?}");
+    // Outside the interval both directions agree.
+    assert_eq!(at(0.3220, "up"), at(0.3220, "down"));
+}
+
+#[test]
+fn basins_show_two_coexisting_attractors() {
+    // At M = 0.3228 the upper periodic branch coexists with nonperiodic motion crossing
+    // x10 = 0.7 too (cf. the paper's Fig. 4 at M = 0.3171).
+    let d = tmp("basins");
+    let (o, out) = run_sweep(
+        &d,
+        "basins",
+        "[run]\ntransient = 3000.0\nrecord = 1500.0\n[basins]\nmach = 0.3228\nx = { from = 0.1, to = 0.4, points = 4 }\ny = { from = 0.05, to = 0.15, points = 3 }\nblock = 5\n",
+        &[],
+    );
+    ok(&o);
+    let b = read(&out.join("basins.parquet"));
+    assert_eq!(b.num_rows(), 12);
+    let att: std::collections::BTreeSet<u64> = ids(&b, "attractor_id").into_iter().flatten().collect();
+    let types: std::collections::BTreeSet<String> = strs(&b, "attractor_type").into_iter().collect();
+    assert!(att.len() >= 2, "attractor ids {att:?}, types {types:?}");
+    assert!(types.contains("period_1, crosses x9=±CN1"), "{types:?}");
+    assert!(types.iter().any(|t| t.starts_with("nonperiodic") && t.contains("x10=0.7")), "{types:?}");
+    let x = f64s(&b, "alpha0");
+    assert!((x[0] - 0.1).abs() < 1e-12 && (x[3] - 0.4).abs() < 1e-12);
+}
+
+const SMALL: &str = "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 12 }\nseeds = [{ alpha0 = 0.05 }, { alpha0 = 0.3, xi0 = 0.1 }]\nchunk = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
+
+#[test]
+fn resume_after_a_kill_gives_the_same_tables() {
+    let d = tmp("resume");
+    let (o, full) = run_sweep(&d, "full", SMALL, &[]);
+    ok(&o);
+    let file = d.join("killed.toml");
+    std::fs::write(&file, SMALL).unwrap();
+    let out = d.join("out-killed");
+    let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "--threads", "1"];
+    let o = lbsweep(&[&args[..], &["--stop-after", "2"]].concat());
+    assert_eq!(o.status.code(), Some(1), "the hook stops the run: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.join("runs.parquet").exists(), "no tables before the sweep is complete");
+    let journaled = std::fs::read_dir(out.join("journal"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".bin"))
+        .count();
+    assert_eq!(journaled, 2);
+    let o = lbsweep(&args);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(2 tasks from the journal)"), "{}", String::from_utf8_lossy(&o.stdout));
+    for t in ["runs", "maxima", "poincare", "events"] {
+        let (a, b) = (read(&full.join(format!("{t}.parquet"))), read(&out.join(format!("{t}.parquet"))));
+        assert_eq!(deterministic(&a), deterministic(&b), "{t} differs after resume");
+    }
+}
+
+#[test]
+fn thread_count_does_not_change_the_tables() {
+    let d = tmp("threads");
+    let (o1, a) = run_sweep(&d, "one", SMALL, &["--threads", "1"]);
+    let (o2, b) = run_sweep(&d, "two", SMALL, &["--threads", "2"]);
+    ok(&o1);
+    ok(&o2);
+    for t in ["runs", "maxima", "poincare", "events"] {
+        assert_eq!(
+            deterministic(&read(&a.join(format!("{t}.parquet")))),
+            deterministic(&read(&b.join(format!("{t}.parquet")))),
+            "{t}"
+        );
+    }
+}
+
+#[test]
+fn a_different_sweep_in_the_same_folder_is_refused_unless_forced() {
+    let d = tmp("foreign");
+    let (o, out) = run_sweep(&d, "a", SMALL, &[]);
+    ok(&o);
+    let other = SMALL.replace("points = 12", "points = 3");
+    let file = d.join("b.toml");
+    std::fs::write(&file, &other).unwrap();
+    let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"];
+    let o = lbsweep(&args);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different sweep"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read(&out.join("runs.parquet")).num_rows(), 24, "the earlier results are untouched");
+    ok(&lbsweep(&[&args[..], &["--force"]].concat()));
+    assert_eq!(read(&out.join("runs.parquet")).num_rows(), 6);
+}
+
+#[test]
+fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
+    let d = tmp("bad");
+    let cases: [(&str, &str, &str); 10] = [
+        ("syntax", "[bifurcation\nmach_values = [0.31]\n", ":1"),
+        ("unknown-key", "[bifurcation]\nmach_values = [0.31]\nmachs = 3\n", "unknown field `machs`"),
+        ("wrong-type", "[run]\ntransient = \"long\"\n[bifurcation]\nmach_values = [0.31]\n", ":2"),
+        (
+            "empty-range",
+            "[bifurcation]\nmach = { from = 0.31, to = 0.32, points = 0 }\n",
+            "bifurcation.mach: points must be >= 1",
+        ),
+        ("reversed-range", "[bifurcation]\nmach = { from = 0.32, to = 0.31, points = 5 }\n", "must be greater than from"),
+        (
+            "mach-outside-table",
+            "[basins]\nmach = 0.95\nx = { from = 0.1, to = 0.4, points = 3 }\ny = { from = 0.0, to = 0.1, points = 3 }\n",
+            ":2: basins.mach: Mach number 0.95",
+        ),
+        ("no-kind", "[run]\ntransient = 10.0\n", "exactly one of"),
+        ("bad-tolerance", "[integrator]\nrtol = -1e-8\n[bifurcation]\nmach_values = [0.31]\n", "integrator.rtol"),
+        ("singular-structure", "[model]\nx_alpha = 0.6\n[bifurcation]\nmach_values = [0.31]\n", "mass matrix"),
+        ("empty-list", "[bifurcation]\nmach_values = []\n", "the list is empty"),
+    ];
+    for (name, toml, needle) in cases {
+        let (o, out) = run_sweep(&d, name, toml, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(needle), "{name}: expected {needle:?} in {err}");
+        assert!(err.contains(&format!("{name}.toml")), "{name}: the file is named in {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{name}: one line: {err}");
+        assert!(!out.exists(), "{name}: nothing written");
+    }
+}
