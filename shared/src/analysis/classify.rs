@@ -49,7 +49,8 @@ pub fn distance(a: &[f64; 16], b: &[f64; 16]) -> f64 {
 /// Classifies from the section points (s, state) recorded after the transient and the
 /// range of α over the record.
 ///
-/// - fixed point: α varies by less than `fixed_point_amplitude`;
+/// - fixed point: α varies by less than `fixed_point_amplitude` (the task runner then
+///   demotes it to unconverged if the linearisation there is unstable);
 /// - period-k: the smallest k ≤ `max_period` for which the last 3k points (or as many as
 ///   there are) repeat after k returns within `tolerance`;
 /// - unconverged: fewer than 4 returns, or α at the section drifting one way over the

@@ -250,7 +250,9 @@ impl Ctx<'_> {
         if points > 1 && !(to > from) {
             return Err(self.err(path, None, format!("to ({to}) must be greater than from ({from})")));
         }
-        Ok((0..points).map(|i| if points == 1 { from } else { from + (to - from) * i as f64 / (points - 1) as f64 }).collect())
+        // Rounded to 12 decimals so that `mach = 0.3208` in a query finds the grid value.
+        let at = |i: usize| if points == 1 { from } else { from + (to - from) * i as f64 / (points - 1) as f64 };
+        Ok((0..points).map(|i| (at(i) * 1e12).round() / 1e12).collect())
     }
 }
 

@@ -11,6 +11,7 @@ pub use crate::analysis::classify::Class;
 use crate::analysis::classify::classify;
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::section::{Section, SectionRecorder};
+use crate::analysis::stability::linearise;
 use crate::model::{Aeroelastic, InitialCondition, Motion};
 use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Stats};
 use crate::run::{RunError, Spec, Start, trajectory};
@@ -57,6 +58,8 @@ pub struct RunResult {
     pub x9_crossings: u64,
     pub x10_crossings: u64,
     pub lyapunov: Option<f64>,
+    /// Largest real part of the linearisation at the fixed point of this Mach number.
+    pub linear_margin: Option<f64>,
     pub stats: Stats,
     pub wall_s: f64,
     pub s_end: f64,
@@ -233,6 +236,13 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         RunStatus::Diverged(_) => (Class::Diverged, None),
         RunStatus::Failed(_) => (Class::Failed, None),
     };
+    // A fixed point must be an attractor: an unstable one that the run has not left yet
+    // (the growth time 1/σ can exceed the span near the Hopf point) is unconverged.
+    let linear_margin = linearise(r.mach, &task.model).ok().map(|l| l.max_real_part);
+    let class = match (class, linear_margin) {
+        (Class::FixedPoint, Some(m)) if m > 0.0 => Class::Unconverged,
+        (c, _) => c,
+    };
     let mut stats = stats;
     let mut lyapunov = None;
     if let (Some(ly), RunStatus::Ok, Some(sys)) = (cfg.lyapunov, &status, &sys) {
@@ -253,6 +263,7 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         x9_crossings: obs.x9,
         x10_crossings: obs.x10,
         lyapunov,
+        linear_margin,
         stats,
         wall_s: t0.elapsed().as_secs_f64(),
         s_end,
