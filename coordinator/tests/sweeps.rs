@@ -230,3 +230,78 @@ fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
         assert!(!out.exists(), "{name}: nothing written");
     }
 }
+
+#[test]
+fn plot_inspect_and_a_corrupt_journal_file() {
+    let d = tmp("tools");
+    let (o, out) = run_sweep(&d, "tools", SMALL, &[]);
+    ok(&o);
+    // The runs table carries the documented columns (sweeps/README.md).
+    let r = read(&out.join("runs.parquet"));
+    let names: Vec<String> = r.schema().fields().iter().map(|f| f.name().clone()).collect();
+    for c in [
+        "run_id",
+        "mach",
+        "seed",
+        "direction",
+        "start",
+        "alpha0",
+        "xi0",
+        "formulation",
+        "rtol",
+        "class",
+        "attractor_id",
+        "attractor_type",
+        "period_k",
+        "period_s",
+        "amplitude_deg",
+        "x9_crossings_per_cycle",
+        "x10_crossings_per_cycle",
+        "lyapunov",
+        "linear_margin",
+        "steps",
+        "rejected",
+        "rhs_evals",
+        "events",
+        "wall_time_s",
+        "status",
+        "x16",
+    ] {
+        assert!(names.iter().any(|n| n == c), "runs.parquet lacks {c}: {names:?}");
+    }
+    assert_eq!(r.num_rows(), 24);
+    // plot draws the figures from the tables (the run itself had --no-plots).
+    assert!(!out.join("bifurcation.png").exists());
+    let o = lbsweep(&["plot", out.to_str().unwrap()]);
+    ok(&o);
+    assert!(out.join("bifurcation.png").exists() && out.join("bifurcation.svg").exists());
+    // inspect lists every table with its row count and provenance.
+    let o = lbsweep(&["inspect", out.to_str().unwrap()]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "runs.parquet (24 rows)",
+        "maxima.parquet",
+        "meta model_fingerprint",
+        "meta sweep_name = tools",
+        "journal: 6 finished tasks",
+    ] {
+        assert!(text.contains(needle), "inspect output lacks {needle:?}:\n{text}");
+    }
+    // A corrupt journal file is reported and its task recomputed; the tables come out the same.
+    let before = deterministic(&r);
+    std::fs::write(out.join("journal").join("task-000003.bin"), b"not a task").unwrap();
+    let file = d.join("tools.toml");
+    let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"]);
+    ok(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("task-000003.bin is unreadable"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(5 tasks from the journal)"));
+    assert_eq!(deterministic(&read(&out.join("runs.parquet"))), before);
+    // plot on a folder that is not a sweep output is an input error.
+    let o = lbsweep(&["plot", d.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}

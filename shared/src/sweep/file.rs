@@ -103,6 +103,7 @@ pub struct ClassifyKeys {
     pub lyapunov: Option<bool>,
     pub lyapunov_span: Option<f64>,
     pub lyapunov_interval: Option<f64>,
+    pub lyapunov_d0: Option<f64>,
 }
 
 /// `[bifurcation]`.

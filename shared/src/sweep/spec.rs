@@ -485,9 +485,9 @@ fn classify_config(cx: &Ctx, k: &ClassifyKeys) -> Result<ClassifyConfig, SpecErr
     let tolerance = cx.positive(&p("tolerance"), k.tolerance.unwrap_or(1e-5))?;
     let lyapunov = if k.lyapunov.unwrap_or(false) {
         Some(LyapunovConfig {
-            span: cx.positive(&p("lyapunov_span"), k.lyapunov_span.unwrap_or(2000.0))?,
+            span: cx.positive(&p("lyapunov_span"), k.lyapunov_span.unwrap_or(20000.0))?,
             interval: cx.positive(&p("lyapunov_interval"), k.lyapunov_interval.unwrap_or(10.0))?,
-            d0: 1e-8,
+            d0: cx.positive(&p("lyapunov_d0"), k.lyapunov_d0.unwrap_or(1e-6))?,
         })
     } else {
         None

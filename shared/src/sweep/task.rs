@@ -246,7 +246,12 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     let mut stats = stats;
     let mut lyapunov = None;
     if let (Some(ly), RunStatus::Ok, Some(sys)) = (cfg.lyapunov, &status, &sys) {
-        let opts = r.settings.options();
+        // The pair is integrated well below its separation d0, so that integration error
+        // does not pass for divergence of nearby trajectories.
+        let mut ls = r.settings.clone();
+        ls.rtol = ls.rtol.min(1e-10);
+        ls.atol = ls.atol.min(1e-10);
+        let opts = ls.options();
         lyapunov = largest_lyapunov(sys, s_end, &y_end, ly.span, ly.interval, ly.d0, &opts, &mut stats).ok();
     }
     let final_tau_v = sys.as_ref().map(|s| s.tau_v(s_end)).filter(|t| t.is_finite());
