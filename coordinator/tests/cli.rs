@@ -2,20 +2,12 @@
 //! interface lines scripts depend on are printed, and bad input exits 2 with one line.
 
 use std::fs::File;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 use parquet::file::reader::{FileReader, SerializedFileReader};
 
-fn lbsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lbsweep-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod common;
+use common::{lbsweep, tmp};
 
 fn columns_and_rows(path: &Path) -> (Vec<String>, i64, Vec<(String, String)>) {
     let r = SerializedFileReader::new(File::open(path).unwrap()).unwrap();
@@ -30,7 +22,7 @@ fn columns_and_rows(path: &Path) -> (Vec<String>, i64, Vec<(String, String)>) {
 
 #[test]
 fn simulate_writes_tables_and_figures() {
-    let out = tmpdir("sim");
+    let out = tmp("sim");
     let o = lbsweep(&[
         "simulate",
         "--mach",
@@ -67,7 +59,7 @@ fn simulate_writes_tables_and_figures() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("rhs_evals") && text.contains("events"), "{text}");
     // The plain formulation records no events.
-    let out2 = tmpdir("sim-plain");
+    let out2 = tmp("sim-plain");
     let o = lbsweep(&[
         "simulate",
         "--mach",

@@ -4,21 +4,13 @@
 //! independence, refusal of a foreign journal, malformed files that write nothing).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-fn lbsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lbsweep-sweeps-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{lbsweep, tmp};
 
 /// Writes `toml` into `dir/NAME.toml` and runs it into `dir/out` with extra args.
 fn run_sweep(dir: &Path, name: &str, toml: &str, extra: &[&str]) -> (Output, PathBuf) {
