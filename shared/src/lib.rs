@@ -5,7 +5,12 @@
 //!
 //! Data flows one way: [`model`] (pure functions of parameters and state) →
 //! [`ode`] + [`events`] (know nothing of aerodynamics) → [`run`] (one trajectory) →
-//! [`analysis`].
+//! [`analysis`] (sections, classification, attractor ids, Lyapunov, stability) →
+//! [`sweep`] (sweep file → plan → pure tasks → results). [`codec`] is the one place where
+//! values become bytes (journal files, and network messages for remote workers).
+
+// `!(x > 0.0)` is written on purpose throughout: it is true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
 pub mod codec;

@@ -103,10 +103,10 @@ impl Spec {
                 *y
             }
         };
-        if let Some(t) = self.tau_v0 {
-            if !(t >= 0.0) {
-                return Err(ModelError::OutOfDomain { name: "tau_v0", value: t, requirement: ">= 0" }.into());
-            }
+        if let Some(t) = self.tau_v0
+            && !(t >= 0.0)
+        {
+            return Err(ModelError::OutOfDomain { name: "tau_v0", value: t, requirement: ">= 0" }.into());
         }
         let sys = Aeroelastic::new(p, self.motion, self.settings.switching, 0.0, &y0, self.tau_v0)
             .with_kinks(self.settings.locate_kinks);

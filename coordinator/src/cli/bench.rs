@@ -134,8 +134,8 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     crate::outln!(
         "(cost: wall time over the event-located run at rtol 1e-8; the paper reports 1.3x/3.2x/14.4x for plain at 1e-8/1e-10/1e-12)"
     );
-    crate::outln!("rhs_evals_per_s = {rhs_rate:.0}");
     crate::outln!("accepted_steps_per_s = {steps_rate:.0}");
+    crate::outln!("rhs_evals_per_s = {rhs_rate:.0}");
     crate::outln!("reference_trajectory_s = {base_wall:.6}");
     Ok(())
 }

@@ -48,10 +48,10 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
         let n = rd.filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().ends_with(".bin")).count();
         crate::outln!("journal: {n} finished tasks in {}", journal.display());
     }
-    if a.toml {
-        if let Some(t) = toml {
-            crate::outln!("--- sweep ---\n{t}");
-        }
+    if a.toml
+        && let Some(t) = toml
+    {
+        crate::outln!("--- sweep ---\n{t}");
     }
     Ok(())
 }

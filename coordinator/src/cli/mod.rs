@@ -20,7 +20,15 @@ use clap::{Parser, Subcommand};
 /// Dormand–Prince 5(4) with event location at the model's switching surfaces.
 /// Time is nondimensional, s = V t / b (semichords travelled); angles are radians.
 #[derive(Debug, Parser)]
-#[command(name = "lbsweep", version, propagate_version = true, max_term_width = 100)]
+#[command(
+    name = "lbsweep",
+    version,
+    propagate_version = true,
+    max_term_width = 100,
+    after_help = "Start with `lbsweep run sweeps/quick.toml`, then `lbsweep inspect out/quick`; one trajectory: \
+                  `lbsweep simulate --mach 0.325 --alpha0 0.3 --xi0 0.1 --span 2000`. Exit codes: 0 success, \
+                  2 bad input, 1 internal failure."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -96,10 +104,10 @@ pub fn main() -> ExitCode {
 pub fn emit(args: std::fmt::Arguments) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    if let Err(e) = writeln!(out, "{args}") {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
+    if let Err(e) = writeln!(out, "{args}")
+        && e.kind() == std::io::ErrorKind::BrokenPipe
+    {
+        std::process::exit(0);
     }
 }
 

@@ -106,10 +106,10 @@ impl SimulateArgs {
                 xi: x.unwrap_or(Harmonic::constant(self.xi0)),
             },
         };
-        if let Some(ds) = self.sample_every {
-            if !(ds.is_finite() && ds > 0.0) {
-                return Err(CliError::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
-            }
+        if let Some(ds) = self.sample_every
+            && !(ds.is_finite() && ds > 0.0)
+        {
+            return Err(CliError::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
         }
         Ok(Spec {
             mach: self.mach,

@@ -44,23 +44,23 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
     };
     let mut drawn = Vec::new();
 
-    if runs.meta("sweep_kind") == Some("bifurcation") {
-        if let Some(m) = open(out, "maxima")? {
-            let (ids, mach, al) = (m.u64("run_id")?, m.f64("mach")?, m.f64("alpha_deg")?);
-            let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-            for i in 0..ids.len() {
-                g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
-            }
-            Figure {
-                title: format!("{name}: bifurcation diagram (local maxima of alpha after the transient)"),
-                x_label: "Mach number".into(),
-                y_label: "alpha max (deg)".into(),
-                series: scatter(g),
-                ..Figure::default()
-            }
-            .save(&out.join("bifurcation"))?;
-            drawn.push("bifurcation".into());
+    if runs.meta("sweep_kind") == Some("bifurcation")
+        && let Some(m) = open(out, "maxima")?
+    {
+        let (ids, mach, al) = (m.u64("run_id")?, m.f64("mach")?, m.f64("alpha_deg")?);
+        let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+        for i in 0..ids.len() {
+            g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
         }
+        Figure {
+            title: format!("{name}: bifurcation diagram (local maxima of alpha after the transient)"),
+            x_label: "Mach number".into(),
+            y_label: "alpha max (deg)".into(),
+            series: scatter(g),
+            ..Figure::default()
+        }
+        .save(&out.join("bifurcation"))?;
+        drawn.push("bifurcation".into());
     }
 
     if let Some(b) = open(out, "basins")? {

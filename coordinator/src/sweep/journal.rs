@@ -30,17 +30,17 @@ impl Journal {
         let dir = out.join("journal");
         let stamp = dir.join("plan");
         let fp = plan.fingerprint();
-        if let Ok(old) = fs::read_to_string(&stamp) {
-            if old.trim() != fp {
-                if !force {
-                    return Err(CliError::Input(format!(
-                        "{} holds results of a different sweep (plan {} vs {fp}); use --force to replace them, or choose another --out",
-                        out.display(),
-                        old.trim()
-                    )));
-                }
-                fs::remove_dir_all(&dir).map_err(|e| io("clearing", &dir, e))?;
+        if let Ok(old) = fs::read_to_string(&stamp)
+            && old.trim() != fp
+        {
+            if !force {
+                return Err(CliError::Input(format!(
+                    "{} holds results of a different sweep (plan {} vs {fp}); use --force to replace them, or choose another --out",
+                    out.display(),
+                    old.trim()
+                )));
             }
+            fs::remove_dir_all(&dir).map_err(|e| io("clearing", &dir, e))?;
         }
         fs::create_dir_all(&dir).map_err(|e| io("creating", &dir, e))?;
         fs::write(&stamp, format!("{fp}\n")).map_err(|e| io("writing", &stamp, e))?;

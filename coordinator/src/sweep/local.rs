@@ -56,12 +56,10 @@ pub fn run(
     if let Some(e) = failure.into_inner().expect("lock") {
         return Err(e);
     }
-    if let Some(n) = stop_after {
-        if results.len() < pending.len() {
-            return Err(CliError::Internal(format!(
-                "stopped after {n} tasks (--stop-after); run the same command again to resume"
-            )));
-        }
+    if let Some(n) = stop_after
+        && results.len() < pending.len()
+    {
+        return Err(CliError::Internal(format!("stopped after {n} tasks (--stop-after); run the same command again to resume")));
     }
     Ok(results)
 }

@@ -67,10 +67,10 @@ pub fn write(out: &Path, spec: &SweepSpec, plan: &Plan, a: &Assembled) -> Result
     if tabs.poincare {
         put("poincare", poincare_table(a))?;
     }
-    if tabs.basins {
-        if let Kind::Basins { x, y, .. } = &spec.kind {
-            put("basins", basins_table(a, x.component.name(), y.component.name(), &x.values, &y.values))?;
-        }
+    if tabs.basins
+        && let Kind::Basins { x, y, .. } = &spec.kind
+    {
+        put("basins", basins_table(a, x.component.name(), y.component.name(), &x.values, &y.values))?;
     }
     if tabs.events {
         put("events", events_table(a))?;

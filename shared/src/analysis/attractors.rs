@@ -9,6 +9,7 @@
 //!   other's (the same cycle, whatever the phase at which it was entered);
 //! - nonperiodic: the sets of α maxima are within a Hausdorff distance of
 //!   max(tol, 15% of the α-maximum spread) (a statistical match of the chaotic sets).
+//!
 //! Diverged, unconverged and failed runs get no id.
 
 use super::classify::{Class, distance};

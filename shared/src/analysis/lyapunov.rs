@@ -12,6 +12,7 @@ fn norm(a: &[f64; 16], b: &[f64; 16]) -> f64 {
 }
 
 /// λ (per unit s) over `span` from (s0, y0) with the system `sys` in its current mode.
+#[allow(clippy::too_many_arguments)]
 pub fn largest_lyapunov(
     sys: &Aeroelastic,
     s0: f64,

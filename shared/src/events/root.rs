@@ -7,6 +7,7 @@
 /// Locates the crossing of `f` in [a, b], where `before(fa)` and `!before(fb)`.
 /// Returns the after-side end of the final bracket, whose width is ≤ `tol` (or the
 /// bracket collapsed to adjacent floating-point numbers). `evals` counts calls to `f`.
+#[allow(clippy::too_many_arguments)]
 pub fn illinois(
     mut f: impl FnMut(f64) -> f64,
     before: impl Fn(f64) -> bool,

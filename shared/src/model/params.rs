@@ -274,6 +274,19 @@ impl Params {
     }
 }
 
+impl Params {
+    /// A short fingerprint of the model (Table 1 and every option; not the Mach number):
+    /// results of different models never share one.
+    pub fn fingerprint(&self) -> String {
+        model_fingerprint(&self.options)
+    }
+}
+
+/// The fingerprint of a model (Table 1 and `options`), FNV-1a over their debug form.
+pub fn model_fingerprint(options: &ModelOptions) -> String {
+    crate::codec::fingerprint(format!("{:?}|{:?}", super::table1::TABLE1, options).as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,17 +329,4 @@ mod tests {
         };
         assert!((Params::at_mach(0.3, &o).unwrap().kappa() - 6.8).abs() < 1e-12);
     }
-}
-
-impl Params {
-    /// A short fingerprint of the model (Table 1 and every option; not the Mach number):
-    /// results of different models never share one.
-    pub fn fingerprint(&self) -> String {
-        model_fingerprint(&self.options)
-    }
-}
-
-/// The fingerprint of a model (Table 1 and `options`), FNV-1a over their debug form.
-pub fn model_fingerprint(options: &ModelOptions) -> String {
-    crate::codec::fingerprint(format!("{:?}|{:?}", super::table1::TABLE1, options).as_bytes())
 }

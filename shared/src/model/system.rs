@@ -167,7 +167,7 @@ impl Aeroelastic {
                 self.mode.set_side(g, side);
             }
         }
-        if !fired_has(Guard::Clock) && !fired.iter().any(|c| sheds(c)) {
+        if !fired_has(Guard::Clock) && !fired.iter().any(sheds) {
             self.mode.window = Window::entered(self.tau_v(s), self.params.table.t_vl);
         }
         let old = self.sched;

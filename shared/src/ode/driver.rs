@@ -6,7 +6,7 @@ use super::controller::{Controller, Verdict};
 use super::dense::Dense;
 use super::options::{Options, OptionsError};
 use super::stats::Stats;
-use super::system::{Control, Hybrid, MAX_GUARDS, Observer};
+use super::system::{Control, Hybrid, Observer};
 use super::tableau::*;
 use crate::events::monitor::Monitor;
 
@@ -234,6 +234,5 @@ fn initial_step<S: Hybrid<N>, const N: usize>(
     let der12 = der2.max(dnf.sqrt());
     let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
     let h = (100.0 * h).min(h1).min(opts.h_max);
-    debug_assert!(MAX_GUARDS > 0);
     if h.is_finite() && h > 0.0 { h } else { 1e-6 }
 }

@@ -67,10 +67,10 @@ impl<const N: usize> Options<N> {
         if !(self.h_max > 0.0) {
             return bad("h_max", self.h_max, "must be > 0");
         }
-        if let Some(h) = self.h_initial {
-            if !(h.is_finite() && h > 0.0) {
-                return bad("h_initial", h, "must be finite and > 0");
-            }
+        if let Some(h) = self.h_initial
+            && !(h.is_finite() && h > 0.0)
+        {
+            return bad("h_initial", h, "must be finite and > 0");
         }
         if self.event_samples == 0 {
             return bad("event_samples", 0.0, "must be >= 1");

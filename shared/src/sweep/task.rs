@@ -154,10 +154,10 @@ impl Observer<Aeroelastic, 16> for RunObserver {
         if let Some(sec) = &mut self.section {
             Observer::<Aeroelastic, 16>::event(sec, sys, s, y, crossings);
         }
-        if s > self.s_from {
-            if let Some(ev) = &mut self.events {
-                ev.extend(crossings.iter().map(|c| (c.s, c.guard as u8, c.rising)));
-            }
+        if s > self.s_from
+            && let Some(ev) = &mut self.events
+        {
+            ev.extend(crossings.iter().map(|c| (c.s, c.guard as u8, c.rising)));
         }
         Control::Continue
     }
