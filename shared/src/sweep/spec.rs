@@ -211,6 +211,34 @@ fn locate(text: &str, path: &[&str], index: Option<usize>) -> Option<usize> {
     header_line
 }
 
+/// The dotted key whose value starts at byte `at`: the `[table]` header above it, the
+/// key of its line, and for an inline table the key just before the value.
+fn key_at(text: &str, at: usize) -> String {
+    let before = &text[..at];
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = &text[line_start..text[line_start..].find('\n').map_or(text.len(), |i| line_start + i)];
+    let table = before[..line_start]
+        .lines()
+        .rev()
+        .find_map(|l| l.trim().strip_prefix('[').map(|h| h.trim_matches(|c| c == '[' || c == ']').trim().to_string()))
+        .unwrap_or_default();
+    let Some(eq) = line.find('=') else { return table };
+    let mut key = line[..eq].trim().to_string();
+    // Inside an inline table: the last `name =` before the value.
+    let upto = &text[line_start..at];
+    if let Some(brace) = upto.find('{') {
+        if let Some(inner) = upto[brace + 1..].rsplit(',').next().and_then(|s| s.split('=').next()) {
+            if !inner.trim().is_empty() {
+                key = format!("{key}.{}", inner.trim());
+            }
+        }
+    }
+    if key.is_empty() || key.starts_with('[') {
+        return table;
+    }
+    if table.is_empty() { key } else { format!("{table}.{key}") }
+}
+
 /// Builds errors for one file.
 struct Ctx<'a> {
     file: &'a str,
@@ -260,8 +288,10 @@ impl SweepSpec {
     /// Parses and checks a sweep file. `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<SweepSpec, SpecError> {
         let raw: SweepFile = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            SpecError { file: file.to_string(), line, key: String::new(), message: e.message().trim().to_string() }
+            let start = e.span().map(|s| s.start.min(text.len()));
+            let line = start.map(|s| text[..s].matches('\n').count() + 1);
+            let key = start.map(|s| key_at(text, s)).unwrap_or_default();
+            SpecError { file: file.to_string(), line, key, message: e.message().trim().to_string() }
         })?;
         let cx = Ctx { file, text };
         let model = model_options(&cx, &raw.model)?;
@@ -669,6 +699,10 @@ mod tests {
         let e = SweepSpec::parse("[run]\ntransient = 10\nbogus = 1\n[bifurcation]\nmach_values=[0.31]\n", "f.toml").unwrap_err();
         assert_eq!(e.line, Some(3), "{e}");
         assert!(e.message.contains("bogus"), "{e}");
+        let e = SweepSpec::parse("[run]\ntransient = \"long\"\n[bifurcation]\nmach_values=[0.31]\n", "f.toml").unwrap_err();
+        assert_eq!((e.line, e.key.as_str()), (Some(2), "run.transient"), "{e}");
+        let e = SweepSpec::parse("[bifurcation]\nmach = { from = 0.31, to = \"x\", points = 3 }\n", "f.toml").unwrap_err();
+        assert_eq!((e.line, e.key.as_str()), (Some(2), "bifurcation.mach.to"), "{e}");
         let e = SweepSpec::parse("[[runs]]\nmach = 0.31\n[[runs]]\nmach = 0.2\n", "f.toml").unwrap_err();
         assert_eq!((e.line, e.key.as_str()), (Some(4), "runs[1].mach"), "{e}");
     }
