@@ -51,8 +51,9 @@ pub fn distance(a: &[f64; 16], b: &[f64; 16]) -> f64 {
 ///
 /// - fixed point: α varies by less than `fixed_point_amplitude` (the task runner then
 ///   demotes it to unconverged if the linearisation there is unstable);
-/// - period-k: the smallest k ≤ `max_period` for which the last 3k points (or as many as
-///   there are) repeat after k returns within `tolerance`;
+/// - period-k: the smallest k ≤ `max_period` for which every point of the second half of
+///   the record (at least the last 4k) is within `tolerance` of the last point of its phase
+///   (k returns repeat, and nothing drifts across the window);
 /// - unconverged: fewer than 4 returns, or α at the section drifting one way over the
 ///   last ten returns;
 /// - nonperiodic otherwise.
@@ -75,8 +76,15 @@ pub fn classify(
         if n < k + 2 {
             break;
         }
-        let pairs = (3 * k).min(n - k);
-        if (n - k - pairs..n - k).all(|i| distance(&points[i].1, &points[i + k].1) < tolerance) {
+        // Every point of the tail (the second half of the record, at least 4k points) is within `tolerance` of the last
+        // point of the same phase: consecutive returns close *and* no drift across the
+        // tail (a slowly decaying oscillation moves a little each cycle, in one direction).
+        let tail = (4 * k).max(n / 2).min(n);
+        let last_of_phase = |i: usize| i + k * ((n - 1 - i) / k);
+        if (n - tail..n - k).all(|i| {
+            distance(&points[i].1, &points[i + k].1) < tolerance
+                && distance(&points[i].1, &points[last_of_phase(i)].1) < tolerance
+        }) {
             return Classification { class: Class::Periodic(k as u32), period_s: Some(points[n - 1].0 - points[n - 1 - k].0) };
         }
     }
@@ -112,6 +120,11 @@ mod tests {
         assert_eq!(c(&[0.1, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17, 0.18, 0.19, 0.2, 0.21]), Class::Unconverged);
         assert_eq!(c(&[0.1, 0.31, 0.17, 0.25, 0.12, 0.29, 0.2, 0.23, 0.15, 0.27, 0.11, 0.3]), Class::Nonperiodic);
         assert_eq!(classify(&pts(&[0.0; 3]), 1e-6, 8, 1e-6, 1e-4).class, Class::FixedPoint);
+        // A slow decay: consecutive returns closer than the tolerance, but a drift across
+        // the window, in one direction — not a cycle.
+        let decay: Vec<f64> = (0..14).map(|i| 1e-3 * 0.9993f64.powi(i)).collect();
+        assert!(decay.windows(2).all(|w| (w[0] - w[1]).abs() * 2.0 < 2e-6), "consecutive differences below tolerance");
+        assert_eq!(classify(&pts(&decay), 1e-3, 8, 2e-6, 1e-4).class, Class::Unconverged);
         let p2 = classify(&pts(&[0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]), 0.2, 8, 1e-6, 1e-4);
         assert_eq!(p2.period_s, Some(20.0));
     }
