@@ -137,6 +137,7 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         .column("x9_crossings_per_cycle", of(&|i| per_cycle(r[i].x9_crossings, i)))
         .column("x10_crossings_per_cycle", of(&|i| per_cycle(r[i].x10_crossings, i)))
         .column("lyapunov", of(&|i| r[i].lyapunov))
+        .column("lyapunov_rhs_evals", u(&|i| r[i].lyapunov_rhs_evals))
         .column("linear_margin", of(&|i| r[i].linear_margin))
         .column("steps", u(&|i| r[i].stats.accepted))
         .column("rejected", u(&|i| r[i].stats.rejected))

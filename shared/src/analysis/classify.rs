@@ -54,8 +54,8 @@ pub fn distance(a: &[f64; 16], b: &[f64; 16]) -> f64 {
 /// - period-k: the smallest k ≤ `max_period` for which every point of the second half of
 ///   the record (at least the last 4k) is within `tolerance` of the last point of its phase
 ///   (k returns repeat, and nothing drifts across the window);
-/// - unconverged: fewer than 4 returns, or α at the section drifting one way over the
-///   last ten returns;
+/// - unconverged: fewer than 4 returns, or α at the section drifting one way in every
+///   phase of some k ≤ `max_period` (a period-k approach still under way);
 /// - nonperiodic otherwise.
 pub fn classify(
     points: &[(f64, [f64; 16])],
@@ -88,10 +88,25 @@ pub fn classify(
             return Classification { class: Class::Periodic(k as u32), period_s: Some(points[n - 1].0 - points[n - 1 - k].0) };
         }
     }
-    let tail = &points[n.saturating_sub(11)..];
-    let d: Vec<f64> = tail.windows(2).map(|w| w[1].1[12] - w[0].1[12]).collect();
-    let drifting = d.len() >= 3 && (d.iter().all(|x| *x > 0.0) || d.iter().all(|x| *x < 0.0));
+    let drifting = (1..=max_period as usize).any(|k| drifts_in_phase(points, k));
     Classification { class: if drifting { Class::Unconverged } else { Class::Nonperiodic }, period_s: mean_return }
+}
+
+/// Does α at the section move one way in every phase of k returns, over the tail (at least
+/// four steps per phase)? That is an approach still under way — to a fixed point, a
+/// period-k cycle or a drifting orbit — not nonperiodic motion, whose phases wander.
+fn drifts_in_phase(points: &[(f64, [f64; 16])], k: usize) -> bool {
+    let n = points.len();
+    let window = (5 * k).max(11);
+    if n < window {
+        return false;
+    }
+    let tail = &points[n - window..];
+    (0..k).all(|r| {
+        let a: Vec<f64> = tail.iter().skip(r).step_by(k).map(|p| p.1[12]).collect();
+        let d: Vec<f64> = a.windows(2).map(|w| w[1] - w[0]).collect();
+        d.len() >= 4 && (d.iter().all(|x| *x > 0.0) || d.iter().all(|x| *x < 0.0))
+    })
 }
 
 #[cfg(test)]
@@ -125,6 +140,10 @@ mod tests {
         let decay: Vec<f64> = (0..14).map(|i| 1e-3 * 0.9993f64.powi(i)).collect();
         assert!(decay.windows(2).all(|w| (w[0] - w[1]).abs() * 2.0 < 2e-6), "consecutive differences below tolerance");
         assert_eq!(classify(&pts(&decay), 1e-3, 8, 2e-6, 1e-4).class, Class::Unconverged);
+        // A period-2 cycle still converging: the phases alternate, each drifts one way.
+        let p2: Vec<f64> =
+            (0..16).map(|i| if i % 2 == 0 { 0.3 + 1e-3 * 0.8f64.powi(i) } else { 0.2 - 1e-3 * 0.8f64.powi(i) }).collect();
+        assert_eq!(classify(&pts(&p2), 0.2, 8, 1e-6, 1e-4).class, Class::Unconverged);
         let p2 = classify(&pts(&[0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]), 0.2, 8, 1e-6, 1e-4);
         assert_eq!(p2.period_s, Some(20.0));
     }

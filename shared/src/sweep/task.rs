@@ -12,7 +12,7 @@ use crate::analysis::classify::classify;
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
-use crate::model::{Aeroelastic, InitialCondition, Motion};
+use crate::model::{Aeroelastic, Guard, InitialCondition, Motion, Switching};
 use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Stats};
 use crate::run::{RunError, Spec, Start, trajectory};
 
@@ -58,6 +58,8 @@ pub struct RunResult {
     pub x9_crossings: u64,
     pub x10_crossings: u64,
     pub lyapunov: Option<f64>,
+    /// RHS evaluations spent on the Lyapunov pair (kept out of `stats`, the run's own cost).
+    pub lyapunov_rhs_evals: u64,
     /// Largest real part of the linearisation at the fixed point of this Mach number.
     pub linear_margin: Option<f64>,
     pub stats: Stats,
@@ -88,7 +90,11 @@ pub struct TaskResult {
 /// Watches one run after its transient.
 struct RunObserver {
     s_from: f64,
+    /// Crossings come from the located events (exact) when the run locates them; the plain
+    /// formulation counts sign changes between step ends.
+    located: bool,
     maxima: SectionRecorder<16>,
+    minima: SectionRecorder<16>,
     section: Option<SectionRecorder<16>>,
     stop_after: Option<u64>,
     alpha_bound: f64,
@@ -121,7 +127,7 @@ impl RunObserver {
             self.last = Some(*y);
             return Control::Continue;
         }
-        if let Some(l) = &self.last {
+        if let (Some(l), false) = (&self.last, self.located) {
             let c = self.cn1;
             let flip = |a: f64, b: f64| (a >= 0.0) != (b >= 0.0);
             self.x9 += flip(l[8] - c, y[8] - c) as u64 + flip(l[8] + c, y[8] + c) as u64;
@@ -143,6 +149,7 @@ impl RunObserver {
 impl Observer<Aeroelastic, 16> for RunObserver {
     fn step(&mut self, sys: &Aeroelastic, dense: &Dense<16>, s: f64, y: &[f64; 16], cut: bool) -> Control {
         self.maxima.step(sys, dense, s, y, cut);
+        self.minima.step(sys, dense, s, y, cut);
         if let Some(sec) = &mut self.section {
             sec.step(sys, dense, s, y, cut);
         }
@@ -151,13 +158,21 @@ impl Observer<Aeroelastic, 16> for RunObserver {
 
     fn event(&mut self, sys: &Aeroelastic, s: f64, y: &[f64; 16], crossings: &[Crossing]) -> Control {
         Observer::<Aeroelastic, 16>::event(&mut self.maxima, sys, s, y, crossings);
+        Observer::<Aeroelastic, 16>::event(&mut self.minima, sys, s, y, crossings);
         if let Some(sec) = &mut self.section {
             Observer::<Aeroelastic, 16>::event(sec, sys, s, y, crossings);
         }
-        if s > self.s_from
-            && let Some(ev) = &mut self.events
-        {
-            ev.extend(crossings.iter().map(|c| (c.s, c.guard as u8, c.rising)));
+        if s > self.s_from {
+            for c in crossings {
+                match Guard::from_index(c.guard) {
+                    Guard::X9Upper | Guard::X9Lower => self.x9 += 1,
+                    Guard::X10 => self.x10 += 1,
+                    _ => {}
+                }
+            }
+            if let Some(ev) = &mut self.events {
+                ev.extend(crossings.iter().map(|c| (c.s, c.guard as u8, c.rising)));
+            }
         }
         Control::Continue
     }
@@ -196,7 +211,9 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     let cn1 = crate::model::table1::Table1Row::at_mach(r.mach).map(|t| t.c_n1).unwrap_or(f64::NAN);
     let mut obs = RunObserver {
         s_from: r.transient,
+        located: r.settings.switching == Switching::Events,
         maxima: SectionRecorder::new(Section::ALPHA_MAXIMA, r.transient),
+        minima: SectionRecorder::new(Section { rising: true, ..Section::ALPHA_MAXIMA }, r.transient),
         section: (task.section != Section::ALPHA_MAXIMA).then(|| SectionRecorder::new(task.section, r.transient)),
         stop_after: task.run.crossings,
         alpha_bound: task.run.alpha_bound,
@@ -226,7 +243,11 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         Some(s) => s.points.clone(),
         None => obs.maxima.points.clone(),
     };
-    let range = if obs.a_max >= obs.a_min { obs.a_max - obs.a_min } else { 0.0 };
+    // The α range over the record: step ends and the located extrema (between step ends).
+    let extreme = |rec: &SectionRecorder<16>| rec.points.iter().map(|p| p.1[12]).collect::<Vec<f64>>();
+    let a_max = extreme(&obs.maxima).into_iter().fold(obs.a_max, f64::max);
+    let a_min = extreme(&obs.minima).into_iter().fold(obs.a_min, f64::min);
+    let range = if a_max >= a_min { a_max - a_min } else { 0.0 };
     let cfg = &task.classify;
     let (class, period_s) = match &status {
         RunStatus::Ok => {
@@ -243,8 +264,8 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         (Class::FixedPoint, Some(m)) if m > 0.0 => Class::Unconverged,
         (c, _) => c,
     };
-    let mut stats = stats;
     let mut lyapunov = None;
+    let mut lyapunov_stats = Stats::default();
     if let (Some(ly), RunStatus::Ok, Some(sys)) = (cfg.lyapunov, &status, &sys) {
         // The pair is integrated well below its separation d0, so that integration error
         // does not pass for divergence of nearby trajectories.
@@ -252,7 +273,7 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         ls.rtol = ls.rtol.min(1e-10);
         ls.atol = ls.atol.min(1e-10);
         let opts = ls.options();
-        lyapunov = largest_lyapunov(sys, s_end, &y_end, ly.span, ly.interval, ly.d0, &opts, &mut stats).ok();
+        lyapunov = largest_lyapunov(sys, s_end, &y_end, ly.span, ly.interval, ly.d0, &opts, &mut lyapunov_stats).ok();
     }
     let final_tau_v = sys.as_ref().map(|s| s.tau_v(s_end)).filter(|t| t.is_finite());
     RunResult {
@@ -261,13 +282,14 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         status,
         class,
         period_s,
-        alpha_min: if range > 0.0 { obs.a_min } else { y_end[12] },
-        alpha_max: if range > 0.0 { obs.a_max } else { y_end[12] },
+        alpha_min: if range > 0.0 { a_min } else { y_end[12] },
+        alpha_max: if range > 0.0 { a_max } else { y_end[12] },
         maxima: obs.maxima.points.iter().map(|(s, y)| (*s, y[12])).collect(),
         section,
         x9_crossings: obs.x9,
         x10_crossings: obs.x10,
         lyapunov,
+        lyapunov_rhs_evals: lyapunov_stats.rhs_evals,
         linear_margin,
         stats,
         wall_s: t0.elapsed().as_secs_f64(),
