@@ -297,3 +297,55 @@ fn plot_inspect_and_a_corrupt_journal_file() {
     let o = lbsweep(&["plot", d.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_list_sweep_compares_runs_and_draws_phase_plots() {
+    let d = tmp("list");
+    let toml = "[run]\ntransient = 500.0\nrecord = 300.0\n[list]\nreference = \"ref\"\ncost_base = \"ev\"\n\
+                [[runs]]\nlabel = \"ref\"\nmach = 0.3235\nalpha0 = 0.3\nxi0 = 0.1\nrtol = 1e-12\n\
+                [[runs]]\nlabel = \"ev\"\nmach = 0.3235\nalpha0 = 0.3\nxi0 = 0.1\ntrajectory = true\n\
+                [[runs]]\nlabel = \"plain\"\nmach = 0.3235\nalpha0 = 0.3\nxi0 = 0.1\nevents = false\n";
+    let file = d.join("list.toml");
+    std::fs::write(&file, toml).unwrap();
+    let out = d.join("out");
+    ok(&lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let r = read(&out.join("runs.parquet"));
+    let (err, rhs) = (f64s(&r, "error_vs_reference"), f64s(&r, "rhs_ratio"));
+    assert_eq!(err[0], 0.0);
+    assert!(err[1] > 0.0 && err[2] > err[1], "plain at 1e-8 is further from the reference than events: {err:?}");
+    assert_eq!(rhs[1], 1.0);
+    assert!(rhs[0] > 2.0, "the tight reference costs more: {rhs:?}");
+    assert_eq!(strs(&r, "formulation"), vec!["events", "events", "plain"]);
+    let t = read(&out.join("trajectories.parquet"));
+    assert!(t.num_rows() > 100 && ids(&t, "run_id").iter().all(|i| *i == Some(1)), "only the run that asked for it");
+    for f in ["phase_ev.png", "phase_ev.svg", "alpha_ev.png", "poincare.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn force_replaces_every_file_of_the_old_sweep() {
+    let d = tmp("force");
+    let basins = "[run]\ntransient = 200.0\nrecord = 200.0\n[basins]\nmach = 0.32\nx = { from = 0.1, to = 0.2, points = 2 }\ny = { from = 0.0, to = 0.1, points = 2 }\nblock = 1\n";
+    let (o, out) = run_sweep(&d, "k", basins, &[]);
+    ok(&o);
+    assert!(out.join("basins.parquet").exists());
+    // A journal file that holds another task is reported and that task recomputed.
+    let j = out.join("journal");
+    std::fs::copy(j.join("task-000001.bin"), j.join("task-000000.bin")).unwrap();
+    let o = lbsweep(&["run", d.join("k.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"]);
+    ok(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("task-000000.bin holds another task"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(3 tasks from the journal)"));
+    let file = d.join("k2.toml");
+    std::fs::write(&file, SMALL).unwrap();
+    let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    assert_eq!(lbsweep(&args).status.code(), Some(2), "a bifurcation into a basins folder is refused");
+    ok(&lbsweep(&[&args[..], &["--force"]].concat()));
+    assert!(!out.join("basins.parquet").exists() && !out.join("basins.png").exists(), "nothing of the old sweep remains");
+    assert!(out.join("bifurcation.png").exists() && out.join("runs.parquet").exists());
+}

@@ -17,7 +17,7 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
     if !a.out.is_dir() {
         return Err(CliError::Input(format!("{} is not a folder", a.out.display())));
     }
-    let drawn = figures::draw_all(&a.out).map_err(CliError::Input)?;
+    let drawn = figures::draw_all(&a.out)?;
     crate::outln!("drew {} in {}", drawn.join(", "), a.out.display());
     Ok(())
 }

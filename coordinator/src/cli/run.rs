@@ -72,7 +72,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let written = tables::write(&out, &spec, &plan, &assembled)?;
     let mut figs = Vec::new();
     if spec.output.plots && !a.no_plots {
-        figs = figures::draw_all(&out).map_err(CliError::Internal)?;
+        figs = figures::draw_all(&out)?;
     }
     summary(&assembled, pending_runs, wall, threads);
     crate::outln!(

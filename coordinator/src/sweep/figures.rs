@@ -9,12 +9,18 @@ use std::path::Path;
 
 use lbsweep::model::table1::Table1Row;
 
+use crate::cli::CliError;
 use crate::output::read::ReadTable;
 use crate::plot::{Figure, PALETTE, Series};
 
-fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, String> {
+fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, CliError> {
     let p = out.join(format!("{name}.parquet"));
-    if p.exists() { ReadTable::open(&p).map(Some) } else { Ok(None) }
+    if p.exists() { ReadTable::open(&p).map(Some).map_err(CliError::Input) } else { Ok(None) }
+}
+
+/// A table that is not what lbsweep writes is the user's input problem (exit 2).
+fn bad(e: String) -> CliError {
+    CliError::Input(e)
 }
 
 fn color(k: usize) -> plotters::style::RGBColor {
@@ -27,13 +33,14 @@ fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
 }
 
 /// Draws every figure the folder's tables allow; returns the file stems written.
-pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
-    let runs = open(out, "runs")?.ok_or_else(|| format!("{} has no runs.parquet: not a sweep output folder", out.display()))?;
+pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
+    let runs = open(out, "runs")?
+        .ok_or_else(|| CliError::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
     let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
-    let run_ids = runs.u64("run_id")?;
-    let types = runs.str("attractor_type")?;
-    let labels = runs.str("label")?;
-    let machs = runs.f64("mach")?;
+    let run_ids = runs.u64("run_id").map_err(bad)?;
+    let types = runs.str("attractor_type").map_err(bad)?;
+    let labels = runs.str("label").map_err(bad)?;
+    let machs = runs.f64("mach").map_err(bad)?;
     let type_of = |id: u64| run_ids.iter().position(|r| *r == Some(id)).map(|i| types[i].clone()).unwrap_or_default();
     let label_of = |id: u64| {
         run_ids
@@ -47,7 +54,7 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
     if runs.meta("sweep_kind") == Some("bifurcation")
         && let Some(m) = open(out, "maxima")?
     {
-        let (ids, mach, al) = (m.u64("run_id")?, m.f64("mach")?, m.f64("alpha_deg")?);
+        let (ids, mach, al) = (m.u64("run_id").map_err(bad)?, m.f64("mach").map_err(bad)?, m.f64("alpha_deg").map_err(bad)?);
         let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
         for i in 0..ids.len() {
             g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
@@ -59,13 +66,22 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
             series: scatter(g),
             ..Figure::default()
         }
-        .save(&out.join("bifurcation"))?;
+        .save(&out.join("bifurcation"))
+        .map_err(CliError::Internal)?;
         drawn.push("bifurcation".into());
     }
 
     if let Some(b) = open(out, "basins")? {
+        if b.schema.fields().len() < 4 {
+            return Err(CliError::Input(format!("{}: not a basins table (fewer than 4 columns)", b.path)));
+        }
         let (xn, yn) = (b.schema.field(2).name().clone(), b.schema.field(3).name().clone());
-        let (x, y, att, ty) = (b.f64(&xn)?, b.f64(&yn)?, b.u64("attractor_id")?, b.str("attractor_type")?);
+        let (x, y, att, ty) = (
+            b.f64(&xn).map_err(bad)?,
+            b.f64(&yn).map_err(bad)?,
+            b.u64("attractor_id").map_err(bad)?,
+            b.str("attractor_type").map_err(bad)?,
+        );
         let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
         for i in 0..x.len() {
             let key = match att[i] {
@@ -81,15 +97,16 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
             series: scatter(g),
             ..Figure::default()
         }
-        .save(&out.join("basins"))?;
+        .save(&out.join("basins"))
+        .map_err(CliError::Internal)?;
         drawn.push("basins".into());
     }
 
     if let Some(p) = open(out, "poincare")? {
-        let ids = p.u64("run_id")?;
+        let ids = p.u64("run_id").map_err(bad)?;
         let distinct: std::collections::BTreeSet<u64> = ids.iter().flatten().copied().collect();
         if !distinct.is_empty() && distinct.len() <= 16 {
-            let (a, x) = (p.f64("x13")?, p.f64("x15")?);
+            let (a, x) = (p.f64("x13").map_err(bad)?, p.f64("x15").map_err(bad)?);
             let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
             for i in 0..ids.len() {
                 g.entry(label_of(ids[i].unwrap_or(0))).or_default().push((a[i].to_degrees(), x[i]));
@@ -101,13 +118,20 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
                 series: scatter(g),
                 ..Figure::default()
             }
-            .save(&out.join("poincare"))?;
+            .save(&out.join("poincare"))
+            .map_err(CliError::Internal)?;
             drawn.push("poincare".into());
         }
     }
 
     if let Some(t) = open(out, "trajectories")? {
-        let (ids, s, x9, x10, a) = (t.u64("run_id")?, t.f64("s")?, t.f64("x9")?, t.f64("x10")?, t.f64("x13")?);
+        let (ids, s, x9, x10, a) = (
+            t.u64("run_id").map_err(bad)?,
+            t.f64("s").map_err(bad)?,
+            t.f64("x9").map_err(bad)?,
+            t.f64("x10").map_err(bad)?,
+            t.f64("x13").map_err(bad)?,
+        );
         let mut per: BTreeMap<u64, (Vec<(f64, f64)>, Vec<(f64, f64)>)> = BTreeMap::new();
         for i in 0..ids.len() {
             let e = per.entry(ids[i].unwrap_or(0)).or_default();
@@ -117,7 +141,7 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
         for (id, (phase, hist)) in per {
             let label = label_of(id);
             let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
-            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| e.to_string())?;
+            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| CliError::Input(e.to_string()))?;
             let stem = label.replace([' ', '/'], "_");
             Figure {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
@@ -127,7 +151,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
                 vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
                 hlines: vec![(0.7, "x10 = 0.7".into())],
             }
-            .save(&out.join(format!("phase_{stem}")))?;
+            .save(&out.join(format!("phase_{stem}")))
+            .map_err(CliError::Internal)?;
             Figure {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
@@ -135,7 +160,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, String> {
                 series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false }],
                 ..Figure::default()
             }
-            .save(&out.join(format!("alpha_{stem}")))?;
+            .save(&out.join(format!("alpha_{stem}")))
+            .map_err(CliError::Internal)?;
             drawn.push(format!("phase_{stem}"));
             drawn.push(format!("alpha_{stem}"));
         }

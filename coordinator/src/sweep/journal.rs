@@ -23,6 +23,22 @@ fn io(what: &str, path: &Path, e: std::io::Error) -> CliError {
     CliError::Internal(format!("{what} {}: {e}", path.display()))
 }
 
+/// Removes a replaced sweep's journal, tables and figures (nothing of it may mix with the
+/// new sweep's output, even if the new run is interrupted).
+fn clear(out: &Path, dir: &Path) -> Result<(), CliError> {
+    if dir.exists() {
+        fs::remove_dir_all(dir).map_err(|e| io("clearing", dir, e))?;
+    }
+    let rd = fs::read_dir(out).map_err(|e| io("reading", out, e))?;
+    for e in rd.filter_map(|e| e.ok()) {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "parquet" || x == "png" || x == "svg") {
+            fs::remove_file(&p).map_err(|e| io("removing", &p, e))?;
+        }
+    }
+    Ok(())
+}
+
 impl Journal {
     /// Opens (creating) the journal of `out` for `plan`. A journal of another plan is an
     /// input error unless `force`, which clears it.
@@ -30,17 +46,24 @@ impl Journal {
         let dir = out.join("journal");
         let stamp = dir.join("plan");
         let fp = plan.fingerprint();
-        if let Ok(old) = fs::read_to_string(&stamp)
-            && old.trim() != fp
-        {
+        let old = fs::read_to_string(&stamp).ok().map(|s| s.trim().to_string());
+        let has_tasks = fs::read_dir(&dir)
+            .map(|rd| rd.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().ends_with(".bin")))
+            .unwrap_or(false);
+        let foreign = match &old {
+            Some(o) => o != &fp,
+            // Task files without a stamp: their plan is unknown, so they are not trusted.
+            None => has_tasks,
+        };
+        if foreign {
             if !force {
+                let what = old.map(|o| format!("plan {o} vs {fp}")).unwrap_or_else(|| "an unstamped journal".into());
                 return Err(CliError::Input(format!(
-                    "{} holds results of a different sweep (plan {} vs {fp}); use --force to replace them, or choose another --out",
-                    out.display(),
-                    old.trim()
+                    "{} holds results of a different sweep ({what}); use --force to replace them, or choose another --out",
+                    out.display()
                 )));
             }
-            fs::remove_dir_all(&dir).map_err(|e| io("clearing", &dir, e))?;
+            clear(out, &dir)?;
         }
         fs::create_dir_all(&dir).map_err(|e| io("creating", &dir, e))?;
         fs::write(&stamp, format!("{fp}\n")).map_err(|e| io("writing", &stamp, e))?;

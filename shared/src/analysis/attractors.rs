@@ -87,3 +87,60 @@ pub fn assign_ids(runs: &[&RunResult], mach: &[f64], tol: f64) -> Vec<Option<u64
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ode::Stats;
+    use crate::sweep::task::RunStatus;
+
+    fn run(id: u64, class: Class, alpha: &[f64], x9_crossings: u64) -> RunResult {
+        let state = |a: f64| {
+            let mut y = [0.0; 16];
+            y[12] = a;
+            y
+        };
+        RunResult {
+            run_id: id,
+            continued: false,
+            status: RunStatus::Ok,
+            class,
+            period_s: None,
+            alpha_min: 0.0,
+            alpha_max: 0.0,
+            maxima: alpha.iter().enumerate().map(|(i, a)| (i as f64, *a)).collect(),
+            section: alpha.iter().enumerate().map(|(i, a)| (i as f64, state(*a))).collect(),
+            x9_crossings,
+            x10_crossings: 0,
+            lyapunov: None,
+            lyapunov_rhs_evals: 0,
+            linear_margin: None,
+            stats: Stats::default(),
+            wall_s: 0.0,
+            s_end: 0.0,
+            final_state: state(alpha.last().copied().unwrap_or(0.0)),
+            final_tau_v: None,
+            events: vec![],
+            trajectory: vec![],
+        }
+    }
+
+    #[test]
+    fn ids_match_the_same_attractor_and_only_at_the_same_mach() {
+        let runs = [
+            run(0, Class::Periodic(2), &[0.3, 0.2, 0.3, 0.2], 0),
+            run(1, Class::Periodic(2), &[0.2, 0.3, 0.2, 0.3], 0), // same cycle, other phase
+            run(2, Class::Periodic(2), &[0.2, 0.3, 0.2, 0.3], 4), // crosses a line: another one
+            run(3, Class::Periodic(1), &[0.25, 0.25], 0),
+            run(4, Class::Nonperiodic, &[0.1, 0.31, 0.17, 0.25, 0.12, 0.29], 3),
+            run(5, Class::Nonperiodic, &[0.29, 0.11, 0.3, 0.16, 0.24, 0.13], 3), // same chaotic set
+            run(6, Class::Unconverged, &[0.1, 0.2], 0),
+            run(7, Class::Periodic(2), &[0.3, 0.2, 0.3, 0.2], 0), // same cycle, other Mach
+        ];
+        let refs: Vec<&RunResult> = runs.iter().collect();
+        let mach = [0.32, 0.32, 0.32, 0.32, 0.32, 0.32, 0.32, 0.33];
+        let ids = assign_ids(&refs, &mach, 1e-6);
+        assert_eq!(ids, vec![Some(0), Some(0), Some(1), Some(2), Some(3), Some(3), None, Some(4)]);
+        assert_eq!(attractor_type(&runs[2]), "period_2, crosses x9=±CN1");
+    }
+}

@@ -6,13 +6,18 @@ use serde::{Deserialize, Serialize};
 
 use super::file::*;
 use crate::analysis::section::Section;
+use crate::error::ModelError;
 use crate::model::table1::Table1Row;
 use crate::model::{AeroStart, Airspeed, ChordForce, ModelOptions, Params, Switching};
 use crate::run::Settings;
 
 /// A sweep file that cannot be used: where and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}:{}{key}: {message}", line.map(|l| format!("{l}: ")).unwrap_or_default())]
+#[error(
+    "{file}:{}{}{message}",
+    line.map(|l| format!("{l}: ")).unwrap_or_else(|| " ".into()),
+    if key.is_empty() { String::new() } else { format!("{key}: ") }
+)]
 pub struct SpecError {
     pub file: String,
     pub line: Option<usize>,
@@ -176,7 +181,17 @@ pub struct SweepSpec {
 fn locate(text: &str, path: &[&str], index: Option<usize>) -> Option<usize> {
     let (table, key) = match path {
         [] => return None,
-        [k] => ("", *k),
+        [k] => {
+            // A table named by itself: its header line; else a top-level key.
+            let header = text.lines().position(|l| {
+                let l = l.trim();
+                l == format!("[{k}]") || l == format!("[[{k}]]")
+            });
+            if let Some(n) = header {
+                return Some(n + 1);
+            }
+            ("", *k)
+        }
         [t, k, ..] => (*t, *k),
     };
     let mut current = String::new();
@@ -272,6 +287,9 @@ impl Ctx<'_> {
         if points == 0 {
             return Err(self.err(path, None, "points must be >= 1 (the range is empty)"));
         }
+        if points > MAX_RUNS {
+            return Err(self.err(path, None, format!("points = {points} is more than {MAX_RUNS}")));
+        }
         if points == 1 && from != to {
             return Err(self.err(path, None, "one point needs from = to"));
         }
@@ -305,7 +323,9 @@ impl SweepSpec {
                 file: file.to_string(),
                 line: None,
                 key: String::new(),
-                message: format!("a sweep has exactly one of [bifurcation], [basins] or [[runs]] (found {kinds})"),
+                message: format!(
+                    "a sweep has exactly one of [bifurcation], [basins] or [[runs]] (found {kinds}); see sweeps/README.md"
+                ),
             });
         }
         if raw.list.is_some() && raw.runs.is_none() {
@@ -318,15 +338,35 @@ impl SweepSpec {
         } else {
             list(&cx, raw.runs.as_deref().unwrap_or(&[]), raw.list.as_ref(), &settings, &run)?
         };
+        let runs = kind_run_count(&kind);
+        if runs > MAX_RUNS {
+            return Err(SpecError {
+                file: file.to_string(),
+                line: locate(text, &[kind.name()], None),
+                key: kind.name().to_string(),
+                message: format!("{runs} runs is more than lbsweep plans at once ({MAX_RUNS}); split the sweep"),
+            });
+        }
         // The structure must be usable at every Mach value of the sweep.
         for m in kind.mach_values() {
-            Params::at_mach(m, &model).map_err(|e| cx.err(&["model"], None, e.to_string()))?;
+            Params::at_mach(m, &model).map_err(|e| {
+                let key = match &e {
+                    ModelError::SingularMassMatrix { .. } => "x_alpha",
+                    ModelError::NonFinite { name, .. } | ModelError::OutOfDomain { name, .. } => name,
+                    _ => "",
+                };
+                if key.is_empty() {
+                    cx.err(&["model"], None, e.to_string())
+                } else {
+                    cx.err(&["model", key], None, e.to_string())
+                }
+            })?;
         }
         let name = raw.name.clone().unwrap_or_else(|| {
             std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into())
         });
-        if name.is_empty() || name.contains(['/', '\\']) {
-            return Err(cx.err(&["name"], None, "must be a non-empty name without path separators"));
+        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
+            return Err(cx.err(&["name"], None, "must be a plain folder name (not empty, not . or .., no / or \\)"));
         }
         Ok(SweepSpec {
             name,
@@ -343,13 +383,20 @@ impl SweepSpec {
 
     /// Number of runs the sweep makes.
     pub fn run_count(&self) -> usize {
-        match &self.kind {
-            Kind::Bifurcation { mach, seeds, continuation, .. } => {
-                mach.len() * seeds.len() * if *continuation == Continuation::Both { 2 } else { 1 }
-            }
-            Kind::Basins { x, y, .. } => x.values.len() * y.values.len(),
-            Kind::List { runs, .. } => runs.len(),
+        kind_run_count(&self.kind)
+    }
+}
+
+/// The most runs one sweep may plan (a plan is held in memory).
+pub const MAX_RUNS: usize = 10_000_000;
+
+fn kind_run_count(kind: &Kind) -> usize {
+    match kind {
+        Kind::Bifurcation { mach, seeds, continuation, .. } => {
+            mach.len() * seeds.len() * if *continuation == Continuation::Both { 2 } else { 1 }
         }
+        Kind::Basins { x, y, .. } => x.values.len() * y.values.len(),
+        Kind::List { runs, .. } => runs.len(),
     }
 }
 

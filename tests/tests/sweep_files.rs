@@ -1,0 +1,73 @@
+//! Every sweep file shipped in `sweeps/` parses and plans (so a typo in a figure's file is
+//! caught here, not after a long run), and the plan's rules hold: chunks, continuation
+//! chains in Mach order, run ids dense and stable.
+
+use lbsweep::sweep::spec::Kind;
+use lbsweep::sweep::{Plan, StartSpec, SweepSpec};
+
+fn sweeps_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("sweeps")
+}
+
+#[test]
+fn every_shipped_sweep_file_parses_and_plans() {
+    let mut n = 0;
+    for e in std::fs::read_dir(sweeps_dir()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        let spec = SweepSpec::parse(&text, &p.display().to_string()).unwrap_or_else(|e| panic!("{e}"));
+        let plan = Plan::new(&spec);
+        assert_eq!(plan.runs, spec.run_count(), "{}", p.display());
+        assert_eq!(plan.tasks.iter().map(|t| t.runs.len()).sum::<usize>(), plan.runs);
+        assert_eq!(spec.name, p.file_stem().unwrap().to_string_lossy(), "name matches the file");
+        n += 1;
+    }
+    assert!(n >= 10, "{n} sweep files");
+}
+
+#[test]
+fn plans_follow_their_rules() {
+    let spec = SweepSpec::parse(
+        "[bifurcation]\nmach = { from = 0.31, to = 0.32, points = 5 }\nseeds = [{ alpha0 = 0.1 }, { alpha0 = 0.2 }]\ncontinuation = \"both\"\n",
+        "t.toml",
+    )
+    .unwrap();
+    let plan = Plan::new(&spec);
+    // One chain per seed and direction, Mach ascending up and descending down.
+    assert_eq!(plan.tasks.len(), 4);
+    let machs = |t: usize| plan.tasks[t].runs.iter().map(|r| r.mach).collect::<Vec<_>>();
+    assert_eq!(machs(0), vec![0.31, 0.3125, 0.315, 0.3175, 0.32]);
+    assert_eq!(machs(2), vec![0.32, 0.3175, 0.315, 0.3125, 0.31]);
+    assert!(plan.tasks.iter().all(|t| t.runs.iter().all(|r| matches!(r.start, StartSpec::Continue(_)))));
+    assert_eq!(plan.tasks[1].runs[0].meta.seed, Some(1));
+    assert_eq!(plan.tasks[2].runs[0].meta.direction.as_deref(), Some("down"));
+    // Run ids are 0..n in plan order, and the plan is the same every time.
+    let ids: Vec<u64> = plan.tasks.iter().flat_map(|t| t.runs.iter().map(|r| r.run_id)).collect();
+    assert_eq!(ids, (0..20).collect::<Vec<_>>());
+    assert_eq!(Plan::new(&spec), plan);
+    assert_eq!(Plan::new(&spec).fingerprint(), plan.fingerprint());
+    // chunk splits a chain into contiguous pieces, each restarting from its seed.
+    let chunked = SweepSpec::parse(
+        "[bifurcation]\nmach = { from = 0.31, to = 0.32, points = 5 }\ncontinuation = \"up\"\nchunk = 2\n",
+        "t.toml",
+    )
+    .unwrap();
+    let p = Plan::new(&chunked);
+    assert_eq!(p.tasks.iter().map(|t| t.runs.len()).collect::<Vec<_>>(), vec![2, 2, 1]);
+    // Basins: row-major blocks (x fastest), grid indices carried.
+    let basins = SweepSpec::parse(
+        "[basins]\nmach = 0.32\nx = { from = 0.1, to = 0.3, points = 3 }\ny = { from = 0.0, to = 0.1, points = 2 }\nblock = 4\n",
+        "t.toml",
+    )
+    .unwrap();
+    let p = Plan::new(&basins);
+    assert_eq!(p.tasks.iter().map(|t| t.runs.len()).collect::<Vec<_>>(), vec![4, 2]);
+    let grid: Vec<(u32, u32)> = p.tasks.iter().flat_map(|t| t.runs.iter().map(|r| r.meta.grid.unwrap())).collect();
+    assert_eq!(grid, vec![(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]);
+    let StartSpec::Seed(s) = p.tasks[1].runs[1].start else { panic!() };
+    assert!((s.alpha0 - 0.3).abs() < 1e-12 && (s.xi0 - 0.1).abs() < 1e-12);
+    assert!(matches!(basins.kind, Kind::Basins { .. }));
+}
