@@ -19,7 +19,6 @@ pub struct Monitor {
     n: usize,
     samples: usize,
     g0: [f64; MAX_GUARDS],
-    s0: f64,
 }
 
 /// A located event: the crossings that happen together at `s`.
@@ -44,7 +43,7 @@ impl Monitor {
     pub fn new<S: Hybrid<N>, const N: usize>(sys: &S, s: f64, y: &[f64; N], samples: usize, st: &mut Stats) -> Self {
         let n = sys.guard_count();
         assert!(n <= MAX_GUARDS, "at most {MAX_GUARDS} guards");
-        let mut m = Monitor { n, samples: samples.max(1), g0: [0.0; MAX_GUARDS], s0: s };
+        let mut m = Monitor { n, samples: samples.max(1), g0: [0.0; MAX_GUARDS] };
         m.restart(sys, s, y, st);
         m
     }
@@ -55,7 +54,6 @@ impl Monitor {
             sys.guards(s, y, &mut self.g0[..self.n]);
             st.guard_evals += 1;
         }
-        self.s0 = s;
     }
 
     /// Looks for crossings in the step [dense.s0, s1]; `y1` is the exact end state.
@@ -72,7 +70,6 @@ impl Monitor {
             return None;
         }
         let s0 = dense.s0;
-        debug_assert!((s0 - self.s0).abs() <= f64::EPSILON * s0.abs().max(1.0) * 4.0);
         let mut prev = self.g0;
         let mut s_prev = s0;
         let mut cur = [0.0; MAX_GUARDS];
@@ -113,7 +110,6 @@ impl Monitor {
             s_prev = s;
         }
         self.g0 = prev;
-        self.s0 = s1;
         None
     }
 }

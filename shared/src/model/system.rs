@@ -208,13 +208,14 @@ impl Hybrid<16> for Aeroelastic {
 
     fn guards(&self, s: f64, y: &[f64; 16], out: &mut [f64]) {
         let p = &self.params;
-        let kin = self.motion.at(s, y);
+        // One pass over the shared front end: α, α' and c_v' come from the same kinematics.
+        let fr = front(p, &self.motion, s, y);
         out[0] = y[8] - p.table.c_n1;
         out[1] = y[8] + p.table.c_n1;
         out[2] = y[9] - super::params::lb::F_SWITCH;
-        out[3] = kin.alpha;
-        out[4] = kin.alpha_dot;
-        out[5] = self.cv_dot(s, y);
+        out[3] = fr.kin.alpha;
+        out[4] = fr.kin.alpha_dot;
+        out[5] = separation_rates(p, &fr, y, &self.sched).2;
         out[6] = self.guard_value(Guard::Clock, s, y);
         if out.len() > Guard::SWITCHING {
             for g in [Guard::KinkXhat, Guard::KinkBreak, Guard::KinkZero] {
