@@ -153,12 +153,17 @@ impl Figure {
     }
 }
 
-/// The palette used for series (colour-blind-safe Okabe–Ito).
-pub const PALETTE: [RGBColor; 6] = [
+/// The palette used for series: Okabe–Ito (colour-blind safe), then black and greys, so
+/// up to ten attractor types get distinct colours before it repeats.
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(86, 180, 233),
     RGBColor(213, 94, 0),
+    RGBColor(240, 228, 66),
+    RGBColor(0, 0, 0),
+    RGBColor(120, 120, 120),
+    RGBColor(190, 190, 190),
 ];
