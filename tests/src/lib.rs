@@ -4,10 +4,8 @@
 use lbsweep::analysis::section::{Section, SectionRecorder};
 use lbsweep::run::{Spec, Start, trajectory};
 
-/// Largest component difference of two states.
-pub fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}
+/// Largest component difference of two states (the library's own measure).
+pub use lbsweep::analysis::classify::distance as max_diff;
 
 /// Local maxima of α (s, α in rad) after `s_from`, and the end state.
 pub fn alpha_maxima(spec: &Spec, s_from: f64) -> (Vec<(f64, f64)>, [f64; 16]) {

@@ -13,6 +13,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use clap::Args;
+use lbsweep::analysis::classify::distance;
 use lbsweep::model::{Aeroelastic, Switching};
 use lbsweep::ode::{Control, Dense, Observer, Stats, System};
 use lbsweep::run::{Settings, Spec, trajectory};
@@ -59,10 +60,6 @@ fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError
     }
     let (st, y) = last.expect("at least one run");
     Ok((best, st, y))
-}
-
-fn max_diff(a: &[f64; 16], b: &[f64; 16]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 pub fn run(a: BenchArgs) -> Result<(), CliError> {
@@ -127,7 +124,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 st.accepted,
                 st.events,
                 wall / base_wall,
-                max_diff(&y, &y_ref)
+                distance(&y, &y_ref)
             );
         }
     }

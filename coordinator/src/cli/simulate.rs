@@ -132,9 +132,9 @@ impl SimulateArgs {
     }
 }
 
-/// Maps a run failure: bad parameters are the user's (2), an integration failure is
-/// reported with its cause (also 2: it is a property of the requested run, e.g. a
-/// diverging solution), an I/O failure is internal (1).
+/// Maps a run failure to exit code 2: bad parameters are the user's, and an integration
+/// failure (e.g. a diverging solution) is a property of the requested run, reported with its
+/// cause. (I/O failures are mapped where they happen, as internal.)
 pub fn run_error(e: RunError) -> CliError {
     CliError::input(e)
 }

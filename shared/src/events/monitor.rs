@@ -21,16 +21,15 @@ pub struct Monitor {
     g0: [f64; MAX_GUARDS],
 }
 
-/// A located event: the crossings that happen together at `s`.
+/// A located event: the crossings that happen together at `s`, in time order.
 pub struct Found {
     pub s: f64,
-    list: [Crossing; MAX_GUARDS],
-    len: usize,
+    crossings: Vec<Crossing>,
 }
 
 impl Found {
     pub fn crossings(&self) -> &[Crossing] {
-        &self.list[..self.len]
+        &self.crossings
     }
 }
 
@@ -84,27 +83,23 @@ impl Monitor {
             };
             sys.guards(s, yj, &mut cur[..n]);
             st.guard_evals += 1;
-            let mut any = false;
-            let mut found = Found { s: f64::INFINITY, list: [Crossing { s: 0.0, guard: 0, rising: false }; MAX_GUARDS], len: 0 };
+            let mut found: Vec<Crossing> = Vec::new();
             for k in 0..n {
                 let dir = sys.armed(k);
                 if dir.crossed(prev[k], cur[k]) {
-                    any = true;
                     let rising = prev[k] < 0.0;
                     let sk = locate(sys, dense, k, dir, rising, s_prev, prev[k], s, cur[k], st);
-                    found.list[found.len] = Crossing { s: sk, guard: k, rising };
-                    found.len += 1;
+                    found.push(Crossing { s: sk, guard: k, rising });
                 }
             }
-            if any {
-                let first = found.crossings().iter().map(|c| c.s).fold(f64::INFINITY, f64::min);
-                let tol = root_tol(first);
+            if !found.is_empty() {
                 // Keep the crossings simultaneous with the first one, in time order.
-                let mut keep: Vec<Crossing> = found.crossings().iter().copied().filter(|c| c.s <= first + 2.0 * tol).collect();
-                keep.sort_by(|a, b| a.s.total_cmp(&b.s).then(a.guard.cmp(&b.guard)));
-                let mut out = Found { s: keep.last().map_or(first, |c| c.s), list: found.list, len: keep.len() };
-                out.list[..keep.len()].copy_from_slice(&keep);
-                return Some(out);
+                let first = found.iter().map(|c| c.s).fold(f64::INFINITY, f64::min);
+                let tol = root_tol(first);
+                found.retain(|c| c.s <= first + 2.0 * tol);
+                found.sort_by(|a, b| a.s.total_cmp(&b.s).then(a.guard.cmp(&b.guard)));
+                let s = found.last().map_or(first, |c| c.s);
+                return Some(Found { s, crossings: found });
             }
             prev = cur;
             s_prev = s;

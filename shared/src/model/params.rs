@@ -268,17 +268,15 @@ impl Params {
         Ok(Params { mach, table, options: *options, beta, k_alpha, k_q, k_alpha_m, k_q_m, u_star, c })
     }
 
-    /// κ = U*/M in force [D3].
-    pub fn kappa(&self) -> f64 {
-        self.u_star / self.mach
-    }
-}
-
-impl Params {
     /// A short fingerprint of the model (Table 1 and every option; not the Mach number):
     /// results of different models never share one.
     pub fn fingerprint(&self) -> String {
         model_fingerprint(&self.options)
+    }
+
+    /// κ = U*/M in force [D3].
+    pub fn kappa(&self) -> f64 {
+        self.u_star / self.mach
     }
 }
 

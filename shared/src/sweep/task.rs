@@ -244,9 +244,8 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         None => obs.maxima.points.clone(),
     };
     // The α range over the record: step ends and the located extrema (between step ends).
-    let extreme = |rec: &SectionRecorder<16>| rec.points.iter().map(|p| p.1[12]).collect::<Vec<f64>>();
-    let a_max = extreme(&obs.maxima).into_iter().fold(obs.a_max, f64::max);
-    let a_min = extreme(&obs.minima).into_iter().fold(obs.a_min, f64::min);
+    let a_max = obs.maxima.points.iter().map(|p| p.1[12]).fold(obs.a_max, f64::max);
+    let a_min = obs.minima.points.iter().map(|p| p.1[12]).fold(obs.a_min, f64::min);
     let range = if a_max >= a_min { a_max - a_min } else { 0.0 };
     let cfg = &task.classify;
     let (class, period_s) = match &status {
