@@ -10,7 +10,7 @@ use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 mod common;
-use common::{lbsweep, tmp};
+use common::{journal_records, lbsweep, tmp};
 
 /// Writes `toml` into `dir/NAME.toml` and runs it into `dir/out` with extra args.
 fn run_sweep(dir: &Path, name: &str, toml: &str, extra: &[&str]) -> (Output, PathBuf) {
@@ -142,11 +142,7 @@ fn resume_after_a_kill_gives_the_same_tables() {
     let o = lbsweep(&[&args[..], &["--stop-after", "2"]].concat());
     assert_eq!(o.status.code(), Some(1), "the hook stops the run: {}", String::from_utf8_lossy(&o.stderr));
     assert!(!out.join("runs.parquet").exists(), "no tables before the sweep is complete");
-    let journaled = std::fs::read_dir(out.join("journal"))
-        .unwrap()
-        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".bin"))
-        .count();
-    assert_eq!(journaled, 2);
+    assert_eq!(journal_records(&out).len(), 2);
     let o = lbsweep(&args);
     ok(&o);
     assert!(String::from_utf8_lossy(&o.stdout).contains("(2 tasks from the journal)"), "{}", String::from_utf8_lossy(&o.stdout));
@@ -280,17 +276,16 @@ fn plot_inspect_and_a_corrupt_journal_file() {
     ] {
         assert!(text.contains(needle), "inspect output lacks {needle:?}:\n{text}");
     }
-    // A corrupt journal file is reported and its task recomputed; the tables come out the same.
+    // A corrupt journal record is reported and its task recomputed; the tables come out the same.
     let before = deterministic(&r);
-    std::fs::write(out.join("journal").join("task-000003.bin"), b"not a task").unwrap();
+    let rec = journal_records(&out).into_iter().find(|r| r.task == 3).unwrap();
+    let mut bytes = std::fs::read(&rec.segment).unwrap();
+    bytes[rec.offset + rec.len / 2] ^= 0x10;
+    std::fs::write(&rec.segment, &bytes).unwrap();
     let file = d.join("tools.toml");
     let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"]);
     ok(&o);
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("task-000003.bin is unreadable"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("checksum mismatch"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("(5 tasks from the journal)"));
     assert_eq!(deterministic(&read(&out.join("runs.parquet"))), before);
     // plot on a folder that is not a sweep output is an input error.
@@ -330,16 +325,13 @@ fn force_replaces_every_file_of_the_old_sweep() {
     let (o, out) = run_sweep(&d, "k", basins, &[]);
     ok(&o);
     assert!(out.join("basins.parquet").exists());
-    // A journal file that holds another task is reported and that task recomputed.
-    let j = out.join("journal");
-    std::fs::copy(j.join("task-000001.bin"), j.join("task-000000.bin")).unwrap();
+    // A record cut short is dropped and its task recomputed.
+    let last = journal_records(&out).pop().unwrap();
+    let bytes = std::fs::read(&last.segment).unwrap();
+    std::fs::write(&last.segment, &bytes[..last.offset + last.len - 3]).unwrap();
     let o = lbsweep(&["run", d.join("k.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"]);
     ok(&o);
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("task-000000.bin holds another task"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a whole record"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("(3 tasks from the journal)"));
     let file = d.join("k2.toml");
     std::fs::write(&file, SMALL).unwrap();

@@ -7,7 +7,9 @@
 //! [`ode`] + [`events`] (know nothing of aerodynamics) → [`run`] (one trajectory) →
 //! [`analysis`] (sections, classification, attractor ids, Lyapunov, stability) →
 //! [`sweep`] (sweep file → plan → pure tasks → results). [`codec`] is the one place where
-//! values become bytes (journal files, and network messages for remote workers).
+//! values become bytes, [`record`] the one framing of those bytes (journal records and
+//! network messages alike), [`protocol`] the coordinator ⇄ worker messages, and `net`
+//! (feature `net`) the Zenoh session both binaries open.
 
 // `!(x > 0.0)` is written on purpose throughout: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -17,7 +19,11 @@ pub mod codec;
 pub mod error;
 pub mod events;
 pub mod model;
+#[cfg(feature = "net")]
+pub mod net;
 pub mod ode;
+pub mod protocol;
+pub mod record;
 pub mod run;
 pub mod sweep;
 

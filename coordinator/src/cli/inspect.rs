@@ -43,10 +43,36 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
             crate::outln!("  meta {k} = {v}");
         }
     }
-    let journal = a.out.join("journal");
-    if let Ok(rd) = std::fs::read_dir(&journal) {
-        let n = rd.filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().ends_with(".bin")).count();
-        crate::outln!("journal: {n} finished tasks in {}", journal.display());
+    let journal = a.out.join(crate::output::folder::JOURNAL);
+    let segments = crate::sweep::journal::segments(&journal);
+    if !segments.is_empty() {
+        let (mut records, mut bytes, mut damaged) = (0usize, 0u64, 0usize);
+        for (_, p) in &segments {
+            let b = std::fs::read(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+            bytes += b.len() as u64;
+            let mut pos = 0;
+            while pos < b.len() {
+                match lbsweep::record::parse(&b[pos..]) {
+                    Ok((_, _, used)) => {
+                        records += 1;
+                        pos += used;
+                    }
+                    Err(_) => {
+                        damaged += 1;
+                        match lbsweep::record::next_magic(&b, pos + 1) {
+                            Some(n) => pos = n,
+                            None => break,
+                        }
+                    }
+                }
+            }
+        }
+        crate::outln!(
+            "journal: {records} finished tasks in {} segments ({bytes} bytes) in {}{}",
+            segments.len(),
+            journal.display(),
+            if damaged > 0 { format!("; {damaged} damaged records (recomputed by the next run)") } else { String::new() }
+        );
     }
     if a.toml
         && let Some(t) = toml

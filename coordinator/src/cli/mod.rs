@@ -63,6 +63,15 @@ pub enum CliError {
     Internal(String),
 }
 
+impl From<crate::sweep::error::SweepError> for CliError {
+    fn from(e: crate::sweep::error::SweepError) -> Self {
+        match e {
+            crate::sweep::error::SweepError::Input(m) => CliError::Input(m),
+            crate::sweep::error::SweepError::Internal(m) => CliError::Internal(m),
+        }
+    }
+}
+
 impl CliError {
     pub fn input(e: impl std::fmt::Display) -> Self {
         CliError::Input(e.to_string())

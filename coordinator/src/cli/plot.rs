@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::CliError;
+use crate::output::folder::OutputFolder;
 use crate::sweep::figures;
 
 #[derive(Debug, Args)]
@@ -14,10 +15,8 @@ pub struct PlotArgs {
 }
 
 pub fn run(a: PlotArgs) -> Result<(), CliError> {
-    if !a.out.is_dir() {
-        return Err(CliError::Input(format!("{} is not a folder", a.out.display())));
-    }
-    let drawn = figures::draw_all(&a.out)?;
+    let folder = OutputFolder::existing(&a.out)?;
+    let drawn = figures::draw_all(&folder)?;
     crate::outln!("drew {} in {}", drawn.join(", "), a.out.display());
     Ok(())
 }

@@ -1,18 +1,19 @@
 //! `lbsweep run SWEEP.toml`: a sweep in local mode — parse and check the file (nothing is
-//! written if it is bad), plan it, resume from the journal, run the missing tasks on
-//! rayon, write the Parquet tables and draw the figures.
+//! written if it is bad), plan it, resume from the journal, compute the missing tasks on
+//! local threads through the scheduler, write the Parquet tables and draw the figures.
 
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use clap::Args;
-use lbsweep::sweep::{Plan, SweepSpec};
 
 use super::CliError;
-use crate::sweep::{figures, journal::Journal, local, tables};
+use crate::sweep::{local, session};
 
 #[derive(Debug, Args)]
-#[command(after_help = "Sweep files are documented in sweeps/README.md. Example: lbsweep run sweeps/quick.toml")]
+#[command(after_help = "Sweep files are documented in sweeps/README.md. Example: lbsweep run sweeps/quick.toml. \
+                  The output folder is locked while a sweep writes it; a folder holding another sweep's results \
+                  is refused unless --force, which removes only what lbsweep wrote there.")]
 pub struct RunArgs {
     /// The sweep file (TOML).
     pub sweep: PathBuf,
@@ -22,7 +23,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Replace the results of a different sweep found in the output folder.
+    /// Replace the results of a different sweep found in the output folder (only files
+    /// lbsweep wrote there are removed; the manifest in OUT/journal lists them).
     #[arg(long)]
     pub force: bool,
     /// Skip the figures.
@@ -33,72 +35,58 @@ pub struct RunArgs {
     pub stop_after: Option<usize>,
 }
 
+pub fn threads_or_all(threads: Option<usize>, flag: &str) -> Result<usize, CliError> {
+    match threads {
+        Some(0) => Err(CliError::Input(format!("{flag} must be >= 1"))),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
+    }
+}
+
 pub fn run(a: RunArgs) -> Result<(), CliError> {
-    let file = a.sweep.display().to_string();
-    let text = std::fs::read_to_string(&a.sweep).map_err(|e| CliError::Input(format!("{file}: {e}")))?;
-    let spec = SweepSpec::parse(&text, &file).map_err(CliError::input)?;
-    let plan = Plan::new(&spec);
-    let threads = match a.threads {
-        Some(0) => return Err(CliError::Input("--threads must be >= 1".into())),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-    };
-    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
-    std::fs::create_dir_all(&out).map_err(|e| CliError::Input(format!("cannot create {}: {e}", out.display())))?;
-    let journal = Journal::open(&out, &plan, a.force)?;
-    let (mut results, warnings) = journal.load(&plan);
-    for w in warnings {
+    let spec = session::read_spec(&a.sweep)?;
+    let threads = threads_or_all(a.threads, "--threads")?;
+    let out = a.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    // Local threads never freeze apart from the process: the lease only matters remotely.
+    let p = session::prepare(spec, &out, a.force, Duration::from_secs(3600 * 24 * 365), a.stop_after)?;
+    for w in &p.warnings {
         eprintln!("warning: {w}");
     }
-    let done: std::collections::HashSet<u64> = results.iter().map(|r| r.id).collect();
-    let pending: Vec<_> = plan.tasks.iter().filter(|t| !done.contains(&t.id)).collect();
-    let pending_runs: usize = pending.iter().map(|t| t.runs.len()).sum();
     crate::outln!(
         "sweep {}: {}, {} runs in {} tasks ({} tasks from the journal), {} threads",
-        spec.name,
-        spec.kind.name(),
-        plan.runs,
-        plan.tasks.len(),
-        done.len(),
+        p.spec.name,
+        p.spec.kind.name(),
+        p.scheduler.plan.runs,
+        p.scheduler.plan.tasks.len(),
+        p.from_journal,
         threads
     );
     let t0 = Instant::now();
-    let fresh = local::run(&pending, threads, &journal, plan.runs - pending_runs, plan.runs, a.stop_after)?;
+    let handle = local::spawn(p.scheduler.clone(), threads)?;
+    let waited = p.scheduler.wait();
+    let _ = handle.join();
+    waited?;
     let wall = t0.elapsed().as_secs_f64();
-    results.extend(fresh);
-    results.sort_by_key(|r| r.id);
-
-    let assembled = tables::assemble(&plan, &results, spec.classify.attractor_tolerance);
-    let written = tables::write(&out, &spec, &plan, &assembled)?;
-    let mut figs = Vec::new();
-    if spec.output.plots && !a.no_plots {
-        figs = figures::draw_all(&out)?;
-    }
-    summary(&assembled, pending_runs, wall, threads);
+    let f = session::finish(&p, !a.no_plots)?;
+    summary(&f, p.pending_runs, wall, &format!("{threads} threads"));
     crate::outln!(
         "wrote {}: {}.parquet{}",
         out.display(),
-        written.join(".parquet, "),
-        if figs.is_empty() { String::new() } else { format!("; figures {}", figs.join(", ")) }
+        f.tables.join(".parquet, "),
+        if f.figures.is_empty() { String::new() } else { format!("; figures {}", f.figures.join(", ")) }
     );
-    let bad = assembled.results.iter().filter(|r| matches!(r.status, lbsweep::sweep::RunStatus::Failed(_))).count();
-    if bad > 0 {
-        return Err(CliError::Internal(format!("{bad} runs failed (see the status column of runs.parquet)")));
+    if f.failed_runs > 0 {
+        return Err(CliError::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
     }
     Ok(())
 }
 
-fn summary(a: &tables::Assembled, ran: usize, wall: f64, threads: usize) {
-    let mut classes: std::collections::BTreeMap<String, usize> = Default::default();
-    for r in &a.results {
-        *classes.entry(r.class.name()).or_default() += 1;
-    }
-    let rhs: u64 = a.results.iter().map(|r| r.stats.rhs_evals).sum();
-    let ids: std::collections::BTreeSet<u64> = a.ids.iter().flatten().copied().collect();
-    crate::outln!("classes: {}", classes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", "));
-    crate::outln!("attractors: {} distinct ids; rhs_evals {rhs}", ids.len());
+/// The summary lines (classes, attractors, cost) scripts read.
+pub fn summary(f: &session::Finished, ran: usize, wall: f64, on: &str) {
+    crate::outln!("classes: {}", f.classes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", "));
+    crate::outln!("attractors: {} distinct ids; rhs_evals {}", f.attractors, f.rhs_evals);
     let rate = if wall > 0.0 { ran as f64 / wall } else { f64::NAN };
-    crate::outln!("computed {ran} runs in {wall:.2} s on {threads} threads");
+    crate::outln!("computed {ran} runs in {wall:.2} s on {on}");
     crate::outln!("wall_s = {wall:.3}");
     crate::outln!("runs_per_s = {rate:.1}");
 }

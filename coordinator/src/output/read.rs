@@ -74,3 +74,16 @@ impl ReadTable {
         Ok(self.column::<StringArray>(name)?.iter().flat_map(|a| (0..a.len()).map(|i| a.value(i).to_string())).collect())
     }
 }
+
+/// The key–value metadata of a Parquet file, from its footer alone (no data is read).
+pub fn key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, String> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let p = path.display().to_string();
+    let file = File::open(path).map_err(|e| format!("{p}: {e}"))?;
+    let r = SerializedFileReader::new(file).map_err(|e| format!("{p}: not a readable Parquet file ({e})"))?;
+    Ok(r.metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| kv.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
+        .unwrap_or_default())
+}

@@ -9,18 +9,19 @@ use std::path::Path;
 
 use lbsweep::model::table1::Table1Row;
 
-use crate::cli::CliError;
+use super::error::SweepError;
+use crate::output::folder::OutputFolder;
 use crate::output::read::ReadTable;
 use crate::plot::{Figure, PALETTE, Series};
 
-fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, CliError> {
+fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, SweepError> {
     let p = out.join(format!("{name}.parquet"));
-    if p.exists() { ReadTable::open(&p).map(Some).map_err(CliError::Input) } else { Ok(None) }
+    if p.exists() { ReadTable::open(&p).map(Some).map_err(SweepError::Input) } else { Ok(None) }
 }
 
 /// A table that is not what lbsweep writes is the user's input problem (exit 2).
-fn bad(e: String) -> CliError {
-    CliError::Input(e)
+fn bad(e: String) -> SweepError {
+    SweepError::Input(e)
 }
 
 fn color(k: usize) -> plotters::style::RGBColor {
@@ -32,10 +33,18 @@ fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
     groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true }).collect()
 }
 
+/// The path stem of figure `stem` (its .png and .svg recorded in the manifest first).
+fn claim(folder: &OutputFolder, stem: &str) -> Result<std::path::PathBuf, SweepError> {
+    folder.claim(&format!("{stem}.png"))?;
+    folder.claim(&format!("{stem}.svg"))?;
+    Ok(folder.path.join(stem))
+}
+
 /// Draws every figure the folder's tables allow; returns the file stems written.
-pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
+pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
+    let out: &Path = &folder.path;
     let runs = open(out, "runs")?
-        .ok_or_else(|| CliError::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
+        .ok_or_else(|| SweepError::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
     let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
     let run_ids = runs.u64("run_id").map_err(bad)?;
     let types = runs.str("attractor_type").map_err(bad)?;
@@ -66,14 +75,14 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
             series: scatter(g),
             ..Figure::default()
         }
-        .save(&out.join("bifurcation"))
-        .map_err(CliError::Internal)?;
+        .save(&claim(folder, "bifurcation")?)
+        .map_err(SweepError::Internal)?;
         drawn.push("bifurcation".into());
     }
 
     if let Some(b) = open(out, "basins")? {
         if b.schema.fields().len() < 4 {
-            return Err(CliError::Input(format!("{}: not a basins table (fewer than 4 columns)", b.path)));
+            return Err(SweepError::Input(format!("{}: not a basins table (fewer than 4 columns)", b.path)));
         }
         let (xn, yn) = (b.schema.field(2).name().clone(), b.schema.field(3).name().clone());
         let (x, y, att, ty) = (
@@ -97,8 +106,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
             series: scatter(g),
             ..Figure::default()
         }
-        .save(&out.join("basins"))
-        .map_err(CliError::Internal)?;
+        .save(&claim(folder, "basins")?)
+        .map_err(SweepError::Internal)?;
         drawn.push("basins".into());
     }
 
@@ -118,8 +127,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
                 series: scatter(g),
                 ..Figure::default()
             }
-            .save(&out.join("poincare"))
-            .map_err(CliError::Internal)?;
+            .save(&claim(folder, "poincare")?)
+            .map_err(SweepError::Internal)?;
             drawn.push("poincare".into());
         }
     }
@@ -141,7 +150,7 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
         for (id, (phase, hist)) in per {
             let label = label_of(id);
             let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
-            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| CliError::Input(e.to_string()))?;
+            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| SweepError::Input(e.to_string()))?;
             let stem = label.replace([' ', '/'], "_");
             Figure {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
@@ -151,8 +160,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
                 vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
                 hlines: vec![(0.7, "x10 = 0.7".into())],
             }
-            .save(&out.join(format!("phase_{stem}")))
-            .map_err(CliError::Internal)?;
+            .save(&claim(folder, &format!("phase_{stem}"))?)
+            .map_err(SweepError::Internal)?;
             Figure {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
@@ -160,8 +169,8 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
                 series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false }],
                 ..Figure::default()
             }
-            .save(&out.join(format!("alpha_{stem}")))
-            .map_err(CliError::Internal)?;
+            .save(&claim(folder, &format!("alpha_{stem}"))?)
+            .map_err(SweepError::Internal)?;
             drawn.push(format!("phase_{stem}"));
             drawn.push(format!("alpha_{stem}"));
         }

@@ -1,108 +1,272 @@
-//! The journal: `OUT/journal/task-NNNNNN.bin`, one file per finished task (its
-//! [`TaskResult`], encoded by `lbsweep::codec`), written atomically as each task
-//! completes, plus `OUT/journal/plan` holding the plan's fingerprint.
+//! The journal: what makes a sweep resumable and its results trustworthy.
 //!
-//! Re-running the same sweep into the same folder loads the finished tasks and computes
-//! only the missing ones; a journal of a different plan is refused (unless `--force`), so
-//! results of two sweeps never mix. A journal file that does not decode, or that holds
-//! another task, is reported and recomputed.
+//! `OUT/journal/seg-NNNNNN.lbj` are append-only segment files of checksummed records
+//! (`lbsweep::record`: header with format version, plan and model fingerprints, length,
+//! CRC-32C; body the task's `TaskResult`). One record per finished task, appended and
+//! fsynced before the task counts as done; a coordinator appends the bytes a remote worker
+//! sent, unchanged, once they passed the same checks. Each process writes its own new
+//! segment (never appending after a tail that may be torn), rolling over at
+//! [`SEGMENT_BYTES`]; a million runs make a few hundred MB in a few dozen files, not a
+//! million files.
+//!
+//! Reading back, every record is checked: a torn last record (a kill or power cut during
+//! the append) is dropped, a damaged record (checksum, header) is reported and skipped by
+//! scanning to the next record's magic, a record of another plan or of a different build
+//! of the model is reported; the tasks concerned are recomputed. A segment found damaged
+//! has its sound records copied into the current segment (fsynced) before it is removed,
+//! so the damage is reported once.
 
-use std::fs;
+use std::collections::BTreeMap;
+use std::fs::{self, File, OpenOptions};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use lbsweep::codec;
+use lbsweep::protocol::model_fingerprint;
+use lbsweep::record::{self, Expect, RecordKind};
 use lbsweep::sweep::{Plan, TaskResult};
 
-use crate::cli::CliError;
+use super::error::SweepError;
+use crate::output::folder::sync_dir;
 
-pub struct Journal {
-    dir: PathBuf,
+/// A segment rolls over past this size.
+pub const SEGMENT_BYTES: u64 = 64 << 20;
+
+fn segment_name(n: u64) -> String {
+    format!("seg-{n:06}.lbj")
 }
 
-fn io(what: &str, path: &Path, e: std::io::Error) -> CliError {
-    CliError::Internal(format!("{what} {}: {e}", path.display()))
+fn segment_number(p: &Path) -> Option<u64> {
+    p.file_name()?.to_str()?.strip_prefix("seg-")?.strip_suffix(".lbj")?.parse().ok()
 }
 
-/// Removes a replaced sweep's journal, tables and figures (nothing of it may mix with the
-/// new sweep's output, even if the new run is interrupted).
-fn clear(out: &Path, dir: &Path) -> Result<(), CliError> {
-    if dir.exists() {
-        fs::remove_dir_all(dir).map_err(|e| io("clearing", dir, e))?;
+/// The journal's segment files, in order.
+pub fn segments(dir: &Path) -> Vec<(u64, PathBuf)> {
+    let mut s: Vec<(u64, PathBuf)> = fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter_map(|e| segment_number(&e.path()).map(|n| (n, e.path())))
+        .collect();
+    s.sort();
+    s
+}
+
+/// What reading a journal found.
+pub struct Loaded {
+    /// Finished tasks by id (the first sound record of each).
+    pub results: BTreeMap<u64, TaskResult>,
+    /// Damage and foreign records, one line each.
+    pub warnings: Vec<String>,
+    /// Segments with damage, and the sound records they still hold.
+    damaged: Vec<(PathBuf, Vec<Vec<u8>>)>,
+}
+
+/// Checks a record's bytes as a finished task of `plan`: the framing, this plan and this
+/// build, a body that decodes, and a task of the plan whose runs it holds. The one check
+/// for journal records and for results from the network.
+pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResult, String> {
+    let expect = Expect { kind: RecordKind::TaskResult, plan: Some(plan_fp), model: Some(model_fingerprint()) };
+    let (_, r): (_, TaskResult) = record::decode_one(bytes, &expect).map_err(|e| e.to_string())?;
+    let task =
+        plan.tasks.get(r.id as usize).filter(|t| t.id == r.id).ok_or_else(|| format!("task {} is not in the plan", r.id))?;
+    if r.runs.len() != task.runs.len() || r.runs.iter().zip(&task.runs).any(|(a, b)| a.run_id != b.run_id) {
+        return Err(format!("the result of task {} does not hold that task's runs", r.id));
     }
-    let rd = fs::read_dir(out).map_err(|e| io("reading", out, e))?;
-    for e in rd.filter_map(|e| e.ok()) {
-        let p = e.path();
-        if p.extension().is_some_and(|x| x == "parquet" || x == "png" || x == "svg") {
-            fs::remove_file(&p).map_err(|e| io("removing", &p, e))?;
-        }
-    }
-    Ok(())
+    Ok(r)
 }
 
-impl Journal {
-    /// Opens (creating) the journal of `out` for `plan`. A journal of another plan is an
-    /// input error unless `force`, which clears it.
-    pub fn open(out: &Path, plan: &Plan, force: bool) -> Result<Journal, CliError> {
-        let dir = out.join("journal");
-        let stamp = dir.join("plan");
-        let fp = plan.fingerprint();
-        let old = fs::read_to_string(&stamp).ok().map(|s| s.trim().to_string());
-        let has_tasks = fs::read_dir(&dir)
-            .map(|rd| rd.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().ends_with(".bin")))
-            .unwrap_or(false);
-        let foreign = match &old {
-            Some(o) => o != &fp,
-            // Task files without a stamp: their plan is unknown, so they are not trusted.
-            None => has_tasks,
+/// Reads every segment of `dir` for `plan`.
+pub fn load(dir: &Path, plan: &Plan) -> Loaded {
+    let fp = plan.fingerprint_u64();
+    let mut out = Loaded { results: BTreeMap::new(), warnings: Vec::new(), damaged: Vec::new() };
+    for (_, path) in segments(dir) {
+        let name = path.display().to_string();
+        let bytes = match fs::read(&path) {
+            Ok(b) => b,
+            Err(e) => {
+                out.warnings.push(format!("{name}: unreadable ({e}); its tasks will be recomputed"));
+                continue;
+            }
         };
-        if foreign {
-            if !force {
-                let what = old.map(|o| format!("plan {o} vs {fp}")).unwrap_or_else(|| "an unstamped journal".into());
-                return Err(CliError::Input(format!(
-                    "{} holds results of a different sweep ({what}); use --force to replace them, or choose another --out",
-                    out.display()
-                )));
-            }
-            clear(out, &dir)?;
-        }
-        fs::create_dir_all(&dir).map_err(|e| io("creating", &dir, e))?;
-        fs::write(&stamp, format!("{fp}\n")).map_err(|e| io("writing", &stamp, e))?;
-        Ok(Journal { dir })
-    }
-
-    fn path(&self, id: u64) -> PathBuf {
-        self.dir.join(format!("task-{id:06}.bin"))
-    }
-
-    /// Finished tasks of `plan` found in the journal (in task order), with warnings for
-    /// files that were unreadable and will be recomputed.
-    pub fn load(&self, plan: &Plan) -> (Vec<TaskResult>, Vec<String>) {
-        let mut done = Vec::new();
-        let mut warnings = Vec::new();
-        for t in &plan.tasks {
-            let p = self.path(t.id);
-            let Ok(bytes) = fs::read(&p) else { continue };
-            match codec::decode::<TaskResult>(&bytes) {
-                Ok(r)
-                    if r.id == t.id
-                        && r.runs.len() == t.runs.len()
-                        && r.runs.iter().zip(&t.runs).all(|(a, b)| a.run_id == b.run_id) =>
-                {
-                    done.push(r)
+        let mut sound = Vec::new();
+        let mut damage = false;
+        let mut pos = 0;
+        while pos < bytes.len() {
+            match record::parse(&bytes[pos..]) {
+                Ok((_, _, used)) => {
+                    let rec = &bytes[pos..pos + used];
+                    match check_result(rec, plan, fp) {
+                        Ok(r) => {
+                            sound.push(rec.to_vec());
+                            out.results.entry(r.id).or_insert(r);
+                        }
+                        Err(e) => {
+                            damage = true;
+                            out.warnings.push(format!("{name}: record at byte {pos} refused ({e}); its task will be recomputed"));
+                        }
+                    }
+                    pos += used;
                 }
-                Ok(_) => warnings.push(format!("{} holds another task; recomputing it", p.display())),
-                Err(e) => warnings.push(format!("{} is unreadable ({e}); recomputing it", p.display())),
+                Err(e) => {
+                    damage = true;
+                    match record::next_magic(&bytes, pos + 1) {
+                        Some(next) => {
+                            out.warnings.push(format!(
+                                "{name}: damaged record at byte {pos} ({e}); skipped {} bytes, its task will be recomputed",
+                                next - pos
+                            ));
+                            pos = next;
+                        }
+                        None => {
+                            out.warnings.push(format!(
+                                "{name}: {} bytes at the end are not a whole record ({e}), dropped (an interrupted write)",
+                                bytes.len() - pos
+                            ));
+                            break;
+                        }
+                    }
+                }
             }
         }
-        (done, warnings)
+        if damage {
+            out.damaged.push((path, sound));
+        }
+    }
+    out
+}
+
+/// Appends records to this process's segment.
+pub struct Writer {
+    dir: PathBuf,
+    next: u64,
+    current: Option<(File, PathBuf, u64)>,
+}
+
+impl Writer {
+    /// A writer for `dir`; its first segment is created on the first append (a resume that
+    /// computes nothing leaves no empty file).
+    pub fn new(dir: &Path) -> Writer {
+        let next = segments(dir).last().map_or(1, |(n, _)| n + 1);
+        Writer { dir: dir.to_path_buf(), next, current: None }
     }
 
-    /// Records a finished task (temp file + rename: a kill never leaves half a file).
-    pub fn write(&self, r: &TaskResult) -> Result<(), CliError> {
-        let bytes = codec::encode(r).map_err(CliError::internal)?;
-        let p = self.path(r.id);
-        let tmp = p.with_extension("tmp");
-        fs::write(&tmp, &bytes).map_err(|e| io("writing", &tmp, e))?;
-        fs::rename(&tmp, &p).map_err(|e| io("renaming", &p, e))
+    fn segment(&mut self) -> Result<&mut (File, PathBuf, u64), SweepError> {
+        if self.current.as_ref().is_some_and(|c| c.2 >= SEGMENT_BYTES) {
+            self.current = None;
+        }
+        if self.current.is_none() {
+            let p = self.dir.join(segment_name(self.next));
+            self.next += 1;
+            let f = OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| SweepError::io("creating", &p, e))?;
+            sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))?;
+            self.current = Some((f, p, 0));
+        }
+        Ok(self.current.as_mut().expect("just set"))
+    }
+
+    /// Appends one record durably: when this returns Ok, the record survives a power cut.
+    pub fn append(&mut self, rec: &[u8]) -> Result<(), SweepError> {
+        let (f, p, len) = self.segment()?;
+        f.write_all(rec).and_then(|_| f.sync_data()).map_err(|e| SweepError::io("writing", p, e))?;
+        *len += rec.len() as u64;
+        Ok(())
+    }
+
+    /// Moves the sound records of damaged segments into the current segment, then removes
+    /// the damaged files (in that order: a crash in between leaves duplicates, which load
+    /// ignores, never a loss).
+    pub fn compact(&mut self, loaded: &mut Loaded) -> Result<(), SweepError> {
+        for (path, sound) in std::mem::take(&mut loaded.damaged) {
+            for rec in &sound {
+                self.append(rec)?;
+            }
+            fs::remove_file(&path).map_err(|e| SweepError::io("removing", &path, e))?;
+        }
+        sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lbsweep::sweep::{Plan, SweepSpec, execute};
+
+    fn plan() -> Plan {
+        let spec = SweepSpec::parse(
+            "[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\nmach_values = [0.31, 0.315, 0.32]\nchunk = 1\n",
+            "t.toml",
+        )
+        .unwrap();
+        Plan::new(&spec)
+    }
+
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("lbsweep-journal-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn records(plan: &Plan) -> Vec<Vec<u8>> {
+        let fp = plan.fingerprint_u64();
+        plan.tasks.iter().map(|t| record::encode(RecordKind::TaskResult, fp, model_fingerprint(), &execute(t)).unwrap()).collect()
+    }
+
+    #[test]
+    fn a_torn_tail_and_a_flipped_byte_lose_only_their_own_task() {
+        let (p, d) = (plan(), dir("damage"));
+        let recs = records(&p);
+        let mut w = Writer::new(&d);
+        for r in &recs {
+            w.append(r).unwrap();
+        }
+        let seg = segments(&d)[0].1.clone();
+        let mut bytes = fs::read(&seg).unwrap();
+        // A byte flipped inside the middle record's body, and the last record torn.
+        let mid = recs[0].len() + record::HEADER_BYTES + 10;
+        bytes[mid] ^= 0x40;
+        bytes.truncate(bytes.len() - 5);
+        fs::write(&seg, &bytes).unwrap();
+        let mut l = load(&d, &p);
+        assert_eq!(l.results.keys().copied().collect::<Vec<_>>(), vec![0], "{:?}", l.warnings);
+        assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
+        assert!(l.warnings[0].contains("checksum"), "{:?}", l.warnings);
+        assert!(l.warnings[1].contains("not a whole record"), "{:?}", l.warnings);
+        // Compaction keeps the sound record and drops the damage: read again, no warnings.
+        let mut w = Writer::new(&d);
+        w.compact(&mut l).unwrap();
+        let again = load(&d, &p);
+        assert!(again.warnings.is_empty(), "{:?}", again.warnings);
+        assert_eq!(again.results.len(), 1);
+        assert_eq!(again.results[&0], l.results[&0]);
+    }
+
+    #[test]
+    fn records_of_another_plan_or_task_are_refused() {
+        let (p, d) = (plan(), dir("foreign"));
+        let recs = records(&p);
+        let mut w = Writer::new(&d);
+        // Another plan's fingerprint on a sound record.
+        let other = record::encode(RecordKind::TaskResult, 42, model_fingerprint(), &execute(&p.tasks[0])).unwrap();
+        w.append(&other).unwrap();
+        // A result claiming a task id the plan does not have.
+        let mut bogus = execute(&p.tasks[1]);
+        bogus.id = 99;
+        w.append(&record::encode(RecordKind::TaskResult, p.fingerprint_u64(), model_fingerprint(), &bogus).unwrap()).unwrap();
+        w.append(&recs[2]).unwrap();
+        let l = load(&d, &p);
+        assert_eq!(l.results.keys().copied().collect::<Vec<_>>(), vec![2]);
+        assert!(l.warnings[0].contains("another sweep"), "{:?}", l.warnings);
+        assert!(l.warnings[1].contains("not in the plan"), "{:?}", l.warnings);
+    }
+
+    #[test]
+    fn segments_roll_over_and_each_process_writes_its_own() {
+        let (p, d) = (plan(), dir("segments"));
+        let recs = records(&p);
+        Writer::new(&d).append(&recs[0]).unwrap();
+        Writer::new(&d).append(&recs[1]).unwrap();
+        assert_eq!(segments(&d).iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+        assert_eq!(load(&d, &p).results.len(), 2);
     }
 }

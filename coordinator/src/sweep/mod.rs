@@ -1,8 +1,12 @@
-//! Running a sweep in this process: the journal that makes runs resumable ([`journal`]),
-//! the rayon executor ([`local`]), the Parquet tables assembled from task results
-//! ([`tables`]) and the figures drawn from those tables ([`figures`]).
+//! Running a sweep: the [`session`] from file to figures, the [`scheduler`] that leases
+//! tasks to whatever computes them (the local executor [`local`], Zenoh workers through
+//! [`serve`]), the [`journal`] that makes runs resumable, the Parquet tables assembled from
+//! the journal ([`tables`]) and the figures drawn from those tables ([`figures`]).
 
+pub mod error;
 pub mod figures;
 pub mod journal;
 pub mod local;
+pub mod scheduler;
+pub mod session;
 pub mod tables;

@@ -4,15 +4,14 @@
 //! `sweeps/README.md`. Every file carries the sweep TOML, the model fingerprint and the
 //! lbsweep version in its key–value metadata.
 
-use std::path::Path;
-
 use lbsweep::analysis::attractors::{assign_ids, attractor_type};
 use lbsweep::model::params::model_fingerprint;
 use lbsweep::model::{Guard, Switching};
 use lbsweep::sweep::spec::Kind;
 use lbsweep::sweep::{Plan, RunResult, RunSpec, StartSpec, SweepSpec, TaskResult};
 
-use crate::cli::CliError;
+use super::error::SweepError;
+use crate::output::folder::OutputFolder;
 use crate::output::table::{Column, Table};
 
 /// The runs of a sweep joined with their specs, in run-id order, and their attractor ids.
@@ -51,11 +50,14 @@ fn states(t: &mut Table, rows: &[[f64; 16]]) {
     }
 }
 
-/// Writes every table the spec asks for into `out`.
-pub fn write(out: &Path, spec: &SweepSpec, plan: &Plan, a: &Assembled) -> Result<Vec<String>, CliError> {
+/// Writes every table the spec asks for into `out` (each recorded in the folder's manifest
+/// first), then removes tables an earlier run of lbsweep left there that this sweep does
+/// not write. Returns the table names written.
+pub fn write(out: &OutputFolder, spec: &SweepSpec, plan: &Plan, a: &Assembled) -> Result<Vec<String>, SweepError> {
     let mut written = Vec::new();
-    let mut put = |name: &str, t: Table| -> Result<(), CliError> {
-        with_meta(t, spec, plan).write(&out.join(format!("{name}.parquet"))).map_err(CliError::internal)?;
+    let mut put = |name: &str, t: Table| -> Result<(), SweepError> {
+        let path = out.claim(&format!("{name}.parquet"))?;
+        with_meta(t, spec, plan).write(&path).map_err(SweepError::internal)?;
         written.push(name.to_string());
         Ok(())
     };
@@ -78,6 +80,7 @@ pub fn write(out: &Path, spec: &SweepSpec, plan: &Plan, a: &Assembled) -> Result
     if a.results.iter().any(|r| !r.trajectory.is_empty()) {
         put("trajectories", trajectories_table(a))?;
     }
+    out.retire_tables(&written.iter().map(|n| format!("{n}.parquet")).collect::<Vec<_>>())?;
     Ok(written)
 }
 

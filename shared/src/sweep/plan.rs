@@ -145,8 +145,13 @@ impl Plan {
     /// A fingerprint of the plan (tasks and this build's version): a different sweep in
     /// the same output folder has a different one.
     pub fn fingerprint(&self) -> String {
+        format!("{:016x}", self.fingerprint_u64())
+    }
+
+    /// The fingerprint as the number journal records and messages carry.
+    pub fn fingerprint_u64(&self) -> u64 {
         let bytes = crate::codec::encode(&self.tasks).expect("plans encode");
-        crate::codec::fingerprint(&[bytes.as_slice(), env!("CARGO_PKG_VERSION").as_bytes()].concat())
+        crate::codec::fnv1a(&[bytes.as_slice(), env!("CARGO_PKG_VERSION").as_bytes()].concat())
     }
 }
 

@@ -1,0 +1,454 @@
+//! The seam between a sweep and whatever computes it: the scheduler hands out tasks on
+//! leases and receives results, from the local rayon executor ([`super::local`]) and from
+//! Zenoh workers ([`super::serve`]) alike, so the journal, the tables and the figures have
+//! one path whatever computed them.
+//!
+//! A task is pending → leased (worker, deadline) → done. A result is journaled (fsynced)
+//! before its task counts as done; a result for a task already done is acknowledged and
+//! dropped (at-least-once delivery: a slow worker finishing a re-leased task). A lease
+//! returns to pending when its worker vanishes ([`Scheduler::worker_gone`]) or its deadline
+//! passes without a renewal ([`Scheduler::expire`]). A task that fails on three different
+//! workers — or three times in all, so that a deterministic failure cannot loop — is
+//! journaled as failed rows carrying the error, and the sweep still finishes.
+
+use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lbsweep::protocol::{Ack, model_fingerprint};
+use lbsweep::record::{self, RecordKind};
+use lbsweep::sweep::{Plan, Task, failed_result};
+
+use super::error::SweepError;
+use super::journal::{Writer, check_result};
+
+/// Attempts after which a failing task is written as failed rows.
+pub const MAX_FAILURES: usize = 3;
+
+/// What a lease request gets.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Leased {
+    /// Compute the task with this index in the plan.
+    Task(usize),
+    /// Every pending task is leased; ask again.
+    Wait,
+    /// Nothing left to compute (or the sweep stopped): exit.
+    Done,
+}
+
+#[derive(Debug, Clone)]
+struct Lease {
+    worker: String,
+    deadline: Instant,
+}
+
+/// What the scheduler knows of one worker (for the progress line, the status and the
+/// summary).
+#[derive(Debug, Clone, Default)]
+pub struct WorkerStats {
+    pub tasks: u64,
+    pub runs: u64,
+    pub host: String,
+    pub threads: u32,
+    pub alive: bool,
+}
+
+#[derive(Default)]
+struct State {
+    pending: VecDeque<usize>,
+    leased: HashMap<usize, Lease>,
+    done: Vec<bool>,
+    done_tasks: usize,
+    done_runs: usize,
+    /// Failed attempts per task: (worker, error).
+    failures: HashMap<usize, Vec<(String, String)>>,
+    workers: BTreeMap<String, WorkerStats>,
+    released: u64,
+    duplicates: u64,
+    rejected: u64,
+    failed_tasks: u64,
+    /// Tasks finished by this process (for the `--stop-after` test hook).
+    finished_here: usize,
+    stop_after: Option<usize>,
+    /// A journal write failed: the sweep cannot go on.
+    fatal: Option<String>,
+}
+
+impl State {
+    fn finished(&self) -> bool {
+        self.done_tasks == self.done.len() || self.fatal.is_some() || self.stop_after.is_some_and(|n| self.finished_here >= n)
+    }
+}
+
+/// Figures for the summary and the status key.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    pub done_runs: usize,
+    pub total_runs: usize,
+    pub done_tasks: usize,
+    pub total_tasks: usize,
+    pub leased: usize,
+    pub released: u64,
+    pub duplicates: u64,
+    pub rejected: u64,
+    pub failed_tasks: u64,
+    pub workers: BTreeMap<String, WorkerStats>,
+    pub elapsed_s: f64,
+    /// Runs computed by this process's session (not from the journal).
+    pub session_runs: usize,
+}
+
+/// The scheduler of one sweep.
+pub struct Scheduler {
+    pub plan: Arc<Plan>,
+    pub plan_fp: u64,
+    pub lease_time: Duration,
+    state: Mutex<State>,
+    changed: Condvar,
+    journal: Mutex<Writer>,
+    bar: ProgressBar,
+    started: Instant,
+    runs_at_start: usize,
+}
+
+impl Scheduler {
+    /// A scheduler for `plan` whose tasks `done` (by index) are in the journal already.
+    pub fn new(plan: Arc<Plan>, done: &[u64], journal: Writer, lease_time: Duration, stop_after: Option<usize>) -> Scheduler {
+        let n = plan.tasks.len();
+        let mut st = State { done: vec![false; n], stop_after, ..State::default() };
+        for &id in done {
+            let i = id as usize;
+            if i < n && !st.done[i] {
+                st.done[i] = true;
+                st.done_tasks += 1;
+                st.done_runs += plan.tasks[i].runs.len();
+            }
+        }
+        st.pending = (0..n).filter(|i| !st.done[*i]).collect();
+        let bar = ProgressBar::with_draw_target(Some(plan.runs as u64), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} runs {per_sec} eta {eta}")
+                .expect("static template")
+                .progress_chars("=> "),
+        );
+        bar.set_message("sweep");
+        bar.set_position(st.done_runs as u64);
+        bar.reset_eta();
+        let runs_at_start = st.done_runs;
+        Scheduler {
+            plan_fp: plan.fingerprint_u64(),
+            plan,
+            lease_time,
+            state: Mutex::new(st),
+            changed: Condvar::new(),
+            journal: Mutex::new(journal),
+            bar,
+            started: Instant::now(),
+            runs_at_start,
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state.lock().expect("scheduler state")
+    }
+
+    /// Leases the next pending task to `worker`.
+    pub fn lease(&self, worker: &str) -> Leased {
+        let mut st = self.lock();
+        self.expire_locked(&mut st);
+        if st.finished() {
+            return Leased::Done;
+        }
+        match st.pending.pop_front() {
+            Some(i) => {
+                st.leased.insert(i, Lease { worker: worker.to_string(), deadline: Instant::now() + self.lease_time });
+                st.workers.entry(worker.to_string()).or_default().alive = true;
+                Leased::Task(i)
+            }
+            None => Leased::Wait,
+        }
+    }
+
+    /// Like [`Scheduler::lease`], but waits up to `wait` for a task to become free.
+    pub fn lease_wait(&self, worker: &str, wait: Duration) -> Leased {
+        let until = Instant::now() + wait;
+        loop {
+            match self.lease(worker) {
+                Leased::Wait => {}
+                other => return other,
+            }
+            let now = Instant::now();
+            if now >= until {
+                return Leased::Wait;
+            }
+            let st = self.lock();
+            // Wake at the earliest lease deadline too: an expired lease frees a task.
+            let next_deadline = st.leased.values().map(|l| l.deadline).min().unwrap_or(until).min(until);
+            let dt = next_deadline.saturating_duration_since(now).max(Duration::from_millis(1));
+            let _ = self.changed.wait_timeout(st, dt).expect("scheduler state");
+        }
+    }
+
+    /// Registers a worker's details (for the status).
+    pub fn hello(&self, worker: &str, host: &str, threads: u32) {
+        let mut st = self.lock();
+        let w = st.workers.entry(worker.to_string()).or_default();
+        w.alive = true;
+        w.host = host.to_string();
+        w.threads = threads;
+    }
+
+    /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own.
+    pub fn renew(&self, worker: &str, tasks: &[u64]) -> Vec<u64> {
+        let mut st = self.lock();
+        let deadline = Instant::now() + self.lease_time;
+        let mut lost = Vec::new();
+        for &t in tasks {
+            match st.leased.get_mut(&(t as usize)) {
+                Some(l) if l.worker == worker => l.deadline = deadline,
+                _ => lost.push(t),
+            }
+        }
+        lost
+    }
+
+    /// Accepts a result record from `worker`: checked (framing, plan, model, task), then
+    /// journaled. The record's bytes are appended unchanged.
+    pub fn complete(&self, worker: &str, rec: &[u8]) -> Ack {
+        let result = match check_result(rec, &self.plan, self.plan_fp) {
+            Ok(r) => r,
+            Err(e) => {
+                self.lock().rejected += 1;
+                return Ack::Rejected(e);
+            }
+        };
+        let i = result.id as usize;
+        let mut st = self.lock();
+        if st.done[i] {
+            st.duplicates += 1;
+            return Ack::Duplicate;
+        }
+        if st.fatal.is_some() {
+            return Ack::Rejected("the coordinator cannot journal results".into());
+        }
+        // Journaled under the state lock: a result is done exactly when it is on disk.
+        if let Err(e) = self.journal.lock().expect("journal").append(rec) {
+            st.fatal = Some(e.to_string());
+            self.changed.notify_all();
+            return Ack::Rejected(format!("the coordinator cannot journal results: {e}"));
+        }
+        self.mark_done(&mut st, i, worker);
+        Ack::Accepted
+    }
+
+    fn mark_done(&self, st: &mut State, i: usize, worker: &str) {
+        let runs = self.plan.tasks[i].runs.len();
+        st.done[i] = true;
+        st.done_tasks += 1;
+        st.done_runs += runs;
+        st.finished_here += 1;
+        st.leased.remove(&i);
+        st.pending.retain(|p| *p != i);
+        let w = st.workers.entry(worker.to_string()).or_default();
+        w.tasks += 1;
+        w.runs += runs as u64;
+        self.bar.inc(runs as u64);
+        self.bar.set_message(format!("sweep, {} workers", st.workers.values().filter(|w| w.alive).count()));
+        self.changed.notify_all();
+    }
+
+    /// Records that task `task` failed on `worker`. After [`MAX_FAILURES`] (different
+    /// workers, or in all) it is journaled as failed rows; before, it is leased again.
+    pub fn fail(&self, worker: &str, task: u64, error: &str) -> Ack {
+        let i = task as usize;
+        let mut st = self.lock();
+        if i >= st.done.len() {
+            st.rejected += 1;
+            return Ack::Rejected(format!("task {task} is not in the plan"));
+        }
+        if st.done[i] {
+            return Ack::Duplicate;
+        }
+        if st.leased.get(&i).is_some_and(|l| l.worker == worker) {
+            st.leased.remove(&i);
+        }
+        let attempts = st.failures.entry(i).or_default();
+        attempts.push((worker.to_string(), error.to_string()));
+        let mut distinct: Vec<&str> = attempts.iter().map(|a| a.0.as_str()).collect();
+        distinct.sort();
+        distinct.dedup();
+        if distinct.len() >= MAX_FAILURES || attempts.len() >= MAX_FAILURES {
+            let why = format!("failed on {} workers: {}", distinct.len(), attempts.last().map(|a| a.1.as_str()).unwrap_or(""));
+            let rec = record::encode(
+                RecordKind::TaskResult,
+                self.plan_fp,
+                model_fingerprint(),
+                &failed_result(&self.plan.tasks[i], &why),
+            )
+            .expect("results encode");
+            if let Err(e) = self.journal.lock().expect("journal").append(&rec) {
+                st.fatal = Some(e.to_string());
+                self.changed.notify_all();
+                return Ack::Rejected(e.to_string());
+            }
+            st.failed_tasks += 1;
+            self.mark_done(&mut st, i, worker);
+        } else if !st.leased.contains_key(&i) && !st.pending.contains(&i) {
+            st.pending.push_front(i);
+            self.changed.notify_all();
+        }
+        Ack::Accepted
+    }
+
+    /// A worker vanished (its liveliness token is gone): its leases return to pending now.
+    pub fn worker_gone(&self, worker: &str) {
+        let mut st = self.lock();
+        let mine: Vec<usize> = st.leased.iter().filter(|(_, l)| l.worker == worker).map(|(i, _)| *i).collect();
+        for i in mine.into_iter().rev() {
+            st.leased.remove(&i);
+            st.pending.push_front(i);
+            st.released += 1;
+        }
+        if let Some(w) = st.workers.get_mut(worker) {
+            w.alive = false;
+        }
+        self.changed.notify_all();
+    }
+
+    /// Returns leases past their deadline to pending.
+    pub fn expire(&self) {
+        let mut st = self.lock();
+        self.expire_locked(&mut st);
+    }
+
+    fn expire_locked(&self, st: &mut State) {
+        let now = Instant::now();
+        let late: Vec<usize> = st.leased.iter().filter(|(_, l)| l.deadline <= now).map(|(i, _)| *i).collect();
+        if late.is_empty() {
+            return;
+        }
+        for i in late.into_iter().rev() {
+            st.leased.remove(&i);
+            st.pending.push_front(i);
+            st.released += 1;
+        }
+        self.changed.notify_all();
+    }
+
+    /// Counts a message that was refused before it reached the scheduler (malformed,
+    /// another sweep, other code).
+    pub fn count_rejected(&self) {
+        self.lock().rejected += 1;
+    }
+
+    /// Blocks until every task is done, the journal failed, or the test hook's count was
+    /// reached. Err if the sweep cannot complete.
+    pub fn wait(&self) -> Result<(), SweepError> {
+        let mut st = self.lock();
+        while !st.finished() {
+            st = self.changed.wait_timeout(st, Duration::from_millis(200)).expect("scheduler state").0;
+            self.expire_locked(&mut st);
+        }
+        self.bar.finish_and_clear();
+        if let Some(e) = &st.fatal {
+            return Err(SweepError::Internal(format!("the journal cannot be written, the sweep stops: {e}")));
+        }
+        if st.done_tasks < st.done.len() {
+            return Err(SweepError::Internal(format!(
+                "stopped after {} tasks (--stop-after); run the same command again to resume",
+                st.finished_here
+            )));
+        }
+        Ok(())
+    }
+
+    /// True once nothing more will be handed out.
+    pub fn finished(&self) -> bool {
+        self.lock().finished()
+    }
+
+    /// The task with index `i`.
+    pub fn task(&self, i: usize) -> &Task {
+        &self.plan.tasks[i]
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        let st = self.lock();
+        Snapshot {
+            done_runs: st.done_runs,
+            total_runs: self.plan.runs,
+            done_tasks: st.done_tasks,
+            total_tasks: st.done.len(),
+            leased: st.leased.len(),
+            released: st.released,
+            duplicates: st.duplicates,
+            rejected: st.rejected,
+            failed_tasks: st.failed_tasks,
+            workers: st.workers.clone(),
+            elapsed_s: self.started.elapsed().as_secs_f64(),
+            session_runs: st.done_runs - self.runs_at_start,
+        }
+    }
+}
+
+impl Snapshot {
+    /// Runs per second computed in this session, and the seconds left at that rate.
+    pub fn rate_and_eta(&self) -> (f64, Option<f64>) {
+        let rate = if self.elapsed_s > 0.0 { self.session_runs as f64 / self.elapsed_s } else { 0.0 };
+        let left = (self.total_runs - self.done_runs) as f64;
+        (rate, (rate > 0.0).then(|| left / rate))
+    }
+
+    /// The status as JSON (the `status` key; documented in the README).
+    pub fn to_json(&self, sweep: &str) -> String {
+        let (rate, eta) = self.rate_and_eta();
+        let workers: Vec<String> = self
+            .workers
+            .iter()
+            .filter(|(_, w)| w.alive)
+            .map(|(id, w)| {
+                format!(
+                    "{{\"id\":{},\"host\":{},\"threads\":{},\"tasks\":{},\"runs\":{}}}",
+                    json_str(id),
+                    json_str(&w.host),
+                    w.threads,
+                    w.tasks,
+                    w.runs
+                )
+            })
+            .collect();
+        format!(
+            "{{\"sweep\":{},\"runs_done\":{},\"runs_total\":{},\"tasks_done\":{},\"tasks_total\":{},\"leased\":{},\"rate_runs_per_s\":{:.3},\"eta_s\":{},\"released\":{},\"duplicates\":{},\"rejected\":{},\"failed_tasks\":{},\"workers\":[{}]}}",
+            json_str(sweep),
+            self.done_runs,
+            self.total_runs,
+            self.done_tasks,
+            self.total_tasks,
+            self.leased,
+            rate,
+            eta.map(|e| format!("{e:.1}")).unwrap_or_else(|| "null".into()),
+            self.released,
+            self.duplicates,
+            self.rejected,
+            self.failed_tasks,
+            workers.join(",")
+        )
+    }
+}
+
+/// A JSON string literal.
+fn json_str(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}

@@ -1,0 +1,108 @@
+//! One sweep from file to figures, whatever computes it: [`prepare`] parses and plans the
+//! sweep (nothing is written if the file is bad), opens and locks the output folder,
+//! reads the journal and builds the [`Scheduler`]; the caller attaches executors (local
+//! threads, Zenoh workers) and waits; [`finish`] reads the finished tasks back from the
+//! journal — the single path from results to tables — and writes the tables and figures.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+use lbsweep::sweep::{Plan, SweepSpec};
+
+use super::error::SweepError;
+use super::journal::{self, Writer};
+use super::scheduler::Scheduler;
+use super::{figures, tables};
+use crate::output::folder::OutputFolder;
+
+/// A sweep ready to compute.
+pub struct Prepared {
+    pub spec: SweepSpec,
+    pub folder: OutputFolder,
+    pub scheduler: Arc<Scheduler>,
+    /// Tasks found in the journal.
+    pub from_journal: usize,
+    /// Runs still to compute.
+    pub pending_runs: usize,
+    pub warnings: Vec<String>,
+}
+
+/// Where a sweep's output goes by default: out/NAME.
+pub fn default_out(spec: &SweepSpec) -> PathBuf {
+    PathBuf::from("out").join(&spec.name)
+}
+
+/// Reads and checks a sweep file.
+pub fn read_spec(path: &Path) -> Result<SweepSpec, SweepError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| SweepError::Input(format!("{file}: {e}")))?;
+    SweepSpec::parse(&text, &file).map_err(SweepError::input)
+}
+
+/// Plans `spec`, opens `out` (locked; another plan's results refused unless `force`) and
+/// loads its journal.
+pub fn prepare(
+    spec: SweepSpec,
+    out: &Path,
+    force: bool,
+    lease_time: Duration,
+    stop_after: Option<usize>,
+) -> Result<Prepared, SweepError> {
+    let plan = Plan::new(&spec);
+    let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), force)?;
+    let dir = folder.journal_dir();
+    let mut loaded = journal::load(&dir, &plan);
+    warnings.append(&mut loaded.warnings);
+    let mut writer = Writer::new(&dir);
+    writer.compact(&mut loaded)?;
+    let done: Vec<u64> = loaded.results.keys().copied().collect();
+    let from_journal = done.len();
+    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.results.contains_key(&t.id)).map(|t| t.runs.len()).sum();
+    drop(loaded);
+    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), &done, writer, lease_time, stop_after));
+    Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
+}
+
+/// What a finished sweep wrote.
+pub struct Finished {
+    pub tables: Vec<String>,
+    pub figures: Vec<String>,
+    /// Class counts, attractor ids, RHS evaluations, failed runs.
+    pub classes: Vec<(String, usize)>,
+    pub attractors: usize,
+    pub rhs_evals: u64,
+    pub failed_runs: usize,
+}
+
+/// Reads the sweep's results from its journal and writes the tables and (if `plots`) the
+/// figures.
+pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
+    let plan = &p.scheduler.plan;
+    let loaded = journal::load(&p.folder.journal_dir(), plan);
+    if loaded.results.len() != plan.tasks.len() {
+        return Err(SweepError::Internal(format!(
+            "the journal holds {} of {} tasks after the sweep: {}",
+            loaded.results.len(),
+            plan.tasks.len(),
+            loaded.warnings.join("; ")
+        )));
+    }
+    let results: Vec<_> = loaded.results.into_values().collect();
+    let assembled = tables::assemble(plan, &results, p.spec.classify.attractor_tolerance);
+    let written = tables::write(&p.folder, &p.spec, plan, &assembled)?;
+    let figs = if plots && p.spec.output.plots { figures::draw_all(&p.folder)? } else { Vec::new() };
+    let mut classes: std::collections::BTreeMap<String, usize> = Default::default();
+    for r in &assembled.results {
+        *classes.entry(r.class.name()).or_default() += 1;
+    }
+    let ids: std::collections::BTreeSet<u64> = assembled.ids.iter().flatten().copied().collect();
+    Ok(Finished {
+        tables: written,
+        figures: figs,
+        classes: classes.into_iter().collect(),
+        attractors: ids.len(),
+        rhs_evals: assembled.results.iter().map(|r| r.stats.rhs_evals).sum(),
+        failed_runs: assembled.results.iter().filter(|r| matches!(r.status, lbsweep::sweep::RunStatus::Failed(_))).count(),
+    })
+}

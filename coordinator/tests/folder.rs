@@ -1,0 +1,237 @@
+//! The output folder and the journal never lose or corrupt a user's data (issue: output
+//! folders and the journal): `--force` removes only what lbsweep wrote; tables of another
+//! sweep, or without a journal, are refused; every kind of journal damage is detected and
+//! recomputed, giving tables identical to an undisturbed run; one writer per folder; bad
+//! output paths are input errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use arrow_array::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+mod common;
+use common::{Guard, journal_records, lbsweep, tmp};
+
+const SMALL: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 8 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
+
+fn write_sweep(dir: &Path, name: &str, toml: &str) -> PathBuf {
+    let f = dir.join(format!("{name}.toml"));
+    std::fs::write(&f, toml).unwrap();
+    f
+}
+
+fn run(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "2"];
+    args.extend_from_slice(extra);
+    lbsweep(&args)
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read(path: &Path) -> RecordBatch {
+    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 20).build().unwrap();
+    let batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
+    arrow_select_concat(batches)
+}
+
+fn arrow_select_concat(mut b: Vec<RecordBatch>) -> RecordBatch {
+    assert_eq!(b.len(), 1, "test tables fit one batch");
+    b.pop().unwrap()
+}
+
+fn deterministic(b: &RecordBatch) -> RecordBatch {
+    let keep: Vec<usize> =
+        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
+    b.project(&keep).unwrap()
+}
+
+fn tables_equal(a: &Path, b: &Path) {
+    for t in ["runs", "maxima", "poincare", "events"] {
+        assert_eq!(
+            deterministic(&read(&a.join(format!("{t}.parquet")))),
+            deterministic(&read(&b.join(format!("{t}.parquet")))),
+            "{t}.parquet differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn force_removes_only_what_lbsweep_wrote() {
+    let d = tmp("force-user-files");
+    let out = d.join("out");
+    ok(&run(&write_sweep(&d, "a", SMALL), &out, &[]));
+    // The user's files beside the results: a copy of an lbsweep table under their own
+    // name, and figures of their own.
+    std::fs::copy(out.join("runs.parquet"), out.join("my_analysis.parquet")).unwrap();
+    std::fs::write(out.join("thesis_fig.png"), b"\x89PNG user figure").unwrap();
+    std::fs::write(out.join("thesis_fig.svg"), b"<svg/>").unwrap();
+    let other = SMALL.replace("points = 8", "points = 3");
+    let b = write_sweep(&d, "b", &other);
+    let o = run(&b, &out, &[]);
+    assert_eq!(o.status.code(), Some(2), "another sweep is refused: {}", stderr(&o));
+    let o = run(&b, &out, &["--force"]);
+    ok(&o);
+    for f in ["my_analysis.parquet", "thesis_fig.png", "thesis_fig.svg"] {
+        assert!(out.join(f).exists(), "--force removed the user's {f}");
+        assert!(stderr(&o).contains(f), "the warning names {f}: {}", stderr(&o));
+    }
+    assert_eq!(read(&out.join("runs.parquet")).num_rows(), 3, "the new sweep's table");
+    // The user's copy of the old table is not taken for a stale result: a resume is fine.
+    ok(&run(&b, &out, &[]));
+}
+
+#[test]
+fn tables_without_a_journal_or_of_another_plan_are_refused() {
+    let d = tmp("stale-tables");
+    // A simulate folder: events.parquet and trajectory.parquet, no journal.
+    let out = d.join("out");
+    ok(&lbsweep(&[
+        "simulate",
+        "--mach",
+        "0.325",
+        "--alpha0",
+        "0.3",
+        "--xi0",
+        "0.1",
+        "--span",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let f = write_sweep(&d, "a", SMALL);
+    let o = run(&f, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("without a journal") && stderr(&o).contains("events.parquet"), "{}", stderr(&o));
+    assert_eq!(stderr(&o).lines().count(), 1, "one line: {}", stderr(&o));
+    ok(&run(&f, &out, &["--force", "--no-plots"]));
+    assert!(!out.join("trajectory.parquet").exists(), "a stale lbsweep table does not survive --force");
+    // Its plan's tables: a sweep that drops the events table removes the old events.parquet.
+    let fewer = SMALL.replace(", \"events\"]", "]");
+    let g = write_sweep(&d, "a", &fewer);
+    ok(&run(&g, &out, &["--force", "--no-plots"]));
+    assert!(!out.join("events.parquet").exists(), "a table this sweep does not write must not survive");
+    // A journal of this plan beside tables of another plan: refused.
+    let other = d.join("other");
+    ok(&run(&write_sweep(&d, "c", SMALL), &other, &["--no-plots"]));
+    std::fs::copy(other.join("maxima.parquet"), out.join("maxima.parquet")).unwrap();
+    let o = run(&g, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("tables of another plan: maxima.parquet"), "{}", stderr(&o));
+}
+
+/// Each kind of damage to the journal of a finished sweep; the resumed sweep must report
+/// it, recompute what it lost, and give tables identical to the undisturbed run.
+#[test]
+fn every_kind_of_journal_damage_is_detected_and_recomputed() {
+    let d = tmp("journal-damage");
+    let f = write_sweep(&d, "s", SMALL);
+    let clean = d.join("clean");
+    ok(&run(&f, &clean, &["--no-plots"]));
+    let recs = journal_records(&clean);
+    assert_eq!(recs.len(), 8);
+    type Damage = fn(&mut Vec<u8>, &[common::JournalRecord]);
+    let cases: [(&str, Damage, &str); 7] = [
+        ("body-flip", |b, r| b[r[3].offset + r[3].len - 7] ^= 0x01, "checksum mismatch"),
+        ("header-length", |b, r| b[r[2].offset + 24] ^= 0x04, "damaged record"),
+        ("magic", |b, r| b[r[5].offset] = b'X', "damaged record"),
+        ("torn-tail", |b, r| b.truncate(r[7].offset + 40), "not a whole record"),
+        ("garbage-tail", |b, _| b.extend_from_slice(b"LBSR\x01\x00garbage after the last record"), "not a whole record"),
+        ("zeroed-middle", |b, r| b[r[1].offset..r[1].offset + r[1].len].fill(0), "damaged record"),
+        ("empty-segment", |b, _| b.clear(), ""),
+    ];
+    for (name, damage, says) in cases {
+        let out = d.join(name);
+        let _ = std::fs::remove_dir_all(&out);
+        copy_dir(&clean, &out);
+        let seg = out.join("journal").join(recs[0].segment.file_name().unwrap());
+        let mut bytes = std::fs::read(&seg).unwrap();
+        damage(&mut bytes, &recs);
+        std::fs::write(&seg, &bytes).unwrap();
+        let o = run(&f, &out, &["--no-plots"]);
+        ok(&o);
+        assert!(stderr(&o).contains(says), "{name}: expected {says:?} in: {}", stderr(&o));
+        tables_equal(&clean, &out);
+        // Reported once: the damaged segment was compacted.
+        let again = run(&f, &out, &["--no-plots"]);
+        ok(&again);
+        assert!(!stderr(&again).contains("warning"), "{name}: damage reported again: {}", stderr(&again));
+        assert!(String::from_utf8_lossy(&again.stdout).contains("(8 tasks from the journal)"), "{name}");
+    }
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let p = e.path();
+        if p.is_dir() {
+            copy_dir(&p, &to.join(e.file_name()));
+        } else {
+            std::fs::copy(&p, to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_second_writer_is_refused_naming_the_holder() {
+    let d = tmp("lock");
+    let long = "[run]\ntransient = 20000.0\nrecord = 2000.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 40 }\nchunk = 1\n";
+    let f = write_sweep(&d, "long", long);
+    let out = d.join("out");
+    let mut first = Guard::spawn(
+        Command::new(env!("CARGO_BIN_EXE_lbsweep"))
+            .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "1", "--no-plots"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null()),
+    );
+    // Wait until the first run holds the lock (its PID is in the lock file).
+    let lock = out.join(".lbsweep.lock");
+    let pid = first.pid().to_string();
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&lock).map(|s| s.trim() != pid).unwrap_or(true) {
+        assert!(t0.elapsed().as_secs() < 30, "the first run never took the lock");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = run(&f, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("in use by another lbsweep (pid {pid})")), "{}", stderr(&o));
+    let o = lbsweep(&["plot", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "plot waits its turn too: {}", stderr(&o));
+    first.signal("-9");
+    first.wait_secs(10);
+    // The OS released the killed holder's lock: the same command resumes.
+    let o = run(&f, &out, &["--no-plots", "--stop-after", "1"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}
+
+#[test]
+fn output_paths_that_cannot_be_folders_are_input_errors() {
+    let d = tmp("bad-out");
+    let f = write_sweep(&d, "s", SMALL);
+    let file = d.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let o = run(&f, &file, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is a file; the output must be a folder"), "{}", stderr(&o));
+    // A folder nobody can write into (even root: /proc takes no new files).
+    let o = run(&f, Path::new("/proc"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("error: cannot write to the output folder /proc"), "{}", stderr(&o));
+    assert_eq!(stderr(&o).lines().count(), 1);
+}

@@ -1,0 +1,203 @@
+//! The Zenoh session both binaries open (feature `net`): the coordinator as a router that
+//! listens, workers and `lbsweep status` as clients that connect, with explicit endpoints
+//! and no multicast scouting (a star topology that needs no multicast on the network), and
+//! one request/reply helper over the record framing.
+//!
+//! A user's JSON5 file (`--zenoh-config`) is read first, so TLS and user/password
+//! authentication are configured the Zenoh way; lbsweep then sets only what its topology
+//! needs (mode, endpoints given on the command line, scouting off unless the file turns
+//! multicast on). Facts this relies on were checked with zenoh 1.10 (../shared/DESIGN.md):
+//! `scouting/delay` > 0 makes a router's `open` sleep; a client's `connect/timeout_ms` = 0
+//! fails at once when the coordinator is not up yet; zenoh reports refused credentials
+//! only as "Unable to connect", so [`probe_refused`] tells the user what likely happened.
+
+use std::path::Path;
+use std::time::Duration;
+
+use zenoh::query::{ConsolidationMode, QueryTarget};
+use zenoh::{Config, Session, Wait};
+
+use crate::record::{self, Expect, RecordKind};
+
+/// A network set-up that failed, with its cause.
+#[derive(Debug, thiserror::Error)]
+pub enum NetError {
+    #[error("zenoh config {path}: {message}")]
+    ConfigFile { path: String, message: String },
+    #[error("zenoh config key {key}: {message}")]
+    ConfigKey { key: String, message: String },
+    #[error("endpoint {0:?} is not of the form tcp/HOST:PORT or tls/HOST:PORT")]
+    Endpoint(String),
+    #[error("{0}")]
+    Open(String),
+    #[error("query {key}: {message}")]
+    Query { key: String, message: String },
+    #[error("reply to {key}: {source}")]
+    Reply { key: String, source: record::RecordError },
+}
+
+fn set(c: &mut Config, key: &str, json5: &str) -> Result<(), NetError> {
+    c.insert_json5(key, json5).map_err(|e| NetError::ConfigKey { key: key.into(), message: e.to_string() })
+}
+
+fn base(file: Option<&Path>) -> Result<(Config, bool), NetError> {
+    match file {
+        None => Ok((Config::default(), false)),
+        Some(p) => {
+            let c = Config::from_file(p)
+                .map_err(|e| NetError::ConfigFile { path: p.display().to_string(), message: e.to_string() })?;
+            // Multicast scouting stays off unless the user's file asks for it.
+            let multicast = c.get_json("scouting/multicast/enabled").map(|v| v.trim() == "true").unwrap_or(false);
+            Ok((c, multicast))
+        }
+    }
+}
+
+/// Checks endpoints of the form `PROTO/HOST:PORT` (tcp or tls), so a typo is named here and
+/// not as zenoh's generic failure.
+pub fn check_endpoint(e: &str) -> Result<(), NetError> {
+    let ok = e.split_once('/').is_some_and(|(proto, addr)| {
+        matches!(proto, "tcp" | "tls")
+            && addr.rsplit_once(':').is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok())
+    });
+    if ok { Ok(()) } else { Err(NetError::Endpoint(e.to_string())) }
+}
+
+fn json_list(items: &[String]) -> String {
+    let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
+    format!("[{}]", quoted.join(","))
+}
+
+fn no_scouting(c: &mut Config, multicast: bool) -> Result<(), NetError> {
+    if !multicast {
+        set(c, "scouting/multicast/enabled", "false")?;
+    }
+    set(c, "scouting/gossip/enabled", "false")?;
+    set(c, "scouting/delay", "0")
+}
+
+/// The coordinator's config: a router listening on `listen` (empty: the file's, or the
+/// default `tcp/127.0.0.1:7447`).
+pub fn router_config(listen: &[String], file: Option<&Path>) -> Result<Config, NetError> {
+    let (mut c, multicast) = base(file)?;
+    set(&mut c, "mode", "\"router\"")?;
+    for e in listen {
+        check_endpoint(e)?;
+    }
+    if !listen.is_empty() {
+        set(&mut c, "listen/endpoints", &json_list(listen))?;
+    } else if file.is_none() {
+        set(&mut c, "listen/endpoints", "[\"tcp/127.0.0.1:7447\"]")?;
+    }
+    no_scouting(&mut c, multicast)?;
+    Ok(c)
+}
+
+/// A client's config: connect to `connect`, one attempt of `timeout` (the caller retries
+/// with back-off), announcing a transport lease of `lease` (how fast the router notices a
+/// frozen client).
+pub fn client_config(connect: &[String], file: Option<&Path>, timeout: Duration, lease: Duration) -> Result<Config, NetError> {
+    let (mut c, multicast) = base(file)?;
+    set(&mut c, "mode", "\"client\"")?;
+    for e in connect {
+        check_endpoint(e)?;
+    }
+    if !connect.is_empty() {
+        set(&mut c, "connect/endpoints", &json_list(connect))?;
+    }
+    set(&mut c, "connect/timeout_ms", &timeout.as_millis().to_string())?;
+    set(&mut c, "transport/link/tx/lease", &lease.as_millis().to_string())?;
+    no_scouting(&mut c, multicast)?;
+    Ok(c)
+}
+
+/// The endpoints a config listens on or connects to (for messages).
+pub fn endpoints(c: &Config, key: &str) -> Vec<String> {
+    c.get_json(key).ok().and_then(|j| parse_string_list(&j)).unwrap_or_default()
+}
+
+fn parse_string_list(json: &str) -> Option<Vec<String>> {
+    let inner = json.trim().strip_prefix('[')?.strip_suffix(']')?;
+    Some(inner.split(',').map(|s| s.trim().trim_matches('"').to_string()).filter(|s| !s.is_empty()).collect())
+}
+
+/// Opens a session.
+pub fn open(c: Config) -> Result<Session, NetError> {
+    zenoh::open(c).wait().map_err(|e| NetError::Open(e.to_string()))
+}
+
+/// After a failed `open`: is some endpoint reachable by TCP at all? If so the coordinator
+/// is there and refused the session — most likely wrong user/password or TLS settings,
+/// which zenoh reports only as "Unable to connect".
+pub fn probe_refused(connect: &[String]) -> Option<String> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    connect.iter().find_map(|e| {
+        let addr = e.split_once('/')?.1;
+        let sa = addr.to_socket_addrs().ok()?.next()?;
+        TcpStream::connect_timeout(&sa, Duration::from_millis(500)).ok().map(|_| e.clone())
+    })
+}
+
+/// Logging: zenoh's `tracing` events to stderr (stdout carries lbsweep's own lines), at
+/// `warn` unless `RUST_LOG` says otherwise.
+pub fn init_logging() {
+    use tracing_subscriber::EnvFilter;
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_target(true).try_init();
+}
+
+/// Sends one query carrying `payload` to the single coordinator queryable at `selector`
+/// and returns the bytes of its one reply, checked against `expect`.
+pub fn request(
+    session: &Session,
+    selector: &str,
+    payload: Vec<u8>,
+    timeout: Duration,
+    expect: &Expect,
+) -> Result<(record::Header, Vec<u8>), NetError> {
+    let q = |message: String| NetError::Query { key: selector.to_string(), message };
+    let replies = session
+        .get(selector)
+        .payload(payload)
+        .target(QueryTarget::BestMatching)
+        .consolidation(ConsolidationMode::None)
+        .timeout(timeout)
+        .wait()
+        .map_err(|e| q(e.to_string()))?;
+    let reply = replies.recv().map_err(|_| q("no reply (is the coordinator up?)".into()))?;
+    match reply.result() {
+        Ok(sample) => {
+            let bytes = sample.payload().to_bytes().into_owned();
+            let (h, body, _) = record::parse(&bytes).map_err(|source| NetError::Reply { key: selector.into(), source })?;
+            expect.check(&h).map_err(|source| NetError::Reply { key: selector.into(), source })?;
+            Ok((h, body.to_vec()))
+        }
+        Err(e) => Err(q(e.payload().try_to_string().map(|s| s.into_owned()).unwrap_or_else(|_| "error reply".into()))),
+    }
+}
+
+/// Decodes a reply body of [`request`].
+pub fn decode<T: serde::de::DeserializeOwned>(selector: &str, body: &[u8]) -> Result<T, NetError> {
+    crate::codec::decode(body).map_err(|e| NetError::Reply { key: selector.into(), source: e.into() })
+}
+
+/// Frames a message for [`request`].
+pub fn frame<T: serde::Serialize>(kind: RecordKind, plan: u64, value: &T) -> Vec<u8> {
+    record::encode(kind, plan, crate::protocol::model_fingerprint(), value).expect("protocol messages encode")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn endpoints_are_checked_and_listed() {
+        assert!(check_endpoint("tcp/127.0.0.1:7447").is_ok());
+        assert!(check_endpoint("tls/localhost:7448").is_ok());
+        for bad in ["127.0.0.1:7447", "udp/1.2.3.4:1", "tcp/:7447", "tcp/host:99999", "tcp/host"] {
+            assert!(check_endpoint(bad).is_err(), "{bad}");
+        }
+        let c = router_config(&["tcp/127.0.0.1:7999".into()], None).unwrap();
+        assert_eq!(endpoints(&c, "listen/endpoints"), vec!["tcp/127.0.0.1:7999".to_string()]);
+    }
+}

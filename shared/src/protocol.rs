@@ -1,0 +1,160 @@
+//! The coordinator ⇄ worker protocol: message bodies, key expressions and the identity of
+//! the code. Every message is a [`crate::record`] (header with format version, plan and
+//! model fingerprints, length and CRC-32C), so a message from other code, of another
+//! sweep, truncated or damaged is told apart and refused with its reason; no transport
+//! type appears here (the Zenoh session lives in `net`, behind the `net` feature).
+//!
+//! Work is pulled:
+//!
+//! 1. `lbsweep/<sweep>/lease`: a worker's query carries a [`LeaseRequest`]; the reply is a
+//!    [`LeaseReply`]: a task with its lease, `Wait` (held briefly by the coordinator first,
+//!    so idle workers do not spin), `Done`, or `Refused` with the reason.
+//! 2. `lbsweep/<sweep>/renew`: while it computes, a worker renews its leases ([`Renew`])
+//!    every third of the lease; a frozen worker stops renewing and its task is re-leased.
+//! 3. `lbsweep/<sweep>/result`: the query's payload is the task's result record
+//!    (kind `TaskResult`, the journal's own record); the reply is the [`Ack`]. At least
+//!    once: a duplicate (a slow worker finishing a re-leased task) is acknowledged and
+//!    dropped.
+//! 4. `lbsweep/<sweep>/fail`: a [`Failure`] (the task panicked on this worker).
+//! 5. `lbsweep/<sweep>/status`: JSON progress, for `lbsweep status` and any Zenoh client.
+//! 6. `lbsweep/workers/<id>`: each worker's liveliness token; its disappearance (a killed
+//!    worker) returns the worker's leases to pending at once.
+//!
+//! The worker's id travels in the selector (`?worker=ID`): Zenoh's stable API does not
+//! say who sent a query.
+
+use serde::{Deserialize, Serialize};
+
+use crate::record::{Expect, RecordKind};
+use crate::sweep::Task;
+
+/// Protocol version: the record format's version (one number for bytes on disk and on
+/// the wire).
+pub const PROTOCOL_VERSION: u16 = crate::record::FORMAT_VERSION;
+
+/// Fingerprint of the code that computes results: a hash of the library's source
+/// (build.rs). Two builds agree on it exactly when they integrate and classify the same
+/// way, so results of different builds never mix.
+pub fn model_fingerprint() -> u64 {
+    u64::from_str_radix(env!("LBSWEEP_SOURCE_HASH"), 16).expect("build.rs writes 16 hex digits")
+}
+
+/// The prefix of every key.
+pub const ROOT: &str = "lbsweep";
+
+/// A sweep name as one key-expression chunk: characters Zenoh gives meaning to
+/// (`/ * $ ? #`), and anything outside `[A-Za-z0-9_.-]`, become `_`.
+pub fn key_chunk(name: &str) -> String {
+    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || "_.-".contains(c) { c } else { '_' }).collect();
+    if s.is_empty() { "_".into() } else { s }
+}
+
+/// The key expressions of one sweep (`sweep` = "*" for a worker that takes any sweep).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Keys {
+    pub lease: String,
+    pub renew: String,
+    pub result: String,
+    pub fail: String,
+    pub status: String,
+}
+
+impl Keys {
+    pub fn for_sweep(sweep: &str) -> Keys {
+        let s = if sweep == "*" { "*".to_string() } else { key_chunk(sweep) };
+        let k = |leaf: &str| format!("{ROOT}/{s}/{leaf}");
+        Keys { lease: k("lease"), renew: k("renew"), result: k("result"), fail: k("fail"), status: k("status") }
+    }
+}
+
+/// Liveliness token key of a worker, and the expression matching all of them.
+pub fn worker_token(worker: &str) -> String {
+    format!("{ROOT}/workers/{}", key_chunk(worker))
+}
+pub const WORKER_TOKENS: &str = "lbsweep/workers/*";
+
+/// A worker asks for work.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeaseRequest {
+    pub worker: String,
+    /// Threads of the worker (for the status).
+    pub threads: u32,
+    pub host: String,
+}
+
+/// The coordinator's answer to a lease request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum LeaseReply {
+    /// Compute this task; renew the lease every `lease_ms / 3`.
+    Task { sweep: String, lease_ms: u64, task: Box<Task> },
+    /// Nothing to lease now (every pending task is leased); ask again.
+    Wait { retry_ms: u64 },
+    /// The sweep is complete: exit.
+    Done,
+    /// This worker may not take part (other code, another protocol, another sweep).
+    Refused(String),
+}
+
+/// A worker renews the leases of the tasks it is computing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Renew {
+    pub worker: String,
+    pub tasks: Vec<u64>,
+}
+
+/// The tasks among a [`Renew`]'s that are no longer this worker's (re-leased or done):
+/// the worker may finish them, but its results will likely be duplicates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RenewReply {
+    pub lost: Vec<u64>,
+}
+
+/// A task failed on a worker (a panic in the model code: results are never partial).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    pub worker: String,
+    pub task: u64,
+    pub error: String,
+}
+
+/// The coordinator's answer to a result or a failure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Ack {
+    /// Journaled.
+    Accepted,
+    /// Already done; dropped.
+    Duplicate,
+    /// Not accepted (the reason); the worker logs it and goes on.
+    Rejected(String),
+}
+
+/// What a coordinator expects of a worker's message of `kind`: this code, and this plan
+/// once the worker has one (lease requests come before the worker knows the plan).
+pub fn expect_from_worker(kind: RecordKind, plan: Option<u64>) -> Expect {
+    Expect { kind, plan, model: Some(model_fingerprint()) }
+}
+
+/// What a worker expects of the coordinator's replies: any model (a refusal from other
+/// code must still be readable, to be shown).
+pub fn expect_from_coordinator(kind: RecordKind) -> Expect {
+    Expect { kind, plan: None, model: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn key_chunks_carry_no_wildcards_or_separators() {
+        assert_eq!(key_chunk("fig4-ours"), "fig4-ours");
+        assert_eq!(key_chunk("a/b*c$d?e#f g"), "a_b_c_d_e_f_g");
+        assert_eq!(Keys::for_sweep("quick").lease, "lbsweep/quick/lease");
+        assert_eq!(Keys::for_sweep("*").status, "lbsweep/*/status");
+    }
+
+    #[test]
+    fn the_model_fingerprint_is_the_build_hash() {
+        assert_ne!(model_fingerprint(), 0);
+        assert_eq!(format!("{:016x}", model_fingerprint()), env!("LBSWEEP_SOURCE_HASH"));
+    }
+}
