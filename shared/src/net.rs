@@ -89,6 +89,9 @@ pub fn router_config(listen: &[String], file: Option<&Path>) -> Result<Config, N
     } else if file.is_none() {
         set(&mut c, "listen/endpoints", "[\"tcp/127.0.0.1:7447\"]")?;
     }
+    // A message larger than the largest record is dropped by zenoh before it is buffered.
+    let max = crate::record::MAX_BODY_BYTES + crate::record::HEADER_BYTES + 4096;
+    set(&mut c, "transport/link/rx/max_message_size", &max.to_string())?;
     no_scouting(&mut c, multicast)?;
     Ok(c)
 }

@@ -93,9 +93,15 @@ impl From<CodecError> for RecordError {
 
 /// Frames an already encoded body.
 pub fn frame(kind: RecordKind, plan: u64, model: u64, body: &[u8]) -> Vec<u8> {
+    frame_as_version(FORMAT_VERSION, kind, plan, model, body)
+}
+
+/// Frames a body under another format version: what a build of another version would
+/// send (for tests of the refusal, and nothing else).
+pub fn frame_as_version(version: u16, kind: RecordKind, plan: u64, model: u64, body: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER_BYTES + body.len());
     out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(kind as u16).to_le_bytes());
     out.extend_from_slice(&plan.to_le_bytes());
     out.extend_from_slice(&model.to_le_bytes());

@@ -1,1 +1,100 @@
-fn main() {}
+//! `lbsweep-worker --connect ENDPOINT`: leases tasks of a sweep from an `lbsweep serve`
+//! coordinator over Zenoh, computes them on a rayon pool with the same `lbsweep` code as
+//! local mode (results are bit-identical), returns each result and leases again. It exits
+//! 0 when the coordinator says the sweep is done, 2 when it is refused (credentials, other
+//! code, another protocol), 1 when the coordinator stays unreachable for `--wait-secs`.
+//! No arrow, parquet or plotting code is linked.
+
+mod connect;
+mod work;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::Parser;
+
+/// lbsweep-worker — computes tasks of an lbsweep sweep served by `lbsweep serve`.
+#[derive(Debug, Parser)]
+#[command(
+    name = "lbsweep-worker",
+    version,
+    max_term_width = 100,
+    after_help = "Example: lbsweep-worker --connect tcp/10.0.0.5:7447 --threads 8. Start it before or after the \
+                  coordinator: it retries with back-off. With TLS or user/password authentication pass the same \
+                  kind of Zenoh config as the coordinator (README: \"Running on several machines\"). Exit codes: 0 \
+                  the sweep is done, 2 refused (credentials, other code), 1 unreachable or internal failure."
+)]
+pub struct Args {
+    /// The coordinator's endpoint (tcp/HOST:PORT or tls/HOST:PORT), repeatable.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Threads computing tasks (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// A Zenoh JSON5 config (TLS, user/password authentication).
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// Only work for the sweep of this name (default: whichever sweep is served there).
+    #[arg(long, value_name = "NAME")]
+    pub sweep: Option<String>,
+    /// Give up after the coordinator has been unreachable this long.
+    #[arg(long, value_name = "S", default_value_t = 600.0)]
+    pub wait_secs: f64,
+    /// The transport lease this worker announces: if it freezes for longer, the
+    /// coordinator drops it and hands its tasks to others.
+    #[arg(long, value_name = "S", default_value_t = 5.0)]
+    pub transport_lease_secs: f64,
+    /// Test hook: speak another protocol version.
+    #[arg(long, hide = true, value_name = "V")]
+    pub fake_protocol_version: Option<u16>,
+    /// Test hook: claim another model fingerprint (hex).
+    #[arg(long, hide = true, value_name = "HEX")]
+    pub fake_model_fingerprint: Option<String>,
+}
+
+/// How a worker's run ends.
+#[derive(Debug)]
+pub enum End {
+    /// The sweep is complete.
+    Done,
+    /// The coordinator refused this worker (the reason).
+    Refused(String),
+    /// The coordinator could not be reached (the reason).
+    Unreachable(String),
+    /// The worker's own arguments are wrong.
+    BadInput(String),
+}
+
+fn main() -> ExitCode {
+    let args = match Args::try_parse() {
+        Ok(a) => a,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("bad arguments").trim().to_string();
+            eprintln!("{first} (see --help)");
+            return ExitCode::from(2);
+        }
+    };
+    lbsweep::net::init_logging();
+    match work::run(&args) {
+        End::Done => ExitCode::SUCCESS,
+        End::Refused(m) | End::BadInput(m) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+        End::Unreachable(m) => {
+            eprintln!("error: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Seconds as a duration, for arguments already checked to be positive and finite.
+pub fn secs(s: f64) -> Duration {
+    Duration::from_secs_f64(s)
+}

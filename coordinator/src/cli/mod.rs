@@ -6,8 +6,10 @@ mod bench;
 mod inspect;
 mod plot;
 mod run;
+mod serve;
 mod simulate;
 mod stability;
+mod status;
 
 use std::process::ExitCode;
 
@@ -38,6 +40,10 @@ pub struct Cli {
 pub enum Command {
     /// Run a sweep file in local mode: bifurcation diagrams, basins, lists of runs.
     Run(run::RunArgs),
+    /// Serve a sweep file to `lbsweep-worker`s over Zenoh (the coordinator of a distributed sweep).
+    Serve(serve::ServeArgs),
+    /// Print the progress of a running coordinator (JSON).
+    Status(status::StatusArgs),
     /// Redraw the figures of a sweep output folder from its tables.
     Plot(plot::PlotArgs),
     /// List the tables of an output folder: schemas, row counts, provenance.
@@ -137,6 +143,8 @@ fn one_line(rendered: &str) -> String {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(a) => run::run(a),
+        Command::Serve(a) => serve::run(a),
+        Command::Status(a) => status::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Simulate(a) => simulate::run(a),

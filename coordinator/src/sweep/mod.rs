@@ -8,5 +8,6 @@ pub mod figures;
 pub mod journal;
 pub mod local;
 pub mod scheduler;
+pub mod serve;
 pub mod session;
 pub mod tables;

@@ -336,6 +336,21 @@ impl Scheduler {
         self.changed.notify_all();
     }
 
+    /// A worker's liveliness token appeared.
+    pub fn worker_alive(&self, worker: &str) {
+        self.lock().workers.entry(worker.to_string()).or_default().alive = true;
+    }
+
+    /// Remote workers whose token is alive.
+    pub fn remote_alive(&self) -> Vec<String> {
+        self.lock().workers.iter().filter(|(id, w)| w.alive && !id.starts_with("local-")).map(|(id, _)| id.clone()).collect()
+    }
+
+    /// Prints a line above the progress bar.
+    pub fn println(&self, line: &str) {
+        self.bar.suspend(|| eprintln!("{line}"));
+    }
+
     /// Counts a message that was refused before it reached the scheduler (malformed,
     /// another sweep, other code).
     pub fn count_rejected(&self) {

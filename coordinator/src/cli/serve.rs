@@ -1,0 +1,117 @@
+//! `lbsweep serve SWEEP.toml`: the coordinator of a distributed sweep. It plans the sweep
+//! exactly as `run` does, opens a Zenoh router, serves the tasks to `lbsweep-worker`s (and
+//! to `--threads` threads of its own), journals each result as it arrives — a coordinator
+//! killed and started again with the same command resumes — and writes the same tables
+//! and figures as `run`.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::Args;
+
+use super::CliError;
+use super::run::summary;
+use crate::sweep::{local, serve, session};
+
+#[derive(Debug, Args)]
+#[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
+                  address). Serve other hosts with --listen tcp/0.0.0.0:7447 and open that TCP port; secure the \
+                  network with a Zenoh config (--zenoh-config) for TLS and user/password authentication (README: \
+                  \"Running on several machines\"). Watch progress with `lbsweep status --connect ENDPOINT`.")]
+pub struct ServeArgs {
+    /// The sweep file (TOML).
+    pub sweep: PathBuf,
+    /// Output folder (default: out/NAME).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Endpoint to listen on, repeatable (default tcp/127.0.0.1:7447, or the config file's).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Also compute tasks on N threads of this process.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
+    /// A Zenoh JSON5 config (TLS, user/password authentication); lbsweep sets the mode,
+    /// the endpoints given here and turns scouting off unless the file turns multicast on.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+    /// Replace the results of a different sweep found in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// A task's lease: a worker that neither renews nor returns it in this time (frozen,
+    /// cut off) loses it to another worker.
+    #[arg(long, value_name = "S", default_value_t = 30.0)]
+    pub lease_secs: f64,
+}
+
+pub fn run(a: ServeArgs) -> Result<(), CliError> {
+    lbsweep::net::init_logging();
+    if !(a.lease_secs.is_finite() && a.lease_secs >= 0.3) {
+        return Err(CliError::Input(format!("--lease-secs must be >= 0.3 (got {})", a.lease_secs)));
+    }
+    let spec = session::read_spec(&a.sweep)?;
+    let out = a.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    let p = session::prepare(spec, &out, a.force, Duration::from_secs_f64(a.lease_secs), None)?;
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
+    let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
+    crate::outln!(
+        "sweep {}: {}, {} runs in {} tasks ({} tasks from the journal), {} threads here",
+        p.spec.name,
+        p.spec.kind.name(),
+        p.scheduler.plan.runs,
+        p.scheduler.plan.tasks.len(),
+        p.from_journal,
+        a.threads
+    );
+    for e in &endpoints {
+        let hint = if e.contains("0.0.0.0") || e.contains("[::]") { " (with this host's address)" } else { "" };
+        crate::outln!("serving on {e}: start workers with `lbsweep-worker --connect {e}`{hint}");
+    }
+    let t0 = Instant::now();
+    let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
+    let local = if a.threads > 0 { Some(local::spawn(p.scheduler.clone(), a.threads)?) } else { None };
+    let waited = p.scheduler.wait();
+    if let Some(h) = local {
+        let _ = h.join();
+    }
+    if let Err(e) = waited {
+        server.shutdown(Duration::ZERO);
+        return Err(e.into());
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let finished = session::finish(&p, !a.no_plots);
+    // Workers are told the sweep is done while the tables are written; give the rest a moment.
+    server.shutdown(Duration::from_secs(3));
+    let f = finished?;
+    let snap = p.scheduler.snapshot();
+    summary(&f, p.pending_runs, wall, &format!("{} workers", snap.workers.len()));
+    for (id, w) in &snap.workers {
+        crate::outln!(
+            "worker {id}{}: {} tasks, {} runs",
+            if w.host.is_empty() { String::new() } else { format!(" ({})", w.host) },
+            w.tasks,
+            w.runs
+        );
+    }
+    crate::outln!(
+        "re-leased {} tasks; dropped {} duplicate results; rejected {} messages; {} tasks failed",
+        snap.released,
+        snap.duplicates,
+        snap.rejected,
+        snap.failed_tasks
+    );
+    crate::outln!(
+        "wrote {}: {}.parquet{}",
+        out.display(),
+        f.tables.join(".parquet, "),
+        if f.figures.is_empty() { String::new() } else { format!("; figures {}", f.figures.join(", ")) }
+    );
+    if f.failed_runs > 0 {
+        return Err(CliError::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
+    }
+    Ok(())
+}

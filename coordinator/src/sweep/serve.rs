@@ -1,0 +1,351 @@
+//! The Zenoh executor: the [`Scheduler`] served to remote workers over a Zenoh session in
+//! router mode (protocol in `lbsweep::protocol`). Queries are answered on our own threads,
+//! never on Zenoh's runtime threads (a result is fsynced to the journal before it is
+//! acknowledged, and lease queries are held):
+//!
+//! - lease: a query that finds no free task is held up to [`HOLD`] and answered as soon as
+//!   a task frees up (a lease expires, a worker vanishes), else with `Wait`; idle workers
+//!   do not spin. Once the sweep is complete every lease query gets `Done`.
+//! - result: checked as a journal record (framing, plan, model, task) and journaled
+//!   unchanged; the reply is the acknowledgement.
+//! - renew, fail, status: short callbacks.
+//! - worker tokens: a worker whose liveliness token disappears (killed, or frozen past
+//!   its transport lease) has its leases returned to pending at once.
+//!
+//! Refusals (another protocol version, other code, another sweep) and rejections
+//! (malformed, truncated, oversize) are error replies whose payload is plain text
+//! starting `refused:` or `rejected:`, readable by a worker of any version; each is counted
+//! and logged once per cause, and none disturbs the sweep.
+
+use std::collections::{BTreeSet, VecDeque};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use lbsweep::net::NetError;
+use lbsweep::protocol::{self, Keys, LeaseReply, LeaseRequest, Renew, RenewReply};
+use lbsweep::record::{self, RecordError, RecordKind};
+use zenoh::query::Query;
+use zenoh::sample::SampleKind;
+use zenoh::{Session, Wait};
+
+use super::error::SweepError;
+use super::scheduler::{Leased, Scheduler};
+
+/// How long a lease query is held when no task is free.
+pub const HOLD: Duration = Duration::from_millis(1000);
+
+/// A running Zenoh executor.
+pub struct Server {
+    session: Session,
+    stop: Arc<AtomicBool>,
+    threads: Vec<std::thread::JoinHandle<()>>,
+    /// Workers that have been told the sweep is done.
+    told_done: Arc<Mutex<BTreeSet<String>>>,
+    sched: Arc<Scheduler>,
+    _subscriber: zenoh::pubsub::Subscriber<()>,
+    _queryables: Vec<zenoh::query::Queryable<()>>,
+    log: Arc<Log>,
+}
+
+/// Rejection messages, each cause printed once (a flood of garbage must not flood stderr).
+#[derive(Default)]
+pub struct Log {
+    seen: Mutex<BTreeSet<String>>,
+}
+
+impl Log {
+    fn note(&self, sched: &Scheduler, what: &str, worker: &str, why: &str) {
+        let key = format!("{what}: {why}");
+        if self.seen.lock().expect("log").insert(key) {
+            sched.println(&format!("warning: {what} from {worker} {why}"));
+        }
+    }
+}
+
+fn worker_of(q: &Query) -> Option<String> {
+    q.parameters().get("worker").map(protocol::key_chunk)
+}
+
+fn reply_bytes(q: &Query, bytes: Vec<u8>) {
+    let _ = q.reply(q.key_expr().clone(), bytes).wait();
+}
+
+fn reply_text(q: &Query, text: &str) {
+    let _ = q.reply_err(text.to_string()).wait();
+}
+
+/// A refusal's text for a record error: who may not take part, and why.
+fn refusal(e: &RecordError) -> String {
+    match e {
+        RecordError::Version { found } => format!(
+            "refused: protocol version {found}, this coordinator speaks version {}; run workers built from the same lbsweep",
+            protocol::PROTOCOL_VERSION
+        ),
+        RecordError::Model { expected, found } => format!(
+            "refused: worker built from different code (model fingerprint {found:016x}, coordinator {expected:016x}); build the worker from the same lbsweep sources"
+        ),
+        RecordError::Plan { expected, found } => {
+            format!("refused: message for plan {found:016x}, this coordinator serves plan {expected:016x} (another sweep)")
+        }
+        other => format!("rejected: {other}"),
+    }
+}
+
+impl Server {
+    /// Serves `sched` as sweep `sweep` on `session` (opened in router mode).
+    pub fn start(session: Session, sched: Arc<Scheduler>, sweep: &str) -> Result<Server, SweepError> {
+        let keys = Keys::for_sweep(sweep);
+        let stop = Arc::new(AtomicBool::new(false));
+        let told_done = Arc::new(Mutex::new(BTreeSet::new()));
+        let log = Arc::new(Log::default());
+        let z = |e: zenoh::Error| SweepError::Internal(format!("zenoh: {e}"));
+        let mut threads = Vec::new();
+
+        let lease_q = session.declare_queryable(&keys.lease).complete(true).wait().map_err(z)?;
+        {
+            let (sched, stop, told, log, sweep) =
+                (sched.clone(), stop.clone(), told_done.clone(), log.clone(), sweep.to_string());
+            threads.push(std::thread::spawn(move || lease_loop(lease_q, &sched, &stop, &told, &log, &sweep)));
+        }
+        let result_q = session.declare_queryable(&keys.result).complete(true).wait().map_err(z)?;
+        {
+            let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
+            threads.push(std::thread::spawn(move || result_loop(result_q, &sched, &stop, &log)));
+        }
+        let mut queryables = Vec::new();
+        {
+            let (sched, log) = (sched.clone(), log.clone());
+            queryables.push(
+                session
+                    .declare_queryable(&keys.renew)
+                    .complete(true)
+                    .callback(move |q| renew(&q, &sched, &log))
+                    .wait()
+                    .map_err(z)?,
+            );
+        }
+        {
+            let (sched, log) = (sched.clone(), log.clone());
+            queryables.push(
+                session
+                    .declare_queryable(&keys.fail)
+                    .complete(true)
+                    .callback(move |q| fail(&q, &sched, &log))
+                    .wait()
+                    .map_err(z)?,
+            );
+        }
+        {
+            let (sched, sweep) = (sched.clone(), sweep.to_string());
+            queryables.push(
+                session
+                    .declare_queryable(&keys.status)
+                    .complete(true)
+                    .callback(move |q| reply_bytes(&q, sched.snapshot().to_json(&sweep).into_bytes()))
+                    .wait()
+                    .map_err(z)?,
+            );
+        }
+        let gone = sched.clone();
+        let subscriber = session
+            .liveliness()
+            .declare_subscriber(protocol::WORKER_TOKENS)
+            .history(true)
+            .callback(move |s| {
+                let id = s.key_expr().as_str().rsplit('/').next().unwrap_or("").to_string();
+                match s.kind() {
+                    SampleKind::Delete => gone.worker_gone(&id),
+                    SampleKind::Put => gone.worker_alive(&id),
+                }
+            })
+            .wait()
+            .map_err(z)?;
+        Ok(Server { session, stop, threads, told_done, sched, _subscriber: subscriber, _queryables: queryables, log })
+    }
+
+    /// After the sweep is done: waits up to `linger` for every live remote worker to be told
+    /// (so workers exit 0 rather than find the coordinator gone), then stops serving.
+    pub fn shutdown(mut self, linger: Duration) {
+        let until = Instant::now() + linger;
+        while Instant::now() < until {
+            let alive = self.sched.remote_alive();
+            let told = self.told_done.lock().expect("told").clone();
+            if alive.iter().all(|w| told.contains(w)) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        self.stop.store(true, Ordering::SeqCst);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+        let _ = self.log;
+        let _ = self.session.close().wait();
+    }
+}
+
+/// Checks a worker's message and decodes its body; on failure the error reply is sent,
+/// the message counted and the cause logged.
+fn accept<T: serde::de::DeserializeOwned>(
+    q: &Query,
+    kind: RecordKind,
+    plan: Option<u64>,
+    sched: &Scheduler,
+    log: &Log,
+    what: &str,
+) -> Option<(String, T)> {
+    let worker = match worker_of(q) {
+        Some(w) => w,
+        None => {
+            sched.count_rejected();
+            log.note(sched, what, "a client", "without ?worker=ID was rejected");
+            reply_text(q, "rejected: the selector needs ?worker=ID");
+            return None;
+        }
+    };
+    let Some(payload) = q.payload() else {
+        sched.count_rejected();
+        log.note(sched, what, &worker, "without a payload was rejected");
+        reply_text(q, "rejected: no payload");
+        return None;
+    };
+    let bytes = payload.to_bytes();
+    match record::decode_one::<T>(&bytes, &protocol::expect_from_worker(kind, plan)) {
+        Ok((_, v)) => Some((worker, v)),
+        Err(e) => {
+            sched.count_rejected();
+            let text = refusal(&e);
+            log.note(sched, what, &worker, &text);
+            reply_text(q, &text);
+            None
+        }
+    }
+}
+
+fn lease_loop(
+    q: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<Query>>,
+    sched: &Scheduler,
+    stop: &AtomicBool,
+    told: &Mutex<BTreeSet<String>>,
+    log: &Log,
+    sweep: &str,
+) {
+    let lease_ms = sched.lease_time.as_millis() as u64;
+    let mut held: VecDeque<(Query, String, Instant)> = VecDeque::new();
+    // Answers a lease query if it can be answered now; gives the query back if not.
+    let answer = |query: Query, worker: &str, since: Instant| -> Option<Query> {
+        let reply = match sched.lease(worker) {
+            Leased::Task(i) => LeaseReply::Task { sweep: sweep.to_string(), lease_ms, task: Box::new(sched.task(i).clone()) },
+            Leased::Done => {
+                told.lock().expect("told").insert(worker.to_string());
+                LeaseReply::Done
+            }
+            Leased::Wait if since.elapsed() < HOLD => return Some(query),
+            Leased::Wait => LeaseReply::Wait { retry_ms: 100 },
+        };
+        let bytes =
+            record::encode(RecordKind::LeaseReply, sched.plan_fp, protocol::model_fingerprint(), &reply).expect("replies encode");
+        reply_bytes(&query, bytes);
+        None
+    };
+    while !stop.load(Ordering::SeqCst) {
+        match q.recv_timeout(Duration::from_millis(20)) {
+            Ok(Some(query)) => {
+                if let Some((worker, req)) =
+                    accept::<LeaseRequest>(&query, RecordKind::LeaseRequest, None, sched, log, "lease request")
+                {
+                    sched.hello(&worker, &req.host, req.threads);
+                    if let Some(back) = answer(query, &worker, Instant::now()) {
+                        held.push_back((back, worker, Instant::now()));
+                    }
+                }
+            }
+            Ok(None) => {}
+            Err(_) => break,
+        }
+        for _ in 0..held.len() {
+            let (query, worker, since) = held.pop_front().expect("counted");
+            if let Some(back) = answer(query, &worker, since) {
+                held.push_back((back, worker, since));
+            }
+        }
+    }
+}
+
+fn result_loop(
+    q: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<Query>>,
+    sched: &Scheduler,
+    stop: &AtomicBool,
+    log: &Log,
+) {
+    while !stop.load(Ordering::SeqCst) {
+        let query = match q.recv_timeout(Duration::from_millis(50)) {
+            Ok(Some(query)) => query,
+            Ok(None) => continue,
+            Err(_) => break,
+        };
+        let Some(worker) = worker_of(&query) else {
+            sched.count_rejected();
+            log.note(sched, "result", "a client", "without ?worker=ID was rejected");
+            reply_text(&query, "rejected: the selector needs ?worker=ID");
+            continue;
+        };
+        let Some(payload) = query.payload() else {
+            sched.count_rejected();
+            log.note(sched, "result", &worker, "without a payload was rejected");
+            reply_text(&query, "rejected: no payload");
+            continue;
+        };
+        let bytes = payload.to_bytes();
+        match sched.complete(&worker, &bytes) {
+            protocol::Ack::Rejected(why) => {
+                let text = match record::parse(&bytes)
+                    .and_then(|(h, _, _)| protocol::expect_from_worker(RecordKind::TaskResult, Some(sched.plan_fp)).check(&h))
+                {
+                    Err(e) => refusal(&e),
+                    Ok(()) => format!("rejected: {why}"),
+                };
+                log.note(sched, "result", &worker, &text);
+                reply_text(&query, &text);
+            }
+            ack => {
+                let bytes =
+                    record::encode(RecordKind::Ack, sched.plan_fp, protocol::model_fingerprint(), &ack).expect("acks encode");
+                reply_bytes(&query, bytes);
+            }
+        }
+    }
+}
+
+fn renew(q: &Query, sched: &Scheduler, log: &Log) {
+    if let Some((worker, r)) = accept::<Renew>(q, RecordKind::Renew, Some(sched.plan_fp), sched, log, "renewal") {
+        let lost = sched.renew(&worker, &r.tasks);
+        let bytes = record::encode(RecordKind::RenewReply, sched.plan_fp, protocol::model_fingerprint(), &RenewReply { lost })
+            .expect("replies encode");
+        reply_bytes(q, bytes);
+    }
+}
+
+fn fail(q: &Query, sched: &Scheduler, log: &Log) {
+    if let Some((worker, f)) =
+        accept::<protocol::Failure>(q, RecordKind::Failure, Some(sched.plan_fp), sched, log, "failure report")
+    {
+        sched.println(&format!("warning: task {} failed on {worker}: {}", f.task, f.error));
+        let ack = sched.fail(&worker, f.task, &f.error);
+        let bytes = record::encode(RecordKind::Ack, sched.plan_fp, protocol::model_fingerprint(), &ack).expect("acks encode");
+        reply_bytes(q, bytes);
+    }
+}
+
+/// Opens the coordinator's session; errors name the cause (a port in use, a bad config).
+pub fn open_router(listen: &[String], config: Option<&std::path::Path>) -> Result<(Session, Vec<String>), SweepError> {
+    let c = lbsweep::net::router_config(listen, config).map_err(|e| match e {
+        NetError::Open(m) => SweepError::Internal(m),
+        other => SweepError::Input(other.to_string()),
+    })?;
+    let endpoints = lbsweep::net::endpoints(&c, "listen/endpoints");
+    let session = lbsweep::net::open(c)
+        .map_err(|e| SweepError::Input(format!("cannot listen on {}: {e} (is the port in use?)", endpoints.join(", "))))?;
+    Ok((session, endpoints))
+}

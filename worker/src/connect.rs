@@ -1,0 +1,47 @@
+//! Connecting to the coordinator with back-off: a worker started before its coordinator
+//! waits for it; one the coordinator refuses at the transport (wrong user/password, TLS
+//! settings) is told so — zenoh itself says only "Unable to connect".
+
+use std::time::{Duration, Instant};
+
+use lbsweep::net;
+use zenoh::Session;
+
+use crate::{Args, End, secs};
+
+/// Opens a client session, retrying with back-off up to `--wait-secs`.
+pub fn open(a: &Args) -> Result<Session, End> {
+    let started = Instant::now();
+    let mut delay = Duration::from_millis(200);
+    let mut refused = 0;
+    let mut said = false;
+    loop {
+        let c = net::client_config(&a.connect, a.zenoh_config.as_deref(), Duration::from_secs(2), secs(a.transport_lease_secs))
+            .map_err(|e| End::BadInput(e.to_string()))?;
+        let err = match net::open(c) {
+            Ok(s) => return Ok(s),
+            Err(e) => e,
+        };
+        // A listener that takes TCP connections but not our session: credentials or TLS.
+        if let Some(ep) = net::probe_refused(&a.connect) {
+            refused += 1;
+            if refused >= 3 {
+                return Err(End::Refused(format!(
+                    "the coordinator at {ep} refused the session: authentication (user/password) or TLS settings likely \
+                     failed; check --zenoh-config ({err})"
+                )));
+            }
+        } else {
+            refused = 0;
+        }
+        if started.elapsed() >= secs(a.wait_secs) {
+            return Err(End::Unreachable(format!("no coordinator at {} for {:.0} s ({err})", a.connect.join(", "), a.wait_secs)));
+        }
+        if !said {
+            eprintln!("waiting for the coordinator at {} ({err}); retrying with back-off", a.connect.join(", "));
+            said = true;
+        }
+        std::thread::sleep(delay);
+        delay = (delay * 2).min(Duration::from_secs(5));
+    }
+}

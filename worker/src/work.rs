@@ -1,0 +1,326 @@
+//! The worker's loop (protocol in `lbsweep::protocol`): every pool thread leases a task,
+//! computes it with `lbsweep::sweep::execute` (the code local mode runs), returns the
+//! result record and leases again; a renewal thread keeps the leases of running tasks
+//! alive. When the coordinator stops answering, the session is dropped and opened again
+//! (with a fresh liveliness token), and results computed meanwhile are sent first.
+
+use std::collections::HashMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use lbsweep::net::{self, NetError};
+use lbsweep::protocol::{self, Ack, Failure, Keys, LeaseReply, LeaseRequest, Renew, RenewReply};
+use lbsweep::record::{self, RecordKind};
+use lbsweep::sweep::execute;
+use zenoh::{Session, Wait};
+
+use crate::{Args, End, connect, secs};
+
+/// What one pool thread saw last.
+enum Outcome {
+    Done,
+    Refused(String),
+    /// The coordinator stopped answering.
+    Lost,
+}
+
+/// State shared by the pool threads and the renewal thread.
+struct Shared {
+    id: String,
+    host: String,
+    threads: u32,
+    version: u16,
+    model: u64,
+    /// Running tasks: id → (sweep, plan).
+    held: Mutex<HashMap<u64, (String, u64)>>,
+    /// Results that could not be delivered yet: (sweep, task, record).
+    unsent: Mutex<Vec<(String, u64, Vec<u8>)>>,
+    lease_ms: AtomicU64,
+    done: AtomicBool,
+    tasks: AtomicU64,
+    runs: AtomicU64,
+    /// Warnings already printed (once each).
+    said: Mutex<std::collections::BTreeSet<String>>,
+}
+
+impl Shared {
+    fn frame<T: serde::Serialize>(&self, kind: RecordKind, plan: u64, v: &T) -> Vec<u8> {
+        let body = lbsweep::codec::encode(v).expect("messages encode");
+        record::frame_as_version(self.version, kind, plan, self.model, &body)
+    }
+
+    fn warn_once(&self, text: String) {
+        if self.said.lock().expect("said").insert(text.clone()) {
+            eprintln!("warning: {text}");
+        }
+    }
+}
+
+fn check_args(a: &Args) -> Result<(u32, u64), End> {
+    if a.connect.is_empty() && a.zenoh_config.is_none() {
+        return Err(End::BadInput("give the coordinator's endpoint: --connect tcp/HOST:PORT".into()));
+    }
+    for e in &a.connect {
+        net::check_endpoint(e).map_err(|e| End::BadInput(e.to_string()))?;
+    }
+    for (name, v) in [("--wait-secs", a.wait_secs), ("--transport-lease-secs", a.transport_lease_secs)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(End::BadInput(format!("{name} must be > 0 (got {v})")));
+        }
+    }
+    let threads = match a.threads {
+        Some(0) => return Err(End::BadInput("--threads must be >= 1".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+    };
+    let model = match &a.fake_model_fingerprint {
+        Some(h) => u64::from_str_radix(h, 16).map_err(|_| End::BadInput(format!("--fake-model-fingerprint {h} is not hex")))?,
+        None => protocol::model_fingerprint(),
+    };
+    Ok((threads as u32, model))
+}
+
+fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .ok()
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "host".into())
+}
+
+/// Runs the worker until the sweep is done, it is refused, or the coordinator stays away.
+pub fn run(a: &Args) -> End {
+    let (threads, model) = match check_args(a) {
+        Ok(v) => v,
+        Err(e) => return e,
+    };
+    let host = hostname();
+    let sh = Arc::new(Shared {
+        id: protocol::key_chunk(&format!("{host}-{}", std::process::id())),
+        host,
+        threads,
+        version: a.fake_protocol_version.unwrap_or(protocol::PROTOCOL_VERSION),
+        model,
+        held: Mutex::new(HashMap::new()),
+        unsent: Mutex::new(Vec::new()),
+        lease_ms: AtomicU64::new(30_000),
+        done: AtomicBool::new(false),
+        tasks: AtomicU64::new(0),
+        runs: AtomicU64::new(0),
+        said: Mutex::new(Default::default()),
+    });
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads as usize)
+        .thread_name(|k| format!("lbsweep-worker-{k}"))
+        .build()
+    {
+        Ok(p) => p,
+        Err(e) => return End::Unreachable(format!("cannot start {threads} threads: {e}")),
+    };
+    let mut unreachable_since: Option<Instant> = None;
+    loop {
+        let session = match connect::open(a) {
+            Ok(s) => s,
+            Err(e) => return e,
+        };
+        let token = session.liveliness().declare_token(protocol::worker_token(&sh.id)).wait();
+        eprintln!("worker {} connected to {} ({threads} threads)", sh.id, a.connect.join(", "));
+        flush_unsent(&session, &sh);
+        let stop_renew = Arc::new(AtomicBool::new(false));
+        let renewer = {
+            let (session, sh, stop) = (session.clone(), sh.clone(), stop_renew.clone());
+            std::thread::spawn(move || renew_loop(&session, &sh, &stop))
+        };
+        let lease_key = Keys::for_sweep(a.sweep.as_deref().unwrap_or("*")).lease;
+        let outcomes: Vec<Outcome> = pool.broadcast(|_| thread_loop(&session, &sh, &lease_key));
+        stop_renew.store(true, Ordering::SeqCst);
+        let _ = renewer.join();
+        drop(token);
+        let _ = session.close().wait();
+        let (tasks, runs) = (sh.tasks.load(Ordering::SeqCst), sh.runs.load(Ordering::SeqCst));
+        if let Some(why) = outcomes.iter().find_map(|o| if let Outcome::Refused(m) = o { Some(m.clone()) } else { None }) {
+            return End::Refused(format!("worker {}: the coordinator {why}", sh.id));
+        }
+        if sh.done.load(Ordering::SeqCst) {
+            println!("worker {}: the sweep is done; computed {tasks} tasks ({runs} runs)", sh.id);
+            return End::Done;
+        }
+        let since = *unreachable_since.get_or_insert_with(Instant::now);
+        if since.elapsed() >= secs(a.wait_secs) {
+            return End::Unreachable(format!("the coordinator has not answered for {:.0} s", a.wait_secs));
+        }
+        eprintln!("worker {}: the coordinator stopped answering; reconnecting", sh.id);
+        std::thread::sleep(Duration::from_millis(500));
+        if outcomes.iter().any(|o| matches!(o, Outcome::Done)) {
+            unreachable_since = None;
+        }
+    }
+}
+
+/// One pool thread: lease, compute, return, until done, refused or lost.
+fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
+    let mut misses = 0u32;
+    let request = LeaseRequest { worker: sh.id.clone(), threads: sh.threads, host: sh.host.clone() };
+    loop {
+        if sh.done.load(Ordering::SeqCst) {
+            return Outcome::Done;
+        }
+        let selector = format!("{lease_key}?worker={}", sh.id);
+        let msg = sh.frame(RecordKind::LeaseRequest, 0, &request);
+        let expect = protocol::expect_from_coordinator(RecordKind::LeaseReply);
+        let reply = net::request(session, &selector, msg, Duration::from_secs(15), &expect)
+            .and_then(|(h, body)| net::decode::<LeaseReply>(&selector, &body).map(|r| (h, r)));
+        match reply {
+            Ok((h, LeaseReply::Task { sweep, lease_ms, task })) => {
+                misses = 0;
+                sh.lease_ms.store(lease_ms.max(300), Ordering::SeqCst);
+                if let Some(o) = compute(session, sh, &sweep, h.plan, &task) {
+                    return o;
+                }
+            }
+            Ok((_, LeaseReply::Wait { retry_ms })) => {
+                misses = 0;
+                std::thread::sleep(Duration::from_millis(retry_ms.min(5_000)));
+            }
+            Ok((_, LeaseReply::Done)) => {
+                sh.done.store(true, Ordering::SeqCst);
+                return Outcome::Done;
+            }
+            Ok((_, LeaseReply::Refused(why))) => return Outcome::Refused(why),
+            Err(NetError::Query { message, .. }) if message.starts_with("refused:") || message.starts_with("rejected:") => {
+                return Outcome::Refused(message);
+            }
+            Err(e) => {
+                misses += 1;
+                if misses >= 4 {
+                    return Outcome::Lost;
+                }
+                sh.warn_once(format!("lease: {e}; retrying"));
+                std::thread::sleep(Duration::from_millis(250 << misses));
+            }
+        }
+    }
+}
+
+/// Computes one task and delivers its result; Some(outcome) if the thread must stop.
+fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, task: &lbsweep::sweep::Task) -> Option<Outcome> {
+    sh.held.lock().expect("held").insert(task.id, (sweep.to_string(), plan));
+    let result = catch_unwind(AssertUnwindSafe(|| execute(task)));
+    sh.held.lock().expect("held").remove(&task.id);
+    let keys = Keys::for_sweep(sweep);
+    match result {
+        Ok(r) => {
+            let rec = sh.frame(RecordKind::TaskResult, plan, &r);
+            match deliver(session, sh, &keys.result, &rec, task.id) {
+                Delivery::Delivered => {
+                    sh.tasks.fetch_add(1, Ordering::SeqCst);
+                    sh.runs.fetch_add(task.runs.len() as u64, Ordering::SeqCst);
+                    None
+                }
+                Delivery::Refused(m) => Some(Outcome::Refused(m)),
+                Delivery::Unreachable => {
+                    sh.unsent.lock().expect("unsent").push((sweep.to_string(), task.id, rec));
+                    Some(Outcome::Lost)
+                }
+            }
+        }
+        Err(p) => {
+            let error = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic".into());
+            eprintln!("warning: task {} panicked on this worker: {error}", task.id);
+            let msg = sh.frame(RecordKind::Failure, plan, &Failure { worker: sh.id.clone(), task: task.id, error });
+            let _ = net::request(
+                session,
+                &format!("{}?worker={}", keys.fail, sh.id),
+                msg,
+                Duration::from_secs(15),
+                &protocol::expect_from_coordinator(RecordKind::Ack),
+            );
+            None
+        }
+    }
+}
+
+enum Delivery {
+    Delivered,
+    Refused(String),
+    Unreachable,
+}
+
+/// Sends a result record, retrying a few times; the coordinator fsyncs it before it acks.
+fn deliver(session: &Session, sh: &Shared, key: &str, rec: &[u8], task: u64) -> Delivery {
+    let selector = format!("{key}?worker={}", sh.id);
+    let expect = protocol::expect_from_coordinator(RecordKind::Ack);
+    for attempt in 0..4u32 {
+        let reply = net::request(session, &selector, rec.to_vec(), Duration::from_secs(60), &expect)
+            .and_then(|(_, body)| net::decode::<Ack>(&selector, &body));
+        match reply {
+            Ok(Ack::Accepted) | Ok(Ack::Duplicate) => return Delivery::Delivered,
+            Ok(Ack::Rejected(why)) => {
+                sh.warn_once(format!("the result of task {task} was rejected: {why}"));
+                return Delivery::Delivered;
+            }
+            Err(NetError::Query { message, .. }) if message.starts_with("refused:") => {
+                // Another sweep is served now (the coordinator was restarted with another
+                // plan): this result is of no use to it, but the worker may serve the new one.
+                if message.contains("another sweep") {
+                    sh.warn_once(format!("the result of task {task} was {message}; dropped"));
+                    return Delivery::Delivered;
+                }
+                return Delivery::Refused(message);
+            }
+            Err(NetError::Query { message, .. }) if message.starts_with("rejected:") => {
+                sh.warn_once(format!("the result of task {task} was {message}"));
+                return Delivery::Delivered;
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(250 << attempt)),
+        }
+    }
+    Delivery::Unreachable
+}
+
+/// Sends the results kept while the coordinator was away.
+fn flush_unsent(session: &Session, sh: &Shared) {
+    let pending: Vec<(String, u64, Vec<u8>)> = std::mem::take(&mut *sh.unsent.lock().expect("unsent"));
+    for (sweep, task, rec) in pending {
+        match deliver(session, sh, &Keys::for_sweep(&sweep).result, &rec, task) {
+            Delivery::Unreachable => sh.unsent.lock().expect("unsent").push((sweep, task, rec)),
+            _ => {}
+        }
+    }
+}
+
+/// Renews the leases of running tasks every third of the lease.
+fn renew_loop(session: &Session, sh: &Shared, stop: &AtomicBool) {
+    let mut last = Instant::now();
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(50));
+        let every = Duration::from_millis(sh.lease_ms.load(Ordering::SeqCst) / 3);
+        if last.elapsed() < every {
+            continue;
+        }
+        last = Instant::now();
+        let held: Vec<(u64, (String, u64))> = sh.held.lock().expect("held").iter().map(|(k, v)| (*k, v.clone())).collect();
+        let mut by_sweep: HashMap<(String, u64), Vec<u64>> = HashMap::new();
+        for (t, key) in held {
+            by_sweep.entry(key).or_default().push(t);
+        }
+        for ((sweep, plan), tasks) in by_sweep {
+            let selector = format!("{}?worker={}", Keys::for_sweep(&sweep).renew, sh.id);
+            let msg = sh.frame(RecordKind::Renew, plan, &Renew { worker: sh.id.clone(), tasks });
+            let expect = protocol::expect_from_coordinator(RecordKind::RenewReply);
+            if let Ok((_, body)) = net::request(session, &selector, msg, Duration::from_secs(5), &expect)
+                && let Ok(r) = net::decode::<RenewReply>(&selector, &body)
+                && !r.lost.is_empty()
+            {
+                sh.warn_once(format!("tasks {:?} were leased to another worker meanwhile", r.lost));
+            }
+        }
+    }
+}
