@@ -42,6 +42,6 @@ pub fn open(a: &Args) -> Result<Session, End> {
             said = true;
         }
         std::thread::sleep(delay);
-        delay = (delay * 2).min(Duration::from_secs(5));
+        delay = (delay * 2).min(Duration::from_secs(2));
     }
 }

@@ -1,0 +1,373 @@
+//! Distributed sweeps, end to end with real processes on loopback: `lbsweep serve` and
+//! `lbsweep-worker`s over TCP give the tables of `lbsweep run`; a killed or frozen worker
+//! and a killed coordinator lose nothing; wrong credentials, other code and another
+//! protocol are refused; TLS works; garbage on the network is rejected and counted.
+//!
+//! Every test picks its own ports and ends every process it starts (a guard kills on
+//! drop, also when an assertion fails); every wait is bounded.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use arrow_array::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
+mod common;
+use common::{Guard, journal_records, lbsweep, tmp};
+
+/// A continuation sweep (chains split into pieces) of a few seconds.
+const BIF: &str = "[run]\ntransient = 6000.0\nrecord = 800.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 16 }\nseeds = [{ alpha0 = 0.05 }]\ncontinuation = \"both\"\nchunk = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
+/// A basin grid at the Mach number where two attractors coexist.
+const BASINS: &str = "[run]\ntransient = 2500.0\nrecord = 1000.0\n[basins]\nmach = 0.3228\nx = { from = 0.05, to = 0.35, points = 6 }\ny = { from = 0.0, to = 0.2, points = 4 }\nblock = 2\n";
+/// A sweep long enough to be interrupted: 16 tasks of 3 runs, about 0.4 s each.
+const LONG: &str = "[run]\ntransient = 60000.0\nrecord = 1000.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 48 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 3\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\"]\n";
+/// A tiny sweep for the refusal tests.
+const TINY: &str = "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
+
+fn worker_bin() -> PathBuf {
+    let p = Path::new(env!("CARGO_BIN_EXE_lbsweep")).with_file_name("lbsweep-worker");
+    assert!(p.exists(), "{} is not built: run the workspace's tests (cargo test --release --workspace)", p.display());
+    p
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+fn file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Starts a process with its stdout and stderr in files `dir/NAME.out` / `.err`.
+fn start(dir: &Path, name: &str, bin: &Path, args: &[&str]) -> Guard {
+    let out = std::fs::File::create(dir.join(format!("{name}.out"))).unwrap();
+    let err = std::fs::File::create(dir.join(format!("{name}.err"))).unwrap();
+    Guard::spawn(Command::new(bin).args(args).stdin(Stdio::null()).stdout(out).stderr(err))
+}
+
+fn text(dir: &Path, name: &str) -> String {
+    std::fs::read_to_string(dir.join(name)).unwrap_or_default()
+}
+
+/// Starts a coordinator and waits until it listens (it prints where).
+fn serve(dir: &Path, name: &str, sweep: &Path, out: &Path, endpoint: &str, extra: &[&str]) -> Guard {
+    let g = serve_nowait(dir, name, sweep, out, endpoint, extra);
+    let t0 = Instant::now();
+    while !text(dir, &format!("{name}.out")).contains("serving on") {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "{name} never listened: {}",
+            text(dir, &format!("{name}.err"))
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    g
+}
+
+fn serve_nowait(dir: &Path, name: &str, sweep: &Path, out: &Path, endpoint: &str, extra: &[&str]) -> Guard {
+    let mut args = vec!["serve", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--listen", endpoint, "--no-plots"];
+    args.extend_from_slice(extra);
+    start(dir, name, Path::new(env!("CARGO_BIN_EXE_lbsweep")), &args)
+}
+
+fn worker(dir: &Path, name: &str, endpoint: &str, extra: &[&str]) -> Guard {
+    let mut args = vec!["--connect", endpoint, "--threads", "1", "--wait-secs", "60"];
+    args.extend_from_slice(extra);
+    start(dir, name, &worker_bin(), &args)
+}
+
+/// Waits for `g` to exit within `secs` and checks the exit code, showing its output if not.
+fn expect_exit(g: &mut Guard, dir: &Path, name: &str, code: i32, secs: u64) {
+    let st = g.wait_secs(secs);
+    assert_eq!(
+        st.code(),
+        Some(code),
+        "{name} exit {st:?}\nstdout: {}\nstderr: {}",
+        text(dir, &format!("{name}.out")),
+        text(dir, &format!("{name}.err"))
+    );
+}
+
+fn run_local(dir: &Path, sweep: &Path, name: &str) -> PathBuf {
+    let out = dir.join(name);
+    let o: Output = lbsweep(&["run", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "--threads", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn read(path: &Path) -> RecordBatch {
+    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 22).build().unwrap();
+    let mut b: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
+    assert_eq!(b.len(), 1);
+    b.pop().unwrap()
+}
+
+fn deterministic(b: &RecordBatch) -> RecordBatch {
+    let keep: Vec<usize> =
+        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
+    b.project(&keep).unwrap()
+}
+
+/// Every table of `a` equals `b`'s, except the wall-time columns.
+fn same_tables(a: &Path, b: &Path) {
+    let mut names: Vec<String> = std::fs::read_dir(a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".parquet"))
+        .collect();
+    names.sort();
+    assert!(names.iter().any(|n| n == "runs.parquet"), "{names:?}");
+    for n in names {
+        assert_eq!(deterministic(&read(&a.join(&n))), deterministic(&read(&b.join(&n))), "{n} differs");
+    }
+}
+
+/// Waits until the journal of `out` holds at least `n` records.
+fn wait_records(out: &Path, n: usize, secs: u64) {
+    let t0 = Instant::now();
+    while !out.join("journal").exists() || journal_records(out).len() < n {
+        assert!(t0.elapsed() < Duration::from_secs(secs), "the journal never reached {n} records");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
+    let d = tmp("dist-same");
+    for (name, sweep) in [("bif", BIF), ("basins", BASINS)] {
+        let f = file(&d, &format!("{name}.toml"), sweep);
+        let local = run_local(&d, &f, &format!("{name}-local"));
+        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let out = d.join(format!("{name}-served"));
+        let mut s = serve(&d, &format!("{name}-serve"), &f, &out, &ep, &[]);
+        let mut w1 = worker(&d, &format!("{name}-w1"), &ep, &[]);
+        let mut w2 = worker(&d, &format!("{name}-w2"), &ep, &[]);
+        expect_exit(&mut s, &d, &format!("{name}-serve"), 0, 180);
+        expect_exit(&mut w1, &d, &format!("{name}-w1"), 0, 30);
+        expect_exit(&mut w2, &d, &format!("{name}-w2"), 0, 30);
+        same_tables(&local, &out);
+        let so = text(&d, &format!("{name}-serve.out"));
+        assert!(so.contains(&format!("start workers with `lbsweep-worker --connect {ep}`")), "{so}");
+        assert_eq!(so.matches("\nworker ").count(), 2, "both workers took part: {so}");
+    }
+}
+
+#[test]
+fn a_killed_worker_and_a_frozen_worker_lose_nothing() {
+    let d = tmp("dist-faults");
+    let f = file(&d, "long.toml", LONG);
+    let local = run_local(&d, &f, "local");
+
+    // kill -9 one worker mid-sweep: its token vanishes, its lease returns to pending.
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("killed");
+    let mut s = serve(&d, "serve-k", &f, &out, &ep, &[]);
+    let mut w1 = worker(&d, "k-w1", &ep, &[]);
+    let mut w2 = worker(&d, "k-w2", &ep, &[]);
+    wait_records(&out, 3, 120);
+    w1.signal("-9");
+    w1.wait_secs(10);
+    expect_exit(&mut s, &d, "serve-k", 0, 180);
+    expect_exit(&mut w2, &d, "k-w2", 0, 30);
+    same_tables(&local, &out);
+    assert_eq!(journal_records(&out).len(), 16, "nothing missing, nothing duplicated in the journal");
+
+    // SIGSTOP one worker mid-task: the 1 s lease passes, the task goes to the other worker;
+    // SIGCONT after that: its late result is a duplicate and is dropped.
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("frozen");
+    let mut s = serve(&d, "serve-f", &f, &out, &ep, &["--lease-secs", "1"]);
+    let mut w1 = worker(&d, "f-w1", &ep, &["--transport-lease-secs", "60"]);
+    let mut w2 = worker(&d, "f-w2", &ep, &[]);
+    wait_records(&out, 3, 120);
+    w1.signal("-STOP");
+    let t0 = Instant::now();
+    loop {
+        let o = lbsweep(&["status", "--connect", &ep]);
+        let st = String::from_utf8_lossy(&o.stdout).to_string();
+        if st.contains("\"released\":") && !st.contains("\"released\":0,") {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(60), "the frozen worker's task was never re-leased: {st}");
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    w1.signal("-CONT");
+    expect_exit(&mut s, &d, "serve-f", 0, 180);
+    expect_exit(&mut w2, &d, "f-w2", 0, 30);
+    let _ = w1.wait_secs(30);
+    same_tables(&local, &out);
+    let so = text(&d, "serve-f.out");
+    assert!(!so.contains("re-leased 0 tasks"), "{so}");
+}
+
+#[test]
+fn a_killed_coordinator_resumes_and_the_workers_reconnect() {
+    let d = tmp("dist-restart");
+    let f = file(&d, "long.toml", LONG);
+    let local = run_local(&d, &f, "local");
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("served");
+    // Workers first: they wait for the coordinator.
+    let mut w1 = worker(&d, "w1", &ep, &[]);
+    let mut w2 = worker(&d, "w2", &ep, &[]);
+    std::thread::sleep(Duration::from_millis(300));
+    let mut s1 = serve_nowait(&d, "serve1", &f, &out, &ep, &[]);
+    wait_records(&out, 4, 120);
+    s1.signal("-9");
+    s1.wait_secs(10);
+    let before = journal_records(&out).len();
+    let mut s2 = serve(&d, "serve2", &f, &out, &ep, &[]);
+    expect_exit(&mut s2, &d, "serve2", 0, 180);
+    expect_exit(&mut w1, &d, "w1", 0, 60);
+    expect_exit(&mut w2, &d, "w2", 0, 60);
+    same_tables(&local, &out);
+    let so = text(&d, "serve2.out");
+    assert!(so.contains(&format!("({before} tasks from the journal)")) || before == 0, "{so}");
+    assert!((4..16).contains(&before), "the coordinator was killed mid-sweep ({before} tasks done)");
+}
+
+#[test]
+fn wrong_credentials_other_code_and_other_protocols_are_refused() {
+    let d = tmp("dist-refuse");
+    let f = file(&d, "tiny.toml", TINY);
+    let port = free_port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let creds = file(&d, "credentials.txt", "worker:s3cret\n");
+    let router = file(
+        &d,
+        "router.json5",
+        &format!("{{ transport: {{ auth: {{ usrpwd: {{ dictionary_file: {:?} }} }} }} }}", creds.to_str().unwrap()),
+    );
+    let good = file(&d, "good.json5", "{ transport: { auth: { usrpwd: { user: \"worker\", password: \"s3cret\" } } } }");
+    let bad = file(&d, "bad.json5", "{ transport: { auth: { usrpwd: { user: \"worker\", password: \"guess\" } } } }");
+    let out = d.join("out");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &["--zenoh-config", router.to_str().unwrap()]);
+    let mut wrong = worker(&d, "wrong", &ep, &["--zenoh-config", bad.to_str().unwrap()]);
+    let mut none = worker(&d, "none", &ep, &[]);
+    expect_exit(&mut wrong, &d, "wrong", 2, 60);
+    expect_exit(&mut none, &d, "none", 2, 60);
+    for w in ["wrong", "none"] {
+        let e = text(&d, &format!("{w}.err"));
+        assert!(e.contains("authentication"), "{w}: {e}");
+    }
+    assert!(journal_records(&out).is_empty() || !out.join("journal").exists(), "no task went to a refused worker");
+    // Other code, another protocol version: refused at the first lease, both sides say so.
+    let cred = ["--zenoh-config", good.to_str().unwrap()];
+    let mut code = worker(&d, "code", &ep, &[&cred[..], &["--fake-model-fingerprint", "deadbeef"]].concat());
+    expect_exit(&mut code, &d, "code", 2, 60);
+    assert!(text(&d, "code.err").contains("different code"), "{}", text(&d, "code.err"));
+    let mut proto = worker(&d, "proto", &ep, &[&cred[..], &["--fake-protocol-version", "99"]].concat());
+    expect_exit(&mut proto, &d, "proto", 2, 60);
+    assert!(text(&d, "proto.err").contains("protocol version 99"), "{}", text(&d, "proto.err"));
+    // The right credentials get the work done.
+    let mut ok = worker(&d, "ok", &ep, &cred);
+    expect_exit(&mut s, &d, "serve", 0, 120);
+    expect_exit(&mut ok, &d, "ok", 0, 30);
+    let se = text(&d, "serve.err");
+    assert!(se.contains("different code") && se.contains("protocol version 99"), "the coordinator logs refusals: {se}");
+    let so = text(&d, "serve.out");
+    assert!(so.contains("rejected 2 messages"), "{so}");
+}
+
+/// A CA and a server certificate for 127.0.0.1, made with the openssl command.
+fn certificates(d: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let run = |args: &[&str]| {
+        let o = Command::new("openssl").args(args).current_dir(d).output().expect("openssl (apt-get install openssl)");
+        assert!(o.status.success(), "openssl {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&["req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca.key", "-out", "ca.pem", "-days", "2", "-subj", "/CN=lbsweep test CA"]);
+    run(&["req", "-newkey", "rsa:2048", "-nodes", "-keyout", "server.key", "-out", "server.csr", "-subj", "/CN=127.0.0.1"]);
+    std::fs::write(d.join("san.ext"), "subjectAltName=IP:127.0.0.1,DNS:localhost\nbasicConstraints=CA:FALSE\n").unwrap();
+    run(&[
+        "x509", "-req", "-in", "server.csr", "-CA", "ca.pem", "-CAkey", "ca.key", "-CAcreateserial", "-out", "server.pem", "-days",
+        "2", "-extfile", "san.ext",
+    ]);
+    (d.join("ca.pem"), d.join("server.pem"), d.join("server.key"))
+}
+
+#[test]
+fn a_sweep_over_tls_completes() {
+    let d = tmp("dist-tls");
+    let (ca, cert, key) = certificates(&d);
+    let f = file(&d, "tiny.toml", TINY);
+    let local = run_local(&d, &f, "local");
+    let ep = format!("tls/127.0.0.1:{}", free_port());
+    let router = file(
+        &d,
+        "router.json5",
+        &format!(
+            "{{ transport: {{ link: {{ tls: {{ listen_private_key: {:?}, listen_certificate: {:?} }} }} }} }}",
+            key.to_str().unwrap(),
+            cert.to_str().unwrap()
+        ),
+    );
+    let client = file(&d, "client.json5", &format!("{{ transport: {{ link: {{ tls: {{ root_ca_certificate: {:?} }} }} }} }}", ca.to_str().unwrap()));
+    let out = d.join("out");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &["--zenoh-config", router.to_str().unwrap()]);
+    let mut w = worker(&d, "w", &ep, &["--zenoh-config", client.to_str().unwrap()]);
+    expect_exit(&mut s, &d, "serve", 0, 120);
+    expect_exit(&mut w, &d, "w", 0, 30);
+    same_tables(&local, &out);
+}
+
+#[test]
+fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
+    use zenoh::Wait;
+    let d = tmp("dist-garbage");
+    let f = file(&d, "tiny.toml", TINY);
+    let local = run_local(&d, &f, "local");
+    let port = free_port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let out = d.join("out");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &[]);
+    let c = lbsweep::net::client_config(&[ep.clone()], None, Duration::from_secs(10), Duration::from_secs(10)).unwrap();
+    let session = lbsweep::net::open(c).unwrap();
+    let plan = lbsweep::sweep::Plan::new(&lbsweep::sweep::SweepSpec::parse(TINY, "tiny.toml").unwrap());
+    let good = lbsweep::record::encode(
+        lbsweep::record::RecordKind::TaskResult,
+        plan.fingerprint_u64(),
+        lbsweep::protocol::model_fingerprint(),
+        &lbsweep::sweep::execute(&plan.tasks[0]),
+    )
+    .unwrap();
+    let mut oversize = good.clone();
+    oversize[24..28].copy_from_slice(&u32::MAX.to_le_bytes());
+    let mut flipped = good.clone();
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 1;
+    let other_plan = lbsweep::record::encode(lbsweep::record::RecordKind::TaskResult, 7, lbsweep::protocol::model_fingerprint(), &1u8).unwrap();
+    let payloads: Vec<(&str, Vec<u8>)> = vec![
+        ("result", b"GET / HTTP/1.1\r\n\r\n".to_vec()),
+        ("result", good[..good.len() / 2].to_vec()),
+        ("result", oversize),
+        ("result", flipped),
+        ("result", other_plan),
+        ("result", vec![0u8; 2 << 20]),
+        ("lease", b"\x00\x01garbage".to_vec()),
+        ("lease", good.clone()),
+    ];
+    let n = payloads.len();
+    for (leaf, p) in payloads {
+        let sel = format!("lbsweep/tiny/{leaf}?worker=intruder");
+        let replies = session.get(&sel).payload(p).timeout(Duration::from_secs(10)).wait().unwrap();
+        let r = replies.recv().expect("a reply to every message");
+        let err = r.result().expect_err("garbage is refused");
+        let t = err.payload().try_to_string().unwrap().into_owned();
+        assert!(t.starts_with("rejected:") || t.starts_with("refused:"), "{t}");
+    }
+    // No worker id at all.
+    let replies = session.get("lbsweep/tiny/result").payload(vec![1u8, 2, 3]).timeout(Duration::from_secs(10)).wait().unwrap();
+    assert!(replies.recv().unwrap().result().is_err());
+    let _ = session.close().wait();
+    // The sweep is not disturbed: a worker completes it, with the tables of local mode.
+    let mut w = worker(&d, "w", &ep, &[]);
+    expect_exit(&mut s, &d, "serve", 0, 120);
+    expect_exit(&mut w, &d, "w", 0, 30);
+    same_tables(&local, &out);
+    let so = text(&d, "serve.out");
+    assert!(so.contains(&format!("rejected {} messages", n + 1)), "{so}");
+}
