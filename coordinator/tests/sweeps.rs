@@ -192,7 +192,7 @@ fn a_different_sweep_in_the_same_folder_is_refused_unless_forced() {
 #[test]
 fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
     let d = tmp("bad");
-    let cases: [(&str, &str, &str); 10] = [
+    let cases: [(&str, &str, &str); 16] = [
         ("syntax", "[bifurcation\nmach_values = [0.31]\n", ":1"),
         ("unknown-key", "[bifurcation]\nmach_values = [0.31]\nmachs = 3\n", "unknown field `machs`"),
         ("wrong-type", "[run]\ntransient = \"long\"\n[bifurcation]\nmach_values = [0.31]\n", ":2"),
@@ -211,6 +211,16 @@ fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
         ("bad-tolerance", "[integrator]\nrtol = -1e-8\n[bifurcation]\nmach_values = [0.31]\n", "integrator.rtol"),
         ("singular-structure", "[model]\nx_alpha = 0.6\n[bifurcation]\nmach_values = [0.31]\n", "mass matrix"),
         ("empty-list", "[bifurcation]\nmach_values = []\n", "the list is empty"),
+        ("zero-atol", "[integrator]\natol = 0.0\n[bifurcation]\nmach_values = [0.31]\n", ":2: integrator.atol: "),
+        (
+            "zero-run-atol",
+            "[[runs]]\nmach = 0.31\n[[runs]]\nmach = 0.31\n[[runs]]\nmach = 0.31\natol = 0.0\n",
+            ":7: runs[2].atol: ",
+        ),
+        ("run-without-mach", "[[runs]]\nlabel = \"a\"\n", ":1: runs[0]: missing field `mach`"),
+        ("unclosed-header", "[run]\nrecord = 500.0\n[bifurcation\nmach_values = [0.31]\n", ":3: bifurcation: "),
+        ("endless-record", "[run]\nrecord = 1e15\n[bifurcation]\nmach_values = [0.31]\n", ":2: run.record: "),
+        ("bad-label", "[[runs]]\nmach = 0.31\nlabel = \"..\"\n", ":3: runs[0].label: "),
     ];
     for (name, toml, needle) in cases {
         let (o, out) = run_sweep(&d, name, toml, &[]);
@@ -348,4 +358,22 @@ fn force_replaces_every_file_of_the_old_sweep() {
     ok(&lbsweep(&[&args[..], &["--force"]].concat()));
     assert!(!out.join("basins.parquet").exists() && !out.join("basins.png").exists(), "nothing of the old sweep remains");
     assert!(out.join("bifurcation.png").exists() && out.join("runs.parquet").exists());
+}
+
+#[test]
+fn an_endless_or_binary_sweep_file_is_refused_without_filling_memory() {
+    let d = tmp("devzero");
+    let out = d.join("out");
+    let o = lbsweep(&["run", "/dev/zero", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/dev/zero: larger than 4 MiB"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let file = d.join("bin.toml");
+    std::fs::write(&file, b"[bifurcation]\nmach_values = [0.31]\n\xff\n").unwrap();
+    let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("bin.toml:3: not UTF-8"), "{err}");
+    assert!(!out.exists(), "nothing written");
 }

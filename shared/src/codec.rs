@@ -40,12 +40,52 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
 
 /// FNV-1a 64-bit hash, hex: a stable fingerprint of bytes (plans, models).
 pub fn fingerprint(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    let mut h = Fnv::default();
+    h.add(bytes);
+    h.hex()
+}
+
+/// [`fingerprint`] of `value`'s encoding followed by `suffix`, hashed while it is
+/// encoded: the same string, without holding the bytes (a plan of a million runs encodes
+/// to about 100 MB, and a growing buffer briefly needs twice that).
+pub fn fingerprint_encoded<T: Serialize>(value: &T, suffix: &[u8]) -> Result<String, CodecError> {
+    let mut h = Fnv::default();
+    bincode::serde::encode_into_std_write(value, &mut h, config()).map_err(|e| CodecError::Encode(e.to_string()))?;
+    h.add(suffix);
+    Ok(h.hex())
+}
+
+/// FNV-1a, 64 bit, fed in pieces.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
     }
-    format!("{h:016x}")
+}
+
+impl Fnv {
+    fn add(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= *b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+impl std::io::Write for Fnv {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.add(buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -64,5 +104,13 @@ mod tests {
         // A length prefix claiming an absurd size is refused, not allocated.
         let bogus = [0u8, 0xfd, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f];
         assert!(decode::<(u8, Vec<u8>)>(&bogus).is_err());
+    }
+
+    #[test]
+    fn streamed_fingerprint_equals_the_fingerprint_of_the_bytes() {
+        let v: (u64, Vec<f64>, String) = (7, vec![1.5, -2.0], "x".into());
+        let whole = [encode(&v).unwrap().as_slice(), b"0.1.0"].concat();
+        assert_eq!(fingerprint_encoded(&v, b"0.1.0").unwrap(), fingerprint(&whole));
+        assert_eq!(fingerprint(b""), "cbf29ce484222325");
     }
 }

@@ -147,7 +147,7 @@ fn two_roots_inside_one_step_are_both_found() {
 
 #[test]
 fn bad_options_are_errors() {
-    for (rtol, atol) in [(0.0, 1e-8), (f64::NAN, 1e-8), (1e-8, -1.0), (1e-18, 1e-8)] {
+    for (rtol, atol) in [(0.0, 1e-8), (f64::NAN, 1e-8), (1e-8, -1.0), (1e-8, 0.0), (1e-18, 1e-8)] {
         let e = integrate(&mut Smooth, 0.0, &[0.0, 1.0], 1.0, &Options::new(rtol, atol), &mut ()).unwrap_err();
         assert!(e.to_string().contains("tol"), "{e}");
     }

@@ -35,7 +35,7 @@ pub struct RunArgs {
 
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     let file = a.sweep.display().to_string();
-    let text = std::fs::read_to_string(&a.sweep).map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let text = lbsweep::sweep::read_sweep_file(&a.sweep).map_err(CliError::input)?;
     let spec = SweepSpec::parse(&text, &file).map_err(CliError::input)?;
     let plan = Plan::new(&spec);
     let threads = match a.threads {

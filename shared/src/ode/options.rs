@@ -61,8 +61,11 @@ impl<const N: usize> Options<N> {
                 return bad("rtol", r, "is too loose to mean anything (<= 0.1)");
             }
         }
-        if let Some(&a) = self.atol.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
-            return bad("atol", a, "must be finite and >= 0");
+        // atol = 0 leaves a component that is exactly zero (the aero states at rest, an
+        // unforced plunge) with a zero error scale: its first step is rejected for ever and
+        // the run collapses at s = 0. So an absolute floor is required.
+        if let Some(&a) = self.atol.iter().find(|a| !(a.is_finite() && **a > 0.0)) {
+            return bad("atol", a, "must be finite and > 0 (a zero absolute tolerance stalls at a zero state)");
         }
         if !(self.h_max > 0.0) {
             return bad("h_max", self.h_max, "must be > 0");

@@ -105,18 +105,19 @@ impl Plan {
                 }
             }
             Kind::Basins { mach, x, y, base, block } => {
-                let mut points = Vec::with_capacity(x.values.len() * y.values.len());
-                for (j, yv) in y.values.iter().enumerate() {
-                    for (i, xv) in x.values.iter().enumerate() {
-                        let mut s = *base;
-                        x.component.set(&mut s, *xv);
-                        y.component.set(&mut s, *yv);
-                        let meta = RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() };
-                        points.push((*mach, StartSpec::Seed(s), meta));
-                    }
-                }
-                for blk in points.chunks(*block) {
-                    b.task(blk.to_vec());
+                // Row-major (y outer, x inner), cut into blocks as the points are made, so
+                // the grid is never held twice (a 1000 × 1000 grid is a million runs).
+                let nx = x.values.len();
+                let point = |n: usize| {
+                    let (i, j) = (n % nx, n / nx);
+                    let mut s = *base;
+                    x.component.set(&mut s, x.values[i]);
+                    y.component.set(&mut s, y.values[j]);
+                    (*mach, StartSpec::Seed(s), RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
+                };
+                let total = nx * y.values.len();
+                for from in (0..total).step_by(*block) {
+                    b.task((from..(from + block).min(total)).map(point).collect());
                 }
             }
             Kind::List { runs, .. } => {
@@ -145,8 +146,9 @@ impl Plan {
     /// A fingerprint of the plan (tasks and this build's version): a different sweep in
     /// the same output folder has a different one.
     pub fn fingerprint(&self) -> String {
-        let bytes = crate::codec::encode(&self.tasks).expect("plans encode");
-        crate::codec::fingerprint(&[bytes.as_slice(), env!("CARGO_PKG_VERSION").as_bytes()].concat())
+        // Hashed as it is encoded: the same value as hashing the encoding followed by the
+        // version, without holding a large plan's bytes.
+        crate::codec::fingerprint_encoded(&self.tasks, env!("CARGO_PKG_VERSION").as_bytes()).expect("plans encode")
     }
 }
 

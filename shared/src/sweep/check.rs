@@ -1,0 +1,433 @@
+//! Checking each table of a sweep file ([`super::file`]) into the values of a
+//! [`super::spec::SweepSpec`]: defaults filled, ranges expanded, every value checked. Each
+//! failure is a [`SpecError`] naming the file, the line and the key ([`Ctx::err`]).
+
+use super::file::*;
+use super::filename::label_problem;
+use super::limits::{self, MAX_RUNS};
+use super::locate::Locator;
+use super::spec::*;
+use crate::analysis::section::Section;
+use crate::error::ModelError;
+use crate::model::table1::Table1Row;
+use crate::model::{AeroStart, Airspeed, ChordForce, ModelOptions, Params, Switching};
+use crate::run::Settings;
+
+/// Builds errors for one file.
+pub(super) struct Ctx<'a> {
+    file: &'a str,
+    at: Locator<'a>,
+}
+
+impl<'a> Ctx<'a> {
+    pub(super) fn new(file: &'a str, text: &'a str) -> Self {
+        Ctx { file, at: Locator::new(text) }
+    }
+
+    /// An error at `path` (`index`: the entry of the array of tables `path[0]`).
+    pub(super) fn err(&self, path: &[&str], index: Option<usize>, message: impl Into<String>) -> SpecError {
+        let key = match index {
+            Some(i) if path.len() > 1 => format!("{}[{i}].{}", path[0], path[1..].join(".")),
+            Some(i) => format!("{}[{i}]", path[0]),
+            None => path.join("."),
+        };
+        SpecError { file: self.file.to_string(), line: self.at.line(path, index), key, message: message.into() }
+    }
+
+    /// A syntax or type error of the parser, at the key its span falls in.
+    pub(super) fn toml_error(&self, e: &toml::de::Error) -> SpecError {
+        let start = e.span().map(|s| s.start);
+        SpecError {
+            file: self.file.to_string(),
+            line: start.map(|s| self.at.line_of(s)),
+            key: start.map(|s| self.at.key_at(s)).unwrap_or_default(),
+            message: e.message().trim().to_string(),
+        }
+    }
+
+    fn finite(&self, path: &[&str], v: f64) -> Result<f64, SpecError> {
+        if v.is_finite() { Ok(v) } else { Err(self.err(path, None, format!("{v} is not a finite number"))) }
+    }
+
+    fn positive(&self, path: &[&str], v: f64) -> Result<f64, SpecError> {
+        if v.is_finite() && v > 0.0 { Ok(v) } else { Err(self.err(path, None, format!("must be finite and > 0 (got {v})"))) }
+    }
+
+    fn mach(&self, path: &[&str], index: Option<usize>, m: f64) -> Result<f64, SpecError> {
+        Table1Row::at_mach(m).map(|_| m).map_err(|e| self.err(path, index, e.to_string()))
+    }
+
+    fn range(&self, path: &[&str], from: f64, to: f64, points: usize) -> Result<Vec<f64>, SpecError> {
+        let from = self.finite(&[path, &["from"]].concat(), from)?;
+        let to = self.finite(&[path, &["to"]].concat(), to)?;
+        if points == 0 {
+            return Err(self.err(path, None, "points must be >= 1 (the range is empty)"));
+        }
+        if points > MAX_RUNS {
+            return Err(self.err(path, None, format!("points = {points} is more than {MAX_RUNS}")));
+        }
+        if points == 1 && from != to {
+            return Err(self.err(path, None, "one point needs from = to"));
+        }
+        if points > 1 && !(to > from) {
+            return Err(self.err(path, None, format!("to ({to}) must be greater than from ({from})")));
+        }
+        // Rounded to 12 decimals so that `mach = 0.3208` in a query finds the grid value.
+        let at = |i: usize| if points == 1 { from } else { from + (to - from) * i as f64 / (points - 1) as f64 };
+        Ok((0..points).map(|i| (at(i) * 1e12).round() / 1e12).collect())
+    }
+}
+
+pub(super) fn model_options(cx: &Ctx, k: &ModelKeys) -> Result<ModelOptions, SpecError> {
+    let mut o = ModelOptions::default();
+    let p = |key: &'static str| ["model", key];
+    match (k.kappa, k.sound_speed, k.semichord, k.omega_alpha) {
+        (Some(_), Some(_), _, _) => {
+            return Err(cx.err(&p("kappa"), None, "give kappa or (sound_speed, semichord, omega_alpha), not both"));
+        }
+        (Some(kp), None, None, None) => o.airspeed = Airspeed::Kappa(cx.positive(&p("kappa"), kp)?),
+        (None, Some(a), Some(b), Some(w)) => {
+            o.airspeed = Airspeed::Dimensional {
+                sound_speed: cx.positive(&p("sound_speed"), a)?,
+                semichord: cx.positive(&p("semichord"), b)?,
+                omega_alpha: cx.positive(&p("omega_alpha"), w)?,
+            }
+        }
+        (None, None, None, None) => {}
+        _ => return Err(cx.err(&p("sound_speed"), None, "sound_speed, semichord and omega_alpha go together")),
+    }
+    let set = |key: &'static str, v: Option<f64>, dst: &mut f64| -> Result<(), SpecError> {
+        if let Some(v) = v {
+            *dst = cx.finite(&p(key), v)?;
+        }
+        Ok(())
+    };
+    set("c_m0", k.c_m0, &mut o.c_m0)?;
+    let s = &mut o.structure;
+    set("mu", k.mu, &mut s.mu)?;
+    set("x_alpha", k.x_alpha, &mut s.x_alpha)?;
+    set("a_h", k.a_h, &mut s.a_h)?;
+    set("r_alpha", k.r_alpha, &mut s.r_alpha)?;
+    set("omega_bar", k.omega_bar, &mut s.omega_bar)?;
+    set("zeta_alpha", k.zeta_alpha, &mut s.zeta_alpha)?;
+    set("zeta_xi", k.zeta_xi, &mut s.zeta_xi)?;
+    if let Some(b) = k.pitch_rate_moment {
+        o.pitch_rate_moment = b;
+    }
+    if let Some(c) = &k.chord_force {
+        o.chord_force = match c.as_str() {
+            "printed" => ChordForce::Printed,
+            "forward" => ChordForce::Forward,
+            other => return Err(cx.err(&p("chord_force"), None, format!("\"{other}\" is not one of \"printed\", \"forward\""))),
+        };
+    }
+    Ok(o)
+}
+
+pub(super) fn settings(cx: &Ctx, k: &IntegratorKeys, at: &[&str]) -> Result<Settings, SpecError> {
+    let mut s = Settings::default();
+    let path = |key: &'static str| [at, &[key]].concat();
+    if let Some(e) = k.events {
+        s.switching = if e { Switching::Events } else { Switching::FromState };
+    }
+    if let Some(r) = k.rtol {
+        s.rtol = r;
+        s.atol = r;
+    }
+    if let Some(a) = k.atol {
+        s.atol = a;
+    }
+    if let Some(h) = k.max_step {
+        s.h_max = cx.positive(&path("max_step"), h)?;
+    }
+    if let Some(b) = k.kinks {
+        s.locate_kinks = b;
+    }
+    if let Some(n) = k.event_samples {
+        s.event_samples = n;
+    }
+    s.options().validate().map_err(|e| cx.err(&path(e.name), None, e.to_string()))?;
+    Ok(s)
+}
+
+/// `[run]`; `events`: the events table is written (its rows are kept too).
+pub(super) fn run_config(cx: &Ctx, k: &RunKeys, events: bool) -> Result<RunConfig, SpecError> {
+    let transient = k.transient.unwrap_or(2000.0);
+    if !(transient.is_finite() && transient >= 0.0) {
+        return Err(cx.err(&["run", "transient"], None, format!("must be finite and >= 0 (got {transient})")));
+    }
+    let record = cx.positive(&["run", "record"], k.record.unwrap_or(1000.0))?;
+    if let Some(why) = limits::record_problem(record, events) {
+        return Err(cx.err(&["run", "record"], None, why));
+    }
+    if k.crossings == Some(0) {
+        return Err(cx.err(&["run", "crossings"], None, "must be >= 1"));
+    }
+    let aero = match k.aero.as_deref().unwrap_or("rest") {
+        "rest" => AeroStart::Rest,
+        "steady" => AeroStart::Steady,
+        other => return Err(cx.err(&["run", "aero"], None, format!("\"{other}\" is not one of \"rest\", \"steady\""))),
+    };
+    let alpha_bound = cx.positive(&["run", "alpha_bound"], k.alpha_bound.unwrap_or(1.0))?;
+    Ok(RunConfig { transient, record, crossings: k.crossings, aero, alpha_bound })
+}
+
+pub(super) fn output_config(cx: &Ctx, k: &OutputKeys) -> Result<OutputConfig, SpecError> {
+    let mut t = Tables { runs: true, maxima: true, poincare: true, basins: true, events: false };
+    if let Some(list) = &k.tables {
+        t = Tables { runs: false, maxima: false, poincare: false, basins: false, events: false };
+        for name in list {
+            match name.as_str() {
+                "runs" => t.runs = true,
+                "maxima" => t.maxima = true,
+                "poincare" => t.poincare = true,
+                "basins" => t.basins = true,
+                "events" => t.events = true,
+                other => {
+                    return Err(cx.err(
+                        &["output", "tables"],
+                        None,
+                        format!("unknown table \"{other}\" (runs, maxima, poincare, basins, events)"),
+                    ));
+                }
+            }
+        }
+        t.runs = true; // the runs table is what every other table refers to
+    }
+    let mut section = Section::ALPHA_MAXIMA;
+    if let Some(s) = &k.section {
+        let idx = s.component.strip_prefix('x').and_then(|n| n.parse::<usize>().ok()).filter(|n| (1..=16).contains(n));
+        let Some(n) = idx else {
+            return Err(cx.err(&["output", "section"], None, format!("component \"{}\" is not one of x1 .. x16", s.component)));
+        };
+        let level = cx.finite(&["output", "section"], s.level.unwrap_or(0.0))?;
+        let rising = match s.direction.as_deref().unwrap_or("down") {
+            "up" => true,
+            "down" => false,
+            other => {
+                return Err(cx.err(
+                    &["output", "section"],
+                    None,
+                    format!("direction \"{other}\" is not one of \"up\", \"down\""),
+                ));
+            }
+        };
+        section = Section { index: n - 1, level, rising };
+    }
+    Ok(OutputConfig { tables: t, section, plots: k.plots.unwrap_or(true) })
+}
+
+pub(super) fn classify_config(cx: &Ctx, k: &ClassifyKeys) -> Result<ClassifyConfig, SpecError> {
+    let p = |key: &'static str| ["classify", key];
+    let max_period = k.max_period.unwrap_or(8);
+    if !(1..=64).contains(&max_period) {
+        return Err(cx.err(&p("max_period"), None, format!("must be in 1..=64 (got {max_period})")));
+    }
+    let tolerance = cx.positive(&p("tolerance"), k.tolerance.unwrap_or(1e-5))?;
+    let lyapunov = if k.lyapunov.unwrap_or(false) {
+        Some(LyapunovConfig {
+            span: cx.positive(&p("lyapunov_span"), k.lyapunov_span.unwrap_or(20000.0))?,
+            interval: cx.positive(&p("lyapunov_interval"), k.lyapunov_interval.unwrap_or(10.0))?,
+            d0: cx.positive(&p("lyapunov_d0"), k.lyapunov_d0.unwrap_or(1e-6))?,
+        })
+    } else {
+        None
+    };
+    Ok(ClassifyConfig {
+        max_period,
+        tolerance,
+        fixed_point_amplitude: cx.positive(&p("fixed_point_amplitude"), k.fixed_point_amplitude.unwrap_or(1e-4))?,
+        attractor_tolerance: cx.positive(&p("attractor_tolerance"), k.attractor_tolerance.unwrap_or(1e-3))?,
+        lyapunov,
+    })
+}
+
+fn seed(cx: &Ctx, k: &SeedKeys, path: &[&str], index: Option<usize>, default: Seed) -> Result<Seed, SpecError> {
+    let f = |v: Option<f64>, d: f64, key: &str| -> Result<f64, SpecError> {
+        let v = v.unwrap_or(d);
+        if v.is_finite() { Ok(v) } else { Err(cx.err(&[path, &[key]].concat(), index, format!("{v} is not a finite number"))) }
+    };
+    Ok(Seed {
+        alpha0: f(k.alpha0, default.alpha0, "alpha0")?,
+        alpha_dot0: f(k.alpha_dot0, default.alpha_dot0, "alpha_dot0")?,
+        xi0: f(k.xi0, default.xi0, "xi0")?,
+        xi_dot0: f(k.xi_dot0, default.xi_dot0, "xi_dot0")?,
+    })
+}
+
+const REST: Seed = Seed { alpha0: 0.0, alpha_dot0: 0.0, xi0: 0.0, xi_dot0: 0.0 };
+
+pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecError> {
+    let mach = match (&b.mach, &b.mach_values) {
+        (Some(r), None) => cx.range(&["bifurcation", "mach"], r.from, r.to, r.points)?,
+        (None, Some(v)) => {
+            if v.is_empty() {
+                return Err(cx.err(&["bifurcation", "mach_values"], None, "the list is empty"));
+            }
+            v.clone()
+        }
+        _ => {
+            return Err(cx.err(
+                &["bifurcation", "mach"],
+                None,
+                "give exactly one of mach = { from, to, points } or mach_values = [..]",
+            ));
+        }
+    };
+    for m in &mach {
+        cx.mach(&["bifurcation", if b.mach.is_some() { "mach" } else { "mach_values" }], None, *m)?;
+    }
+    let seeds = match &b.seeds {
+        None => vec![Seed { alpha0: 0.05, ..REST }],
+        Some(v) if v.is_empty() => return Err(cx.err(&["bifurcation", "seeds"], None, "the list is empty")),
+        Some(v) => v.iter().map(|s| seed(cx, s, &["bifurcation", "seeds"], None, REST)).collect::<Result<_, _>>()?,
+    };
+    let continuation = match b.continuation.as_deref().unwrap_or("fresh") {
+        "fresh" => Continuation::Fresh,
+        "up" => Continuation::Up,
+        "down" => Continuation::Down,
+        "both" => Continuation::Both,
+        other => {
+            return Err(cx.err(
+                &["bifurcation", "continuation"],
+                None,
+                format!("\"{other}\" is not one of \"fresh\", \"up\", \"down\", \"both\""),
+            ));
+        }
+    };
+    if b.chunk == Some(0) {
+        return Err(cx.err(&["bifurcation", "chunk"], None, "must be >= 1"));
+    }
+    Ok(Kind::Bifurcation { mach, seeds, continuation, chunk: b.chunk })
+}
+
+fn axis(cx: &Ctx, a: &AxisKeys, name: &'static str, default: IcComponent) -> Result<Axis, SpecError> {
+    let component = match &a.component {
+        None => default,
+        Some(c) => IcComponent::parse(c).ok_or_else(|| {
+            cx.err(&["basins", name], None, format!("component \"{c}\" is not one of alpha0, alpha_dot0, xi0, xi_dot0"))
+        })?,
+    };
+    Ok(Axis { component, values: cx.range(&["basins", name], a.from, a.to, a.points)? })
+}
+
+pub(super) fn basins(cx: &Ctx, b: &BasinsKeys) -> Result<Kind, SpecError> {
+    let mach = cx.mach(&["basins", "mach"], None, b.mach)?;
+    let x = axis(cx, &b.x, "x", IcComponent::Alpha0)?;
+    let y = axis(cx, &b.y, "y", IcComponent::Xi0)?;
+    if x.component == y.component {
+        return Err(cx.err(&["basins", "y"], None, format!("both axes vary {}", x.component.name())));
+    }
+    let base = match &b.base {
+        Some(s) => seed(cx, s, &["basins", "base"], None, REST)?,
+        None => REST,
+    };
+    if b.block == Some(0) {
+        return Err(cx.err(&["basins", "block"], None, "must be >= 1"));
+    }
+    Ok(Kind::Basins { mach, x, y, base, block: b.block.unwrap_or(50) })
+}
+
+/// `[[runs]]` and `[list]`; `events`: the events table is written.
+pub(super) fn list(
+    cx: &Ctx,
+    runs: &[ListRunKeys],
+    opts: Option<&ListKeys>,
+    base: &Settings,
+    run: &RunConfig,
+    events: bool,
+) -> Result<Kind, SpecError> {
+    if runs.is_empty() {
+        return Err(cx.err(&["runs"], None, "the list of runs is empty"));
+    }
+    if runs.len() > MAX_RUNS {
+        return Err(cx.err(&["runs"], None, format!("{} runs is more than {MAX_RUNS}", runs.len())));
+    }
+    let mut out = Vec::with_capacity(runs.len());
+    let mut trajectory_samples = 0.0;
+    for (i, r) in runs.iter().enumerate() {
+        let at = |k: &'static str| ["runs", k];
+        let mach = cx.mach(&at("mach"), Some(i), r.mach)?;
+        let seed = seed(
+            cx,
+            &SeedKeys { alpha0: r.alpha0, alpha_dot0: r.alpha_dot0, xi0: r.xi0, xi_dot0: r.xi_dot0 },
+            &["runs"],
+            Some(i),
+            REST,
+        )?;
+        let mut settings = base.clone();
+        if let Some(e) = r.events {
+            settings.switching = if e { Switching::Events } else { Switching::FromState };
+        }
+        if let Some(t) = r.rtol {
+            settings.rtol = t;
+            settings.atol = r.atol.unwrap_or(t);
+        } else if let Some(a) = r.atol {
+            settings.atol = a;
+        }
+        settings.options().validate().map_err(|e| cx.err(&at(e.name), Some(i), e.to_string()))?;
+        let transient = r.transient.unwrap_or(run.transient);
+        if !(transient.is_finite() && transient >= 0.0) {
+            return Err(cx.err(&at("transient"), Some(i), format!("must be finite and >= 0 (got {transient})")));
+        }
+        let record = r.record.unwrap_or(run.record);
+        if !(record.is_finite() && record > 0.0) {
+            return Err(cx.err(&at("record"), Some(i), format!("must be finite and > 0 (got {record})")));
+        }
+        let trajectory = r.trajectory.unwrap_or(false);
+        if trajectory {
+            trajectory_samples += record * limits::steps_per_s(settings.h_max);
+            if trajectory_samples > limits::MAX_TRAJECTORY_SAMPLES {
+                return Err(cx.err(&at("record"), Some(i), trajectory_problem(trajectory_samples)));
+            }
+        }
+        if let Some(why) = limits::record_problem(record, events) {
+            return Err(cx.err(&at("record"), Some(i), why));
+        }
+        let label = r.label.clone().unwrap_or_else(|| format!("run{i}"));
+        if let Some(why) = label_problem(&label) {
+            return Err(cx.err(&at("label"), Some(i), why));
+        }
+        if out.iter().any(|o: &ListRun| o.label == label) {
+            return Err(cx.err(&at("label"), Some(i), format!("label \"{label}\" is used twice")));
+        }
+        out.push(ListRun { label, mach, seed, settings, transient, record, trajectory });
+    }
+    let find = |key: &'static str, l: &Option<String>| -> Result<Option<String>, SpecError> {
+        match l {
+            Some(l) if !out.iter().any(|r| &r.label == l) => {
+                Err(cx.err(&["list", key], None, format!("no run is labelled \"{l}\"")))
+            }
+            other => Ok(other.clone()),
+        }
+    };
+    let reference = find("reference", &opts.and_then(|o| o.reference.clone()))?;
+    let cost_base = find("cost_base", &opts.and_then(|o| o.cost_base.clone()))?;
+    Ok(Kind::List { runs: out, reference, cost_base })
+}
+
+/// The message for kept trajectories that would not fit in memory.
+fn trajectory_problem(samples: f64) -> String {
+    format!(
+        "the kept trajectories (trajectory = true) would hold about {samples:.0} steps in memory, up to this run \
+         (at most {:.0}, at {} steps per unit s or 1/max_step); shorten the records that keep one",
+        limits::MAX_TRAJECTORY_SAMPLES,
+        limits::STEPS_PER_S
+    )
+}
+
+/// The structure must be usable at every Mach value of the sweep (e.g. a mass matrix
+/// that `x_alpha` makes singular); the error names the `[model]` key at fault.
+pub(super) fn structure_at_every_mach(cx: &Ctx, model: &ModelOptions, kind: &Kind) -> Result<(), SpecError> {
+    for m in kind.mach_values() {
+        Params::at_mach(m, model).map_err(|e| {
+            let key = match &e {
+                ModelError::SingularMassMatrix { .. } => "x_alpha",
+                ModelError::NonFinite { name, .. } | ModelError::OutOfDomain { name, .. } => name,
+                _ => "",
+            };
+            if key.is_empty() { cx.err(&["model"], None, e.to_string()) } else { cx.err(&["model", key], None, e.to_string()) }
+        })?;
+    }
+    Ok(())
+}
