@@ -141,3 +141,28 @@ fn help_explains_every_simulate_option() {
         assert!(text.contains(opt), "{opt} missing from --help");
     }
 }
+
+#[test]
+fn a_zero_absolute_tolerance_is_one_line_and_writes_nothing() {
+    let out = tmp("atol0").join("out");
+    let o = lbsweep(&[
+        "simulate",
+        "--mach",
+        "0.31",
+        "--alpha0",
+        "0.1",
+        "--xi0",
+        "0",
+        "--span",
+        "10",
+        "--atol",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("atol"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(!out.exists(), "nothing written");
+}

@@ -377,3 +377,23 @@ fn an_endless_or_binary_sweep_file_is_refused_without_filling_memory() {
     assert!(err.contains("bin.toml:3: not UTF-8"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn a_failed_run_is_failed_with_nulls_and_a_nonzero_exit() {
+    // A step limit the integrator cannot advance with: the state stays finite and bounded,
+    // so the run is a failure of the integration, not a divergence.
+    let d = tmp("failed");
+    let toml =
+        "[integrator]\nmax_step = 1e-17\n[run]\ntransient = 10.0\nrecord = 10.0\n[bifurcation]\nmach_values = [0.31, 0.32]\n";
+    let (o, out) = run_sweep(&d, "failed", toml, &[]);
+    assert_eq!(o.status.code(), Some(1), "failed runs make the command fail: {}", String::from_utf8_lossy(&o.stderr));
+    let r = read(&out.join("runs.parquet"));
+    assert!(strs(&r, "status").iter().all(|s| s.starts_with("failed: step size")), "{:?}", strs(&r, "status"));
+    assert!(strs(&r, "class").iter().all(|c| c == "failed"));
+    for c in ["amplitude_deg", "alpha_max_deg", "alpha_min_deg", "x1", "x13", "x16"] {
+        let field = r.schema().field_with_name(c).unwrap().clone();
+        assert!(field.is_nullable(), "{c} is nullable");
+        assert_eq!(r.column_by_name(c).unwrap().null_count(), 2, "{c}: null, not NaN");
+    }
+    assert!(f64s(&r, "mach").iter().all(|m| m.is_finite()));
+}

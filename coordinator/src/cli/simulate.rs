@@ -140,6 +140,7 @@ pub fn run_error(e: RunError) -> CliError {
 }
 
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    // Every input is checked before the output folder is created: bad input writes nothing.
     let spec = a.spec()?;
     spec.settings.options().validate().map_err(CliError::input)?;
     let (sys0, y0) = spec.build().map_err(run_error)?;
@@ -155,9 +156,14 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     // Write what was computed even if the integration failed part-way.
     let params = &sys0.params;
     write_tables(&a, &rec, params, &spec)?;
+    // One line on stderr: the cause, and where the partial trajectory is.
     let (out, sys) = result.map_err(|e| {
-        eprintln!("note: the {} rows recorded before the failure are in {}", rec.rows(), a.out.display());
-        run_error(e)
+        CliError::Input(format!(
+            "{} (the {} rows recorded before the failure are in {})",
+            run_error(e),
+            rec.rows(),
+            a.out.display()
+        ))
     })?;
     if !a.no_plots {
         draw(&a, &rec, params)?;

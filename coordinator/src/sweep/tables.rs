@@ -128,9 +128,9 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
             }),
         )
         .column("period_s", of(&|i| r[i].period_s))
-        .column("amplitude_deg", f(&|i| 0.5 * (r[i].alpha_max - r[i].alpha_min).to_degrees()))
-        .column("alpha_max_deg", f(&|i| r[i].alpha_max.to_degrees()))
-        .column("alpha_min_deg", f(&|i| r[i].alpha_min.to_degrees()))
+        .column("amplitude_deg", of(&|i| finite(0.5 * (r[i].alpha_max - r[i].alpha_min).to_degrees())))
+        .column("alpha_max_deg", of(&|i| finite(r[i].alpha_max.to_degrees())))
+        .column("alpha_min_deg", of(&|i| finite(r[i].alpha_min.to_degrees())))
         .column("cycles", u(&|i| r[i].cycles() as u64))
         .column("x9_crossings", u(&|i| r[i].x9_crossings))
         .column("x10_crossings", u(&|i| r[i].x10_crossings))
@@ -149,15 +149,27 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
     if let Kind::List { reference, cost_base, .. } = &spec.kind {
         let find = |l: &Option<String>| l.as_ref().and_then(|l| s.iter().position(|x| x.meta.label.as_deref() == Some(l)));
         let (rf, cb) = (find(reference), find(cost_base));
-        t.push(
-            "error_vs_reference",
-            of(&|i| rf.map(|j| lbsweep::analysis::classify::distance(&r[i].final_state, &r[j].final_state))),
-        );
-        t.push("cost_ratio", of(&|i| cb.map(|j| r[i].wall_s / r[j].wall_s)));
-        t.push("rhs_ratio", of(&|i| cb.map(|j| r[i].stats.rhs_evals as f64 / r[j].stats.rhs_evals as f64)));
+        // A run without a final state (failed) has no error; `distance` would skip NaNs.
+        let error = |i: usize, j: usize| {
+            let known = |y: &[f64; 16]| y.iter().all(|v| v.is_finite());
+            (known(&r[i].final_state) && known(&r[j].final_state))
+                .then(|| lbsweep::analysis::classify::distance(&r[i].final_state, &r[j].final_state))
+        };
+        t.push("error_vs_reference", of(&|i| rf.and_then(|j| error(i, j))));
+        t.push("cost_ratio", of(&|i| cb.and_then(|j| finite(r[i].wall_s / r[j].wall_s))));
+        t.push("rhs_ratio", of(&|i| cb.and_then(|j| finite(r[i].stats.rhs_evals as f64 / r[j].stats.rhs_evals as f64))));
     }
-    states(&mut t, &r.iter().map(|x| x.final_state).collect::<Vec<_>>());
+    // The final state: null for runs that have none (failed at a step collapse).
+    for k in 0..16 {
+        t.push(format!("x{}", k + 1), of(&|i| finite(r[i].final_state[k])));
+    }
     t
+}
+
+/// A float column value, or null where the run has none: NaN (and ±∞) never reach the
+/// runs table, so `IS NULL` finds every missing value.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 fn maxima_table(a: &Assembled) -> Table {

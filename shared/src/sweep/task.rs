@@ -178,6 +178,21 @@ impl Observer<Aeroelastic, 16> for RunObserver {
     }
 }
 
+/// The status of a run whose step size collapsed at `s`, from the last accepted state.
+///
+/// The dynamics diverge when the state leaves every bound: the observer stops such a run
+/// itself as soon as |α| passes `alpha_bound` or α is not finite. A step collapse reached
+/// with a finite state (|α| within the bound, since the run was not stopped) is a failure
+/// of the integration — a tolerance it cannot meet, a stiff spot — and is reported as
+/// `failed`; only a collapse at a non-finite state is `diverged`.
+fn collapse_status(last: Option<&[f64; 16]>, h: f64, s: f64) -> RunStatus {
+    let why = format!("step size {h:e} too small at s = {s}");
+    match last {
+        Some(y) if y.iter().any(|v| !v.is_finite()) => RunStatus::Diverged(why),
+        _ => RunStatus::Failed(why),
+    }
+}
+
 /// Executes every run of `task` in order.
 pub fn execute(task: &Task) -> TaskResult {
     let mut runs: Vec<RunResult> = Vec::with_capacity(task.runs.len());
@@ -231,7 +246,7 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     let (status, stats, s_end, y_end, sys) = match result {
         Ok((out, sys)) => (RunStatus::Ok, out.stats, out.s, out.y, Some(sys)),
         Err(RunError::Integration(IntegrationError::StepSizeTooSmall { s, h })) => {
-            (RunStatus::Diverged(format!("step size {h:e} too small at s = {s}")), Stats::default(), s, [f64::NAN; 16], None)
+            (collapse_status(obs.last.as_ref(), h, s), Stats::default(), s, [f64::NAN; 16], None)
         }
         Err(e) => (RunStatus::Failed(e.to_string()), Stats::default(), 0.0, [f64::NAN; 16], None),
     };
@@ -297,5 +312,38 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         final_tau_v,
         events: obs.events.unwrap_or_default(),
         trajectory: obs.trajectory.unwrap_or_default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::{Plan, SweepSpec};
+
+    fn run_with(toml: &str, h_max: f64) -> RunResult {
+        let mut plan = Plan::new(&SweepSpec::parse(toml, "t.toml").unwrap());
+        plan.tasks[0].runs[0].settings.h_max = h_max;
+        execute(&plan.tasks[0]).runs.remove(0)
+    }
+
+    #[test]
+    fn a_step_collapse_at_a_bounded_state_is_a_failure_not_a_divergence() {
+        // A step limit below what the time s = 0 can resolve: the integration cannot
+        // advance, while the state stays finite and bounded.
+        let r = run_with("[run]\ntransient = 10.0\nrecord = 10.0\n[bifurcation]\nmach_values = [0.31]\n", 1e-18);
+        assert!(matches!(&r.status, RunStatus::Failed(m) if m.contains("too small")), "{:?}", r.status);
+        assert_eq!(r.class, Class::Failed);
+        assert!(r.final_state.iter().all(|v| v.is_nan()), "no final state");
+        // A state that leaves the α bound is a divergence, found by the observer.
+        let r = run_with(
+            "[run]\ntransient = 10.0\nrecord = 200.0\nalpha_bound = 0.02\n[bifurcation]\nmach_values = [0.32]\nseeds = [{ alpha0 = 0.3 }]\n",
+            f64::INFINITY,
+        );
+        assert!(matches!(&r.status, RunStatus::Diverged(m) if m.contains("exceeds the bound")), "{:?}", r.status);
+        assert_eq!(r.class, Class::Diverged);
+        assert_eq!(
+            collapse_status(Some(&[f64::INFINITY; 16]), 1e-300, 3.0),
+            RunStatus::Diverged("step size 1e-300 too small at s = 3".into())
+        );
     }
 }
