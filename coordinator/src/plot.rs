@@ -1,7 +1,11 @@
 //! Figures as PNG and SVG (plotters, bitmap + SVG backends, bundled DejaVu Sans so no
 //! system font library is needed). A [`Figure`] is data; [`Figure::save`] draws it twice.
+//! Each file is drawn to a temporary beside it, checked to be complete, synced and renamed
+//! into place, so a failed write (a full disk) leaves the previous figure intact and is an
+//! error. The legend sits in a strip right of the plotting area, where it hides no data.
 
-use std::path::Path;
+use std::io::{Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
@@ -78,11 +82,30 @@ impl Figure {
         (x0, x1, y0, y1)
     }
 
+    /// The legend's entries: reference lines first, then the series.
+    fn legend(&self) -> Vec<(String, Marker, RGBColor)> {
+        let mut out: Vec<(String, Marker, RGBColor)> = Vec::new();
+        out.extend(self.vlines.iter().map(|(_, l)| (l.clone(), Marker::Line, REFERENCE_V)));
+        out.extend(self.hlines.iter().map(|(_, l)| (l.clone(), Marker::Line, REFERENCE_H)));
+        for s in &self.series {
+            out.push((s.label.clone(), if s.scatter { Marker::Dot } else { Marker::Line }, s.color));
+        }
+        out
+    }
+
+    /// Width of the legend strip in pixels: the longest label at the legend's font size.
+    fn legend_width(&self) -> u32 {
+        let longest = self.legend().iter().map(|(l, _, _)| l.chars().count()).max().unwrap_or(0);
+        if longest == 0 { 0 } else { (40 + 7 * longest as u32).min(480) }
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
+        let (width, _) = root.dim_in_pixel();
+        let (plot, strip) = root.split_horizontally(width - self.legend_width());
         let (x0, x1, y0, y1) = self.bounds();
-        let mut chart = ChartBuilder::on(root)
+        let mut chart = ChartBuilder::on(&plot)
             .caption(&self.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(45)
@@ -97,60 +120,107 @@ impl Figure {
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(e)?;
-        let reference = RGBColor(200, 30, 30);
-        for (v, label) in &self.vlines {
-            chart
-                .draw_series(LineSeries::new([(*v, y0), (*v, y1)], reference.stroke_width(1)))
-                .map_err(e)?
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], reference));
+        for (v, _) in &self.vlines {
+            chart.draw_series(LineSeries::new([(*v, y0), (*v, y1)], REFERENCE_V.stroke_width(1))).map_err(e)?;
         }
-        let reference_h = RGBColor(30, 140, 30);
-        for (v, label) in &self.hlines {
-            chart
-                .draw_series(LineSeries::new([(x0, *v), (x1, *v)], reference_h.stroke_width(1)))
-                .map_err(e)?
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], reference_h));
+        for (v, _) in &self.hlines {
+            chart.draw_series(LineSeries::new([(x0, *v), (x1, *v)], REFERENCE_H.stroke_width(1))).map_err(e)?;
         }
         for s in &self.series {
             let pts = thin(&s.points);
             let c = s.color;
             if s.scatter {
-                chart
-                    .draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled())))
-                    .map_err(e)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 9, y), 3, c.filled()));
+                chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled()))).map_err(e)?;
             } else {
-                chart
-                    .draw_series(LineSeries::new(pts, c.stroke_width(1)))
-                    .map_err(e)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c));
+                chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map_err(e)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(e)?;
+        for (k, (label, marker, c)) in self.legend().into_iter().enumerate() {
+            let y = 60 + 22 * k as i32;
+            match marker {
+                Marker::Dot => strip.draw(&Circle::new((14, y), 3, c.filled())).map_err(e)?,
+                Marker::Line => strip.draw(&PathElement::new([(5, y), (23, y)], c.stroke_width(2))).map_err(e)?,
+            }
+            strip.draw(&Text::new(label, (30, y - 7), ("sans-serif", 13).into_font())).map_err(e)?;
+        }
         root.present().map_err(e)?;
         Ok(())
     }
 
-    /// Writes `base.png` and `base.svg`.
+    /// Writes `base.png` and `base.svg`, each atomically (see the module doc).
     pub fn save(&self, base: &Path) -> Result<(), String> {
         register_font();
-        let size = (1000, 640);
-        let png = base.with_extension("png");
-        let svg = base.with_extension("svg");
-        self.draw(&BitMapBackend::new(&png, size).into_drawing_area()).map_err(|m| format!("{}: {m}", png.display()))?;
-        self.draw(&SVGBackend::new(&svg, size).into_drawing_area()).map_err(|m| format!("{}: {m}", svg.display()))?;
+        let size = (1000 + self.legend_width(), 640);
+        // Appended, not `with_extension`: a base such as `phase_M0.320` keeps its dots.
+        let with = |ext: &str| {
+            let mut name = base.file_name().unwrap_or_default().to_os_string();
+            name.push(ext);
+            base.with_file_name(name)
+        };
+        let (png, svg) = (with(".png"), with(".svg"));
+        replace(&png, is_complete_png, |tmp| self.draw(&BitMapBackend::new(tmp, size).into_drawing_area()))?;
+        replace(&svg, is_complete_svg, |tmp| self.draw(&SVGBackend::new(tmp, size).into_drawing_area()))?;
         Ok(())
     }
+}
+
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy)]
+enum Marker {
+    Line,
+    Dot,
+}
+
+/// Colours of the reference lines x = v and y = v.
+const REFERENCE_V: RGBColor = RGBColor(200, 30, 30);
+const REFERENCE_H: RGBColor = RGBColor(30, 140, 30);
+
+/// The temporary a figure is drawn to: hidden, in the same folder (so the rename is
+/// atomic), with the figure's extension last (plotters picks the encoder from it).
+fn temporary(path: &Path) -> PathBuf {
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp.{ext}"))
+}
+
+/// Draws `path` through a temporary: `draw` writes it, `complete` checks that the file
+/// holds the whole image (an encoder that drops a write error leaves a truncated file),
+/// then it is synced, renamed over `path` and the folder synced. On any failure the
+/// temporary is removed, `path` is left as it was, and the error is returned.
+fn replace(path: &Path, complete: fn(&Path) -> bool, draw: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let tmp = temporary(path);
+    let result = draw(&tmp)
+        .and_then(|()| if complete(&tmp) { Ok(()) } else { Err("the written file is incomplete (disk full?)".into()) })
+        .and_then(|()| crate::output::durable::sync_file(&tmp).map_err(|e| e.to_string()))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()))
+        .and_then(|()| crate::output::durable::sync_parent(path).map_err(|e| e.to_string()));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|m| format!("{}: {m}", path.display()))
+}
+
+/// The last `n` bytes of a regular file (None for anything else, or a shorter file).
+fn tail(path: &Path, n: usize) -> Option<Vec<u8>> {
+    let mut f = std::fs::File::open(path).ok()?;
+    let meta = f.metadata().ok()?;
+    if !meta.is_file() || meta.len() < n as u64 {
+        return None;
+    }
+    f.seek(SeekFrom::End(-(n as i64))).ok()?;
+    let mut buf = vec![0; n];
+    f.read_exact(&mut buf).ok()?;
+    Some(buf)
+}
+
+/// A PNG ends with its IEND chunk (length 0, type, CRC).
+fn is_complete_png(path: &Path) -> bool {
+    tail(path, 12).is_some_and(|t| t == [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82])
+}
+
+/// An SVG ends with its closing tag.
+fn is_complete_svg(path: &Path) -> bool {
+    tail(path, 16).is_some_and(|t| String::from_utf8_lossy(&t).trim_end().ends_with("</svg>"))
 }
 
 /// The palette used for series: Okabe–Ito (colour-blind safe), then black and greys, so

@@ -397,3 +397,62 @@ fn a_failed_run_is_failed_with_nulls_and_a_nonzero_exit() {
     }
     assert!(f64s(&r, "mach").iter().all(|m| m.is_finite()));
 }
+
+#[test]
+fn distinct_labels_draw_distinct_figures() {
+    let d = tmp("labels");
+    let labels = ["M0.320", "M0.325", "a/b", "a_b"];
+    let mut toml = String::from("[run]\ntransient = 10.0\nrecord = 30.0\n");
+    for l in labels {
+        toml += &format!("[[runs]]\nlabel = \"{l}\"\nmach = 0.32\nalpha0 = 0.1\ntrajectory = true\n");
+    }
+    let file = d.join("labels.toml");
+    std::fs::write(&file, toml).unwrap();
+    let out = d.join("out");
+    let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    ok(&o);
+    let phase: std::collections::BTreeSet<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("phase_") && n.ends_with(".png"))
+        .collect();
+    assert_eq!(phase.len(), labels.len(), "one phase plot per label: {phase:?}");
+    assert!(phase.contains("phase_M0.320.png") && phase.contains("phase_a%2Fb.png"), "{phase:?}");
+    let summary = String::from_utf8_lossy(&o.stdout);
+    for l in ["phase_M0.320", "phase_M0.325", "phase_a%2Fb", "phase_a_b"] {
+        assert!(summary.contains(l), "{l} listed in {summary}");
+    }
+}
+
+/// A PNG that ends with its IEND chunk (not truncated).
+fn png_complete(p: &Path) -> bool {
+    let b = std::fs::read(p).unwrap();
+    b.len() > 12 && b[b.len() - 12..] == [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]
+}
+
+#[test]
+fn a_full_disk_while_drawing_keeps_the_old_figures_and_fails() {
+    let d = tmp("fulldisk");
+    let basins = "[run]\ntransient = 100.0\nrecord = 100.0\n[basins]\nmach = 0.32\nx = { from = 0.1, to = 0.2, points = 2 }\ny = { from = 0.0, to = 0.1, points = 2 }\n";
+    let file = d.join("b.toml");
+    std::fs::write(&file, basins).unwrap();
+    let out = d.join("out");
+    ok(&lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let before = std::fs::read(out.join("basins.png")).unwrap();
+    assert!(png_complete(&out.join("basins.png")));
+    // Every write to the figure's temporary fails with ENOSPC, as on a full disk.
+    for tmp in [".basins.tmp.png", ".basins.tmp.svg"] {
+        std::os::unix::fs::symlink("/dev/full", out.join(tmp)).unwrap();
+        let o = lbsweep(&["plot", out.to_str().unwrap()]);
+        assert!(!o.status.success(), "{tmp}: a failed figure fails the command");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("basins."), "{tmp}: the figure is named: {err}");
+        assert_eq!(std::fs::read(out.join("basins.png")).unwrap(), before, "{tmp}: the old figure is intact");
+        assert!(png_complete(&out.join("basins.png")));
+        assert!(std::fs::symlink_metadata(out.join(tmp)).is_err(), "{tmp}: no temporary is left");
+    }
+    ok(&lbsweep(&["plot", out.to_str().unwrap()]));
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(!names.iter().any(|n| n.contains(".tmp")), "{names:?}");
+}

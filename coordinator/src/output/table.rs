@@ -1,10 +1,13 @@
 //! A column-oriented table written to one Parquet file (arrow-rs, snappy). Files are
-//! written to `NAME.tmp` and renamed into place, so a reader never sees half a file and an
-//! interrupted write leaves the previous results intact.
+//! written to `NAME.parquet.tmp`, synced, renamed into place and the folder synced, so a
+//! reader never sees half a file and an interrupted write (or a full disk) leaves the
+//! previous results intact.
 //!
 //! Provenance (lbsweep version, model fingerprint, the command) goes into the Parquet
-//! key–value metadata, readable by DuckDB (`parquet_kv_metadata`), pyarrow and Polars.
+//! key–value metadata and on the Arrow schema's metadata, readable by DuckDB
+//! (`parquet_kv_metadata`), pyarrow (`read_table(..).schema.metadata`) and Polars.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
@@ -15,6 +18,8 @@ use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
+
+use super::durable;
 
 /// One column's values.
 #[derive(Debug, Clone)]
@@ -109,18 +114,36 @@ impl Table {
             fields.push(Field::new(name, dt, nullable));
             arrays.push(a);
         }
-        let schema = Arc::new(Schema::new(fields));
+        // The key–value pairs go on the Arrow schema too: pyarrow's `read_table(..).schema
+        // .metadata` and Polars read them there, DuckDB and `ParquetFile(..).metadata` from
+        // the Parquet footer.
+        let meta: HashMap<String, String> = self.metadata.iter().cloned().collect();
+        let schema = Arc::new(Schema::new(fields).with_metadata(meta));
         let batch = RecordBatch::try_new(schema.clone(), arrays)?;
         let kv = self.metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
         let props = WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(kv)).build();
         let p = path.display().to_string();
         let tmp = path.with_extension("parquet.tmp");
-        let file = File::create(&tmp).map_err(|source| TableError::Io { path: p.clone(), source })?;
-        let perr = |source| TableError::Parquet { path: p.clone(), source };
-        let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(perr)?;
-        w.write(&batch).map_err(perr)?;
-        w.close().map_err(perr)?;
-        std::fs::rename(&tmp, path).map_err(|source| TableError::Io { path: p.clone(), source })?;
-        Ok(())
+        let result = encode(&tmp, schema, &batch, props, &p).and_then(|()| {
+            let io = |source| TableError::Io { path: p.clone(), source };
+            std::fs::rename(&tmp, path).map_err(io)?;
+            durable::sync_parent(path).map_err(io)
+        });
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
     }
+}
+
+/// Writes `batch` to `tmp` and syncs it to the disk (before it is renamed into place, so
+/// that a crash cannot leave a renamed but empty file).
+fn encode(tmp: &Path, schema: Arc<Schema>, batch: &RecordBatch, props: WriterProperties, p: &str) -> Result<(), TableError> {
+    let io = |source| TableError::Io { path: p.to_string(), source };
+    let perr = |source| TableError::Parquet { path: p.to_string(), source };
+    let file = File::create(tmp).map_err(io)?;
+    let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(perr)?;
+    w.write(batch).map_err(perr)?;
+    let file = w.into_inner().map_err(perr)?;
+    file.sync_all().map_err(io)
 }

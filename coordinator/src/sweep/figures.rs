@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use lbsweep::model::table1::Table1Row;
+use lbsweep::sweep::filename::escape_label;
 
 use crate::cli::CliError;
 use crate::output::read::ReadTable;
@@ -142,7 +143,11 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
             let label = label_of(id);
             let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
             let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| CliError::Input(e.to_string()))?;
-            let stem = label.replace([' ', '/'], "_");
+            // Distinct labels give distinct files (an injective escape; labels that no
+            // file name can hold are refused when the sweep file is read).
+            // (Only list runs keep trajectories, and every list run has a label.)
+            let own = run_ids.iter().position(|r| *r == Some(id)).map(|i| labels[i].clone()).filter(|l| !l.is_empty());
+            let stem = escape_label(&own.unwrap_or_else(|| format!("run{id}")));
             Figure {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
                 x_label: "x9 = C'_N".into(),
