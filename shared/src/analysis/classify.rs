@@ -92,6 +92,24 @@ pub fn classify(
     Classification { class: if drifting { Class::Unconverged } else { Class::Nonperiodic }, period_s: mean_return }
 }
 
+/// Is the oscillation dying out? The α range over the second half of the record (from
+/// s_mid on) is smaller than over the first half, each half's range measured from its
+/// located α maxima and minima, given as (s, α). Where the fixed point is stable (linear
+/// margin < 0, below the Hopf point) such a run is still approaching it, however
+/// irregular its returns look: a decaying pitch–plunge oscillation beats between its two
+/// modes, so neither its maxima nor its section points fall monotonically, and a short
+/// record of it is neither periodic nor visibly drifting. The task runner then calls it
+/// unconverged, never nonperiodic.
+pub fn envelope_shrinking(maxima: &[(f64, f64)], minima: &[(f64, f64)], s_mid: f64) -> bool {
+    let range = |second: bool| {
+        let half = |p: &&(f64, f64)| (p.0 >= s_mid) == second;
+        let hi = maxima.iter().filter(half).map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        let lo = minima.iter().filter(half).map(|p| p.1).fold(f64::INFINITY, f64::min);
+        (hi > lo).then_some(hi - lo)
+    };
+    matches!((range(false), range(true)), (Some(first), Some(second)) if second < first)
+}
+
 /// Does α at the section move one way in every phase of k returns, over the tail (at least
 /// four steps per phase)? That is an approach still under way — to a fixed point, a
 /// period-k cycle or a drifting orbit — not nonperiodic motion, whose phases wander.
@@ -146,5 +164,27 @@ mod tests {
         assert_eq!(classify(&pts(&p2), 0.2, 8, 1e-6, 1e-4).class, Class::Unconverged);
         let p2 = classify(&pts(&[0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]), 0.2, 8, 1e-6, 1e-4);
         assert_eq!(p2.period_s, Some(20.0));
+    }
+
+    #[test]
+    fn a_shrinking_envelope_is_seen_and_a_steady_one_is_not() {
+        // Two beating decaying modes: the maxima do not fall monotonically, the range does.
+        let a = |s: f64| (-0.003 * s).exp() * (0.05 * (0.28 * s).sin() + 0.02 * (0.17 * s).sin());
+        let (mut max, mut min) = (vec![], vec![]);
+        for i in 1..2000 {
+            let (s0, s1, s2) = (0.1 * (i - 1) as f64, 0.1 * i as f64, 0.1 * (i + 1) as f64);
+            if a(s1) > a(s0) && a(s1) >= a(s2) {
+                max.push((s1, a(s1)));
+            }
+            if a(s1) < a(s0) && a(s1) <= a(s2) {
+                min.push((s1, a(s1)));
+            }
+        }
+        assert!(max.windows(2).any(|w| w[1].1 > w[0].1), "the maxima are not monotone");
+        assert!(envelope_shrinking(&max, &min, 100.0));
+        let steady: Vec<(f64, f64)> = max.iter().map(|p| (p.0, 0.05)).collect();
+        let steady_min: Vec<(f64, f64)> = min.iter().map(|p| (p.0, -0.05)).collect();
+        assert!(!envelope_shrinking(&steady, &steady_min, 100.0));
+        assert!(!envelope_shrinking(&max, &[], 100.0), "no minima: nothing to compare");
     }
 }

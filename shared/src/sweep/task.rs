@@ -8,7 +8,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 pub use crate::analysis::classify::Class;
-use crate::analysis::classify::classify;
+use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
@@ -274,8 +274,14 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     // A fixed point must be an attractor: an unstable one that the run has not left yet
     // (the growth time 1/σ can exceed the span near the Hopf point) is unconverged.
     let linear_margin = linearise(r.mach, &task.model).ok().map(|l| l.max_real_part);
+    // A run still shrinking toward a stable fixed point has not reached its attractor:
+    // it is unconverged, not nonperiodic (see `envelope_shrinking`).
+    let alpha_of = |p: &Vec<(f64, [f64; 16])>| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();
+    let decaying =
+        || envelope_shrinking(&alpha_of(&obs.maxima.points), &alpha_of(&obs.minima.points), 0.5 * (r.transient + s_end));
     let class = match (class, linear_margin) {
         (Class::FixedPoint, Some(m)) if m > 0.0 => Class::Unconverged,
+        (Class::Nonperiodic, Some(m)) if m < 0.0 && decaying() => Class::Unconverged,
         (c, _) => c,
     };
     let mut lyapunov = None;
@@ -345,5 +351,20 @@ mod tests {
             collapse_status(Some(&[f64::INFINITY; 16]), 1e-300, 3.0),
             RunStatus::Diverged("step size 1e-300 too small at s = 3".into())
         );
+    }
+
+    #[test]
+    fn a_decaying_oscillation_below_the_hopf_point_is_never_nonperiodic() {
+        // M = 0.30: the fixed point is stable (linear margin < 0) and the motion decays to
+        // it slowly; short records see only a few irregular-looking returns of the decay.
+        for record in [200.0, 250.0, 300.0, 400.0, 1000.0] {
+            let toml = format!("[run]\ntransient = 0.0\nrecord = {record}\n[bifurcation]\nmach_values = [0.30]\n");
+            let r = run_with(&toml, f64::INFINITY);
+            assert!(r.linear_margin.unwrap() < 0.0);
+            assert!(matches!(r.class, Class::Unconverged | Class::FixedPoint), "record {record}: {:?}", r.class);
+        }
+        // The nonperiodic attractor at M = 0.3245 (fig5-ours) stays nonperiodic.
+        let toml = "[run]\ntransient = 1000.0\nrecord = 3000.0\n[bifurcation]\nmach_values = [0.3245]\nseeds = [{ alpha0 = 0.3, xi0 = 0.1 }]\n";
+        assert_eq!(run_with(toml, f64::INFINITY).class, Class::Nonperiodic);
     }
 }
