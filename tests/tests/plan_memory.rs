@@ -54,5 +54,5 @@ fn plan_memory_per_run_is_bounded() {
         println!("{name}: {b:.0} bytes per planned run");
         assert!(b < PLAN_BYTES_PER_RUN as f64, "{name}: {b:.0} bytes per run");
     }
-    assert!(MAX_RUNS * PLAN_BYTES_PER_RUN < 1 << 29, "the largest plan stays under 0.5 GB");
+    const { assert!(MAX_RUNS * PLAN_BYTES_PER_RUN < 1 << 29, "the largest plan stays under 0.5 GB") };
 }

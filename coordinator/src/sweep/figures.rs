@@ -24,6 +24,9 @@ fn bad(e: String) -> CliError {
     CliError::Input(e)
 }
 
+/// (x, y) points of one series.
+type Points = Vec<(f64, f64)>;
+
 fn color(k: usize) -> plotters::style::RGBColor {
     PALETTE[k % PALETTE.len()]
 }
@@ -133,7 +136,7 @@ pub fn draw_all(out: &Path) -> Result<Vec<String>, CliError> {
             t.f64("x10").map_err(bad)?,
             t.f64("x13").map_err(bad)?,
         );
-        let mut per: BTreeMap<u64, (Vec<(f64, f64)>, Vec<(f64, f64)>)> = BTreeMap::new();
+        let mut per: BTreeMap<u64, (Points, Points)> = BTreeMap::new();
         for i in 0..ids.len() {
             let e = per.entry(ids[i].unwrap_or(0)).or_default();
             e.0.push((x9[i], x10[i]));

@@ -66,7 +66,7 @@ mod tests {
         assert_eq!(record_problem(3000.0, true), None);
         assert!(record_problem(1e15, false).is_some());
         assert!(steps_per_s(f64::INFINITY) == STEPS_PER_S && steps_per_s(1e-3) == 1000.0);
-        assert!(MAX_RUNS * PLAN_BYTES_PER_RUN < 1 << 29, "a full plan stays well under 1 GB");
-        assert!(MAX_RUNS >= 1000 * 1000, "a 1000 x 1000 basin grid is accepted");
+        const { assert!(MAX_RUNS * PLAN_BYTES_PER_RUN < 1 << 29, "a full plan stays well under 1 GB") };
+        const { assert!(MAX_RUNS >= 1000 * 1000, "a 1000 x 1000 basin grid is accepted") };
     }
 }
