@@ -23,7 +23,8 @@ const BASINS: &str = "[run]\ntransient = 2500.0\nrecord = 1000.0\n[basins]\nmach
 /// A sweep long enough to be interrupted: 16 tasks of 3 runs, about 0.4 s each.
 const LONG: &str = "[run]\ntransient = 60000.0\nrecord = 1000.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 48 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 3\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\"]\n";
 /// A tiny sweep for the refusal tests.
-const TINY: &str = "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
+const TINY: &str =
+    "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
 
 fn worker_bin() -> PathBuf {
     let p = Path::new(env!("CARGO_BIN_EXE_lbsweep")).with_file_name("lbsweep-worker");
@@ -57,11 +58,7 @@ fn serve(dir: &Path, name: &str, sweep: &Path, out: &Path, endpoint: &str, extra
     let g = serve_nowait(dir, name, sweep, out, endpoint, extra);
     let t0 = Instant::now();
     while !text(dir, &format!("{name}.out")).contains("serving on") {
-        assert!(
-            t0.elapsed() < Duration::from_secs(30),
-            "{name} never listened: {}",
-            text(dir, &format!("{name}.err"))
-        );
+        assert!(t0.elapsed() < Duration::from_secs(30), "{name} never listened: {}", text(dir, &format!("{name}.err")));
         std::thread::sleep(Duration::from_millis(10));
     }
     g
@@ -279,12 +276,39 @@ fn certificates(d: &Path) -> (PathBuf, PathBuf, PathBuf) {
         let o = Command::new("openssl").args(args).current_dir(d).output().expect("openssl (apt-get install openssl)");
         assert!(o.status.success(), "openssl {args:?}: {}", String::from_utf8_lossy(&o.stderr));
     };
-    run(&["req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", "ca.key", "-out", "ca.pem", "-days", "2", "-subj", "/CN=lbsweep test CA"]);
+    run(&[
+        "req",
+        "-x509",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        "ca.key",
+        "-out",
+        "ca.pem",
+        "-days",
+        "2",
+        "-subj",
+        "/CN=lbsweep test CA",
+    ]);
     run(&["req", "-newkey", "rsa:2048", "-nodes", "-keyout", "server.key", "-out", "server.csr", "-subj", "/CN=127.0.0.1"]);
     std::fs::write(d.join("san.ext"), "subjectAltName=IP:127.0.0.1,DNS:localhost\nbasicConstraints=CA:FALSE\n").unwrap();
     run(&[
-        "x509", "-req", "-in", "server.csr", "-CA", "ca.pem", "-CAkey", "ca.key", "-CAcreateserial", "-out", "server.pem", "-days",
-        "2", "-extfile", "san.ext",
+        "x509",
+        "-req",
+        "-in",
+        "server.csr",
+        "-CA",
+        "ca.pem",
+        "-CAkey",
+        "ca.key",
+        "-CAcreateserial",
+        "-out",
+        "server.pem",
+        "-days",
+        "2",
+        "-extfile",
+        "san.ext",
     ]);
     (d.join("ca.pem"), d.join("server.pem"), d.join("server.key"))
 }
@@ -305,7 +329,11 @@ fn a_sweep_over_tls_completes() {
             cert.to_str().unwrap()
         ),
     );
-    let client = file(&d, "client.json5", &format!("{{ transport: {{ link: {{ tls: {{ root_ca_certificate: {:?} }} }} }} }}", ca.to_str().unwrap()));
+    let client = file(
+        &d,
+        "client.json5",
+        &format!("{{ transport: {{ link: {{ tls: {{ root_ca_certificate: {:?} }} }} }} }}", ca.to_str().unwrap()),
+    );
     let out = d.join("out");
     let mut s = serve(&d, "serve", &f, &out, &ep, &["--zenoh-config", router.to_str().unwrap()]);
     let mut w = worker(&d, "w", &ep, &["--zenoh-config", client.to_str().unwrap()]);
@@ -339,7 +367,9 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     let mut flipped = good.clone();
     let mid = flipped.len() / 2;
     flipped[mid] ^= 1;
-    let other_plan = lbsweep::record::encode(lbsweep::record::RecordKind::TaskResult, 7, lbsweep::protocol::model_fingerprint(), &1u8).unwrap();
+    let other_plan =
+        lbsweep::record::encode(lbsweep::record::RecordKind::TaskResult, 7, lbsweep::protocol::model_fingerprint(), &1u8)
+            .unwrap();
     let payloads: Vec<(&str, Vec<u8>)> = vec![
         ("result", b"GET / HTTP/1.1\r\n\r\n".to_vec()),
         ("result", good[..good.len() / 2].to_vec()),

@@ -188,7 +188,7 @@ fn a_different_sweep_in_the_same_folder_is_refused_unless_forced() {
 #[test]
 fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
     let d = tmp("bad");
-    let cases: [(&str, &str, &str); 10] = [
+    let cases: [(&str, &str, &str); 16] = [
         ("syntax", "[bifurcation\nmach_values = [0.31]\n", ":1"),
         ("unknown-key", "[bifurcation]\nmach_values = [0.31]\nmachs = 3\n", "unknown field `machs`"),
         ("wrong-type", "[run]\ntransient = \"long\"\n[bifurcation]\nmach_values = [0.31]\n", ":2"),
@@ -207,6 +207,16 @@ fn malformed_sweep_files_give_a_clear_error_and_write_nothing() {
         ("bad-tolerance", "[integrator]\nrtol = -1e-8\n[bifurcation]\nmach_values = [0.31]\n", "integrator.rtol"),
         ("singular-structure", "[model]\nx_alpha = 0.6\n[bifurcation]\nmach_values = [0.31]\n", "mass matrix"),
         ("empty-list", "[bifurcation]\nmach_values = []\n", "the list is empty"),
+        ("zero-atol", "[integrator]\natol = 0.0\n[bifurcation]\nmach_values = [0.31]\n", ":2: integrator.atol: "),
+        (
+            "zero-run-atol",
+            "[[runs]]\nmach = 0.31\n[[runs]]\nmach = 0.31\n[[runs]]\nmach = 0.31\natol = 0.0\n",
+            ":7: runs[2].atol: ",
+        ),
+        ("run-without-mach", "[[runs]]\nlabel = \"a\"\n", ":1: runs[0]: missing field `mach`"),
+        ("unclosed-header", "[run]\nrecord = 500.0\n[bifurcation\nmach_values = [0.31]\n", ":3: bifurcation: "),
+        ("endless-record", "[run]\nrecord = 1e15\n[bifurcation]\nmach_values = [0.31]\n", ":2: run.record: "),
+        ("bad-label", "[[runs]]\nmach = 0.31\nlabel = \"..\"\n", ":3: runs[0].label: "),
     ];
     for (name, toml, needle) in cases {
         let (o, out) = run_sweep(&d, name, toml, &[]);
@@ -340,4 +350,101 @@ fn force_replaces_every_file_of_the_old_sweep() {
     ok(&lbsweep(&[&args[..], &["--force"]].concat()));
     assert!(!out.join("basins.parquet").exists() && !out.join("basins.png").exists(), "nothing of the old sweep remains");
     assert!(out.join("bifurcation.png").exists() && out.join("runs.parquet").exists());
+}
+
+#[test]
+fn an_endless_or_binary_sweep_file_is_refused_without_filling_memory() {
+    let d = tmp("devzero");
+    let out = d.join("out");
+    let o = lbsweep(&["run", "/dev/zero", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/dev/zero: larger than 4 MiB"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let file = d.join("bin.toml");
+    std::fs::write(&file, b"[bifurcation]\nmach_values = [0.31]\n\xff\n").unwrap();
+    let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("bin.toml:3: not UTF-8"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn a_failed_run_is_failed_with_nulls_and_a_nonzero_exit() {
+    // A step limit the integrator cannot advance with: the state stays finite and bounded,
+    // so the run is a failure of the integration, not a divergence.
+    let d = tmp("failed");
+    let toml =
+        "[integrator]\nmax_step = 1e-17\n[run]\ntransient = 10.0\nrecord = 10.0\n[bifurcation]\nmach_values = [0.31, 0.32]\n";
+    let (o, out) = run_sweep(&d, "failed", toml, &[]);
+    assert_eq!(o.status.code(), Some(1), "failed runs make the command fail: {}", String::from_utf8_lossy(&o.stderr));
+    let r = read(&out.join("runs.parquet"));
+    assert!(strs(&r, "status").iter().all(|s| s.starts_with("failed: step size")), "{:?}", strs(&r, "status"));
+    assert!(strs(&r, "class").iter().all(|c| c == "failed"));
+    for c in ["amplitude_deg", "alpha_max_deg", "alpha_min_deg", "x1", "x13", "x16"] {
+        let field = r.schema().field_with_name(c).unwrap().clone();
+        assert!(field.is_nullable(), "{c} is nullable");
+        assert_eq!(r.column_by_name(c).unwrap().null_count(), 2, "{c}: null, not NaN");
+    }
+    assert!(f64s(&r, "mach").iter().all(|m| m.is_finite()));
+}
+
+#[test]
+fn distinct_labels_draw_distinct_figures() {
+    let d = tmp("labels");
+    let labels = ["M0.320", "M0.325", "a/b", "a_b"];
+    let mut toml = String::from("[run]\ntransient = 10.0\nrecord = 30.0\n");
+    for l in labels {
+        toml += &format!("[[runs]]\nlabel = \"{l}\"\nmach = 0.32\nalpha0 = 0.1\ntrajectory = true\n");
+    }
+    let file = d.join("labels.toml");
+    std::fs::write(&file, toml).unwrap();
+    let out = d.join("out");
+    let o = lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    ok(&o);
+    let phase: std::collections::BTreeSet<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("phase_") && n.ends_with(".png"))
+        .collect();
+    assert_eq!(phase.len(), labels.len(), "one phase plot per label: {phase:?}");
+    assert!(phase.contains("phase_M0.320.png") && phase.contains("phase_a%2Fb.png"), "{phase:?}");
+    let summary = String::from_utf8_lossy(&o.stdout);
+    for l in ["phase_M0.320", "phase_M0.325", "phase_a%2Fb", "phase_a_b"] {
+        assert!(summary.contains(l), "{l} listed in {summary}");
+    }
+}
+
+/// A PNG that ends with its IEND chunk (not truncated).
+fn png_complete(p: &Path) -> bool {
+    let b = std::fs::read(p).unwrap();
+    b.len() > 12 && b[b.len() - 12..] == [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]
+}
+
+#[test]
+fn a_full_disk_while_drawing_keeps_the_old_figures_and_fails() {
+    let d = tmp("fulldisk");
+    let basins = "[run]\ntransient = 100.0\nrecord = 100.0\n[basins]\nmach = 0.32\nx = { from = 0.1, to = 0.2, points = 2 }\ny = { from = 0.0, to = 0.1, points = 2 }\n";
+    let file = d.join("b.toml");
+    std::fs::write(&file, basins).unwrap();
+    let out = d.join("out");
+    ok(&lbsweep(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]));
+    let before = std::fs::read(out.join("basins.png")).unwrap();
+    assert!(png_complete(&out.join("basins.png")));
+    // Every write to the figure's temporary fails with ENOSPC, as on a full disk.
+    for tmp in [".basins.tmp.png", ".basins.tmp.svg"] {
+        std::os::unix::fs::symlink("/dev/full", out.join(tmp)).unwrap();
+        let o = lbsweep(&["plot", out.to_str().unwrap()]);
+        assert!(!o.status.success(), "{tmp}: a failed figure fails the command");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("basins."), "{tmp}: the figure is named: {err}");
+        assert_eq!(std::fs::read(out.join("basins.png")).unwrap(), before, "{tmp}: the old figure is intact");
+        assert!(png_complete(&out.join("basins.png")));
+        assert!(std::fs::symlink_metadata(out.join(tmp)).is_err(), "{tmp}: no temporary is left");
+    }
+    ok(&lbsweep(&["plot", out.to_str().unwrap()]));
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(!names.iter().any(|n| n.contains(".tmp")), "{names:?}");
 }

@@ -19,34 +19,13 @@ use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use crate::output::durable::{sync_dir, write_atomic};
 use crate::sweep::error::SweepError;
 
 const LOCK: &str = ".lbsweep.lock";
 pub const JOURNAL: &str = "journal";
 const MANIFEST: &str = "manifest";
 const STAMP: &str = "plan";
-
-/// Fsyncs a folder, so a rename or a new file in it survives a power cut.
-pub fn sync_dir(dir: &Path) -> std::io::Result<()> {
-    File::open(dir)?.sync_all()
-}
-
-/// Writes `bytes` to `path` durably and atomically: a temporary beside it, fsync, rename,
-/// fsync of the folder. A reader sees the old file or the new one, never a part.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)?;
-        sync_dir(path.parent().unwrap_or(Path::new(".")))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
 
 /// A locked output folder.
 pub struct OutputFolder {

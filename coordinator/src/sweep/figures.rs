@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use lbsweep::model::table1::Table1Row;
+use lbsweep::sweep::filename::escape_label;
 
 use super::error::SweepError;
 use crate::output::folder::OutputFolder;
@@ -23,6 +24,9 @@ fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, SweepError> {
 fn bad(e: String) -> SweepError {
     SweepError::Input(e)
 }
+
+/// (x, y) points of one series.
+type Points = Vec<(f64, f64)>;
 
 fn color(k: usize) -> plotters::style::RGBColor {
     PALETTE[k % PALETTE.len()]
@@ -141,7 +145,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
             t.f64("x10").map_err(bad)?,
             t.f64("x13").map_err(bad)?,
         );
-        let mut per: BTreeMap<u64, (Vec<(f64, f64)>, Vec<(f64, f64)>)> = BTreeMap::new();
+        let mut per: BTreeMap<u64, (Points, Points)> = BTreeMap::new();
         for i in 0..ids.len() {
             let e = per.entry(ids[i].unwrap_or(0)).or_default();
             e.0.push((x9[i], x10[i]));
@@ -151,7 +155,11 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
             let label = label_of(id);
             let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
             let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| SweepError::Input(e.to_string()))?;
-            let stem = label.replace([' ', '/'], "_");
+            // Distinct labels give distinct files (an injective escape; labels that no
+            // file name can hold are refused when the sweep file is read).
+            // (Only list runs keep trajectories, and every list run has a label.)
+            let own = run_ids.iter().position(|r| *r == Some(id)).map(|i| labels[i].clone()).filter(|l| !l.is_empty());
+            let stem = escape_label(&own.unwrap_or_else(|| format!("run{id}")));
             Figure {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
                 x_label: "x9 = C'_N".into(),

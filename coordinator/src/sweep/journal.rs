@@ -26,7 +26,7 @@ use lbsweep::record::{self, Expect, RecordKind};
 use lbsweep::sweep::{Plan, TaskResult};
 
 use super::error::SweepError;
-use crate::output::folder::sync_dir;
+use crate::output::durable::sync_dir;
 
 /// A segment rolls over past this size.
 pub const SEGMENT_BYTES: u64 = 64 << 20;

@@ -36,7 +36,7 @@ pub fn default_out(spec: &SweepSpec) -> PathBuf {
 /// Reads and checks a sweep file.
 pub fn read_spec(path: &Path) -> Result<SweepSpec, SweepError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| SweepError::Input(format!("{file}: {e}")))?;
+    let text = lbsweep::sweep::read_sweep_file(path).map_err(SweepError::input)?;
     SweepSpec::parse(&text, &file).map_err(SweepError::input)
 }
 

@@ -8,7 +8,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 pub use crate::analysis::classify::Class;
-use crate::analysis::classify::classify;
+use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
@@ -178,6 +178,21 @@ impl Observer<Aeroelastic, 16> for RunObserver {
     }
 }
 
+/// The status of a run whose step size collapsed at `s`, from the last accepted state.
+///
+/// The dynamics diverge when the state leaves every bound: the observer stops such a run
+/// itself as soon as |α| passes `alpha_bound` or α is not finite. A step collapse reached
+/// with a finite state (|α| within the bound, since the run was not stopped) is a failure
+/// of the integration — a tolerance it cannot meet, a stiff spot — and is reported as
+/// `failed`; only a collapse at a non-finite state is `diverged`.
+fn collapse_status(last: Option<&[f64; 16]>, h: f64, s: f64) -> RunStatus {
+    let why = format!("step size {h:e} too small at s = {s}");
+    match last {
+        Some(y) if y.iter().any(|v| !v.is_finite()) => RunStatus::Diverged(why),
+        _ => RunStatus::Failed(why),
+    }
+}
+
 /// Executes every run of `task` in order.
 pub fn execute(task: &Task) -> TaskResult {
     let mut runs: Vec<RunResult> = Vec::with_capacity(task.runs.len());
@@ -231,7 +246,7 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     let (status, stats, s_end, y_end, sys) = match result {
         Ok((out, sys)) => (RunStatus::Ok, out.stats, out.s, out.y, Some(sys)),
         Err(RunError::Integration(IntegrationError::StepSizeTooSmall { s, h })) => {
-            (RunStatus::Diverged(format!("step size {h:e} too small at s = {s}")), Stats::default(), s, [f64::NAN; 16], None)
+            (collapse_status(obs.last.as_ref(), h, s), Stats::default(), s, [f64::NAN; 16], None)
         }
         Err(e) => (RunStatus::Failed(e.to_string()), Stats::default(), 0.0, [f64::NAN; 16], None),
     };
@@ -259,8 +274,14 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
     // A fixed point must be an attractor: an unstable one that the run has not left yet
     // (the growth time 1/σ can exceed the span near the Hopf point) is unconverged.
     let linear_margin = linearise(r.mach, &task.model).ok().map(|l| l.max_real_part);
+    // A run still shrinking toward a stable fixed point has not reached its attractor:
+    // it is unconverged, not nonperiodic (see `envelope_shrinking`).
+    let alpha_of = |p: &Vec<(f64, [f64; 16])>| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();
+    let decaying =
+        || envelope_shrinking(&alpha_of(&obs.maxima.points), &alpha_of(&obs.minima.points), 0.5 * (r.transient + s_end));
     let class = match (class, linear_margin) {
         (Class::FixedPoint, Some(m)) if m > 0.0 => Class::Unconverged,
+        (Class::Nonperiodic, Some(m)) if m < 0.0 && decaying() => Class::Unconverged,
         (c, _) => c,
     };
     let mut lyapunov = None;
@@ -297,5 +318,53 @@ fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>)
         final_tau_v,
         events: obs.events.unwrap_or_default(),
         trajectory: obs.trajectory.unwrap_or_default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::{Plan, SweepSpec};
+
+    fn run_with(toml: &str, h_max: f64) -> RunResult {
+        let mut plan = Plan::new(&SweepSpec::parse(toml, "t.toml").unwrap());
+        plan.tasks[0].runs[0].settings.h_max = h_max;
+        execute(&plan.tasks[0]).runs.remove(0)
+    }
+
+    #[test]
+    fn a_step_collapse_at_a_bounded_state_is_a_failure_not_a_divergence() {
+        // A step limit below what the time s = 0 can resolve: the integration cannot
+        // advance, while the state stays finite and bounded.
+        let r = run_with("[run]\ntransient = 10.0\nrecord = 10.0\n[bifurcation]\nmach_values = [0.31]\n", 1e-18);
+        assert!(matches!(&r.status, RunStatus::Failed(m) if m.contains("too small")), "{:?}", r.status);
+        assert_eq!(r.class, Class::Failed);
+        assert!(r.final_state.iter().all(|v| v.is_nan()), "no final state");
+        // A state that leaves the α bound is a divergence, found by the observer.
+        let r = run_with(
+            "[run]\ntransient = 10.0\nrecord = 200.0\nalpha_bound = 0.02\n[bifurcation]\nmach_values = [0.32]\nseeds = [{ alpha0 = 0.3 }]\n",
+            f64::INFINITY,
+        );
+        assert!(matches!(&r.status, RunStatus::Diverged(m) if m.contains("exceeds the bound")), "{:?}", r.status);
+        assert_eq!(r.class, Class::Diverged);
+        assert_eq!(
+            collapse_status(Some(&[f64::INFINITY; 16]), 1e-300, 3.0),
+            RunStatus::Diverged("step size 1e-300 too small at s = 3".into())
+        );
+    }
+
+    #[test]
+    fn a_decaying_oscillation_below_the_hopf_point_is_never_nonperiodic() {
+        // M = 0.30: the fixed point is stable (linear margin < 0) and the motion decays to
+        // it slowly; short records see only a few irregular-looking returns of the decay.
+        for record in [200.0, 250.0, 300.0, 400.0, 1000.0] {
+            let toml = format!("[run]\ntransient = 0.0\nrecord = {record}\n[bifurcation]\nmach_values = [0.30]\n");
+            let r = run_with(&toml, f64::INFINITY);
+            assert!(r.linear_margin.unwrap() < 0.0);
+            assert!(matches!(r.class, Class::Unconverged | Class::FixedPoint), "record {record}: {:?}", r.class);
+        }
+        // The nonperiodic attractor at M = 0.3245 (fig5-ours) stays nonperiodic.
+        let toml = "[run]\ntransient = 1000.0\nrecord = 3000.0\n[bifurcation]\nmach_values = [0.3245]\nseeds = [{ alpha0 = 0.3, xi0 = 0.1 }]\n";
+        assert_eq!(run_with(toml, f64::INFINITY).class, Class::Nonperiodic);
     }
 }
