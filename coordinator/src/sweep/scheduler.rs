@@ -202,6 +202,8 @@ impl Scheduler {
     /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own.
     pub fn renew(&self, worker: &str, tasks: &[u64]) -> Vec<u64> {
         let mut st = self.lock();
+        // A lease past its deadline is gone, even if nobody has asked for it yet.
+        self.expire_locked(&mut st);
         let deadline = Instant::now() + self.lease_time;
         let mut lost = Vec::new();
         for &t in tasks {
@@ -304,7 +306,8 @@ impl Scheduler {
     /// A worker vanished (its liveliness token is gone): its leases return to pending now.
     pub fn worker_gone(&self, worker: &str) {
         let mut st = self.lock();
-        let mine: Vec<usize> = st.leased.iter().filter(|(_, l)| l.worker == worker).map(|(i, _)| *i).collect();
+        let mut mine: Vec<usize> = st.leased.iter().filter(|(_, l)| l.worker == worker).map(|(i, _)| *i).collect();
+        mine.sort_unstable();
         for i in mine.into_iter().rev() {
             st.leased.remove(&i);
             st.pending.push_front(i);
@@ -324,7 +327,8 @@ impl Scheduler {
 
     fn expire_locked(&self, st: &mut State) {
         let now = Instant::now();
-        let late: Vec<usize> = st.leased.iter().filter(|(_, l)| l.deadline <= now).map(|(i, _)| *i).collect();
+        let mut late: Vec<usize> = st.leased.iter().filter(|(_, l)| l.deadline <= now).map(|(i, _)| *i).collect();
+        late.sort_unstable();
         if late.is_empty() {
             return;
         }
@@ -466,4 +470,70 @@ fn json_str(s: &str) -> String {
     }
     out.push('"');
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lbsweep::sweep::{RunStatus, SweepSpec, execute};
+
+    fn scheduler(name: &str, lease: Duration) -> (Scheduler, std::path::PathBuf) {
+        let spec = SweepSpec::parse(
+            "[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\nmach_values = [0.31, 0.315, 0.32]\nchunk = 1\n",
+            "t.toml",
+        )
+        .unwrap();
+        let d = std::env::temp_dir().join(format!("lbsweep-sched-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        (Scheduler::new(Arc::new(Plan::new(&spec)), &[], Writer::new(&d), lease, None), d)
+    }
+
+    fn record_of(s: &Scheduler, i: usize) -> Vec<u8> {
+        record::encode(RecordKind::TaskResult, s.plan_fp, model_fingerprint(), &execute(s.task(i))).unwrap()
+    }
+
+    #[test]
+    fn a_task_failing_on_three_workers_becomes_failed_rows_and_the_sweep_ends() {
+        let (s, d) = scheduler("fail", Duration::from_secs(60));
+        for w in ["a", "b", "c"] {
+            let Leased::Task(i) = s.lease(w) else { panic!("a task for {w}") };
+            assert_eq!(i, 0, "a failed task is leased again first");
+            assert_eq!(s.fail(w, 0, "boom"), Ack::Accepted);
+        }
+        for i in [1, 2] {
+            assert_eq!(s.lease("a"), Leased::Task(i));
+            assert_eq!(s.complete("a", &record_of(&s, i)), Ack::Accepted);
+        }
+        assert_eq!(s.lease("a"), Leased::Done);
+        s.wait().unwrap();
+        let loaded = crate::sweep::journal::load(&d, &s.plan);
+        let r = &loaded.results[&0].runs[0];
+        assert!(matches!(&r.status, RunStatus::Failed(m) if m.contains("failed on 3 workers: boom")), "{:?}", r.status);
+        assert_eq!(s.snapshot().failed_tasks, 1);
+    }
+
+    #[test]
+    fn leases_return_on_expiry_or_when_the_worker_vanishes_and_duplicates_are_dropped() {
+        let (s, _d) = scheduler("lease", Duration::from_millis(50));
+        assert_eq!(s.lease("slow"), Leased::Task(0));
+        assert_eq!(s.lease("gone"), Leased::Task(1));
+        s.worker_gone("gone");
+        assert_eq!(s.lease("fast"), Leased::Task(1), "the vanished worker's task is pending again at once");
+        assert_eq!(s.lease("fast"), Leased::Task(2));
+        assert_eq!(s.lease("fast"), Leased::Wait, "task 0 is still leased to the slow worker");
+        for i in [1, 2] {
+            assert_eq!(s.complete("fast", &record_of(&s, i)), Ack::Accepted);
+        }
+        std::thread::sleep(Duration::from_millis(80));
+        assert_eq!(s.renew("slow", &[0]), vec![0], "the expired lease is not renewed");
+        assert_eq!(s.lease("fast"), Leased::Task(0), "the expired lease went back to pending");
+        let rec = record_of(&s, 0);
+        assert_eq!(s.complete("fast", &rec), Ack::Accepted);
+        assert_eq!(s.complete("slow", &rec), Ack::Duplicate, "the slow worker's late result is dropped");
+        assert!(matches!(s.complete("x", b"garbage"), Ack::Rejected(_)));
+        let snap = s.snapshot();
+        assert_eq!((snap.released, snap.duplicates, snap.rejected), (2, 1, 1));
+        assert_eq!(s.lease("fast"), Leased::Done);
+    }
 }
