@@ -10,11 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use arrow_array::RecordBatch;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-
 mod common;
-use common::{Guard, journal_records, lbsweep, tmp};
+use common::{Guard, journal_records, lbsweep, same_tables, tmp};
 
 /// A continuation sweep (chains split into pieces) of a few seconds.
 const BIF: &str = "[run]\ntransient = 6000.0\nrecord = 800.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 16 }\nseeds = [{ alpha0 = 0.05 }]\ncontinuation = \"both\"\nchunk = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
@@ -29,6 +26,11 @@ const TINY: &str =
 fn worker_bin() -> PathBuf {
     let p = Path::new(env!("CARGO_BIN_EXE_lbsweep")).with_file_name("lbsweep-worker");
     assert!(p.exists(), "{} is not built: run the workspace's tests (cargo test --release --workspace)", p.display());
+    // A worker binary left from other sources would be refused (rightly): say so up front.
+    let o = Command::new(&p).arg("--model-fingerprint").output().unwrap();
+    let theirs = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    let ours = format!("{:016x}", lbsweep::protocol::model_fingerprint());
+    assert_eq!(theirs, ours, "{} is stale: build it with the workspace (cargo test --release --workspace)", p.display());
     p
 }
 
@@ -93,34 +95,6 @@ fn run_local(dir: &Path, sweep: &Path, name: &str) -> PathBuf {
     let o: Output = lbsweep(&["run", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "--threads", "2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out
-}
-
-fn read(path: &Path) -> RecordBatch {
-    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 22).build().unwrap();
-    let mut b: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
-    assert_eq!(b.len(), 1);
-    b.pop().unwrap()
-}
-
-fn deterministic(b: &RecordBatch) -> RecordBatch {
-    let keep: Vec<usize> =
-        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
-    b.project(&keep).unwrap()
-}
-
-/// Every table of `a` equals `b`'s, except the wall-time columns.
-fn same_tables(a: &Path, b: &Path) {
-    let mut names: Vec<String> = std::fs::read_dir(a)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".parquet"))
-        .collect();
-    names.sort();
-    assert!(names.iter().any(|n| n == "runs.parquet"), "{names:?}");
-    for n in names {
-        assert_eq!(deterministic(&read(&a.join(&n))), deterministic(&read(&b.join(&n))), "{n} differs");
-    }
 }
 
 /// Waits until the journal of `out` holds at least `n` records.
@@ -352,7 +326,8 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     let ep = format!("tcp/127.0.0.1:{port}");
     let out = d.join("out");
     let mut s = serve(&d, "serve", &f, &out, &ep, &[]);
-    let c = lbsweep::net::client_config(&[ep.clone()], None, Duration::from_secs(10), Duration::from_secs(10)).unwrap();
+    let c =
+        lbsweep::net::client_config(std::slice::from_ref(&ep), None, Duration::from_secs(10), Duration::from_secs(10)).unwrap();
     let session = lbsweep::net::open(c).unwrap();
     let plan = lbsweep::sweep::Plan::new(&lbsweep::sweep::SweepSpec::parse(TINY, "tiny.toml").unwrap());
     let good = lbsweep::record::encode(

@@ -7,11 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-use arrow_array::RecordBatch;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-
 mod common;
-use common::{Guard, journal_records, lbsweep, tmp};
+use common::{Guard, journal_records, lbsweep, ok, read, same_tables, stderr, tmp};
 
 const SMALL: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 8 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
 
@@ -25,50 +22,6 @@ fn run(file: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--threads", "2"];
     args.extend_from_slice(extra);
     lbsweep(&args)
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn read(path: &Path) -> RecordBatch {
-    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 20).build().unwrap();
-    let batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
-    arrow_select_concat(batches)
-}
-
-fn arrow_select_concat(mut b: Vec<RecordBatch>) -> RecordBatch {
-    assert_eq!(b.len(), 1, "test tables fit one batch");
-    b.pop().unwrap()
-}
-
-fn deterministic(b: &RecordBatch) -> RecordBatch {
-    let keep: Vec<usize> =
-        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
-    b.project(&keep).unwrap()
-}
-
-fn tables_equal(a: &Path, b: &Path) {
-    for t in ["runs", "maxima", "poincare", "events"] {
-        assert_eq!(
-            deterministic(&read(&a.join(format!("{t}.parquet")))),
-            deterministic(&read(&b.join(format!("{t}.parquet")))),
-            "{t}.parquet differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
 }
 
 #[test]
@@ -166,7 +119,7 @@ fn every_kind_of_journal_damage_is_detected_and_recomputed() {
         let o = run(&f, &out, &["--no-plots"]);
         ok(&o);
         assert!(stderr(&o).contains(says), "{name}: expected {says:?} in: {}", stderr(&o));
-        tables_equal(&clean, &out);
+        same_tables(&clean, &out);
         // Reported once: the damaged segment was compacted.
         let again = run(&f, &out, &["--no-plots"]);
         ok(&again);

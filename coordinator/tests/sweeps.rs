@@ -7,10 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
 mod common;
-use common::{journal_records, lbsweep, tmp};
+use common::{deterministic, journal_records, lbsweep, ok, read, tmp};
 
 /// Writes `toml` into `dir/NAME.toml` and runs it into `dir/out` with extra args.
 fn run_sweep(dir: &Path, name: &str, toml: &str, extra: &[&str]) -> (Output, PathBuf) {
@@ -20,14 +19,6 @@ fn run_sweep(dir: &Path, name: &str, toml: &str, extra: &[&str]) -> (Output, Pat
     let mut args = vec!["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"];
     args.extend_from_slice(extra);
     (lbsweep(&args), out)
-}
-
-fn read(path: &Path) -> RecordBatch {
-    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 20).build().unwrap();
-    let batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
-    assert_eq!(batches.len(), 1, "test tables fit one batch");
-    batches.into_iter().next().unwrap()
 }
 
 fn f64s(b: &RecordBatch, c: &str) -> Vec<f64> {
@@ -43,23 +34,6 @@ fn strs(b: &RecordBatch, c: &str) -> Vec<String> {
 fn ids(b: &RecordBatch, c: &str) -> Vec<Option<u64>> {
     let a = b.column_by_name(c).unwrap().as_any().downcast_ref::<UInt64Array>().unwrap();
     (0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))).collect()
-}
-
-/// A table without its wall-time columns (the only ones that measure the machine).
-fn deterministic(b: &RecordBatch) -> RecordBatch {
-    let keep: Vec<usize> =
-        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
-    b.project(&keep).unwrap()
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 #[test]

@@ -37,7 +37,24 @@ pub enum NetError {
 }
 
 fn set(c: &mut Config, key: &str, json5: &str) -> Result<(), NetError> {
-    c.insert_json5(key, json5).map_err(|e| NetError::ConfigKey { key: key.into(), message: e.to_string() })
+    c.insert_json5(key, json5).map_err(|e| NetError::ConfigKey { key: key.into(), message: one_line(&e.to_string()) })
+}
+
+/// A zenoh error as one line, without the source location zenoh appends
+/// (" at /path/to/zenoh/src/file.rs:123.").
+pub fn one_line(e: &str) -> String {
+    let joined: Vec<&str> = e.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('|')).collect();
+    let mut s = joined.join(" ");
+    while let Some(at) = s.find(" at /") {
+        let rest = &s[at + 4..];
+        let end = rest
+            .find(".rs:")
+            .and_then(|i| rest[i + 4..].find(|c: char| !c.is_ascii_digit()).map(|j| i + 4 + j))
+            .unwrap_or(rest.len());
+        let end = if rest[end..].starts_with('.') { end + 1 } else { end };
+        s.replace_range(at..at + 4 + end, "");
+    }
+    s.trim().to_string()
 }
 
 fn base(file: Option<&Path>) -> Result<(Config, bool), NetError> {
@@ -45,7 +62,7 @@ fn base(file: Option<&Path>) -> Result<(Config, bool), NetError> {
         None => Ok((Config::default(), false)),
         Some(p) => {
             let c = Config::from_file(p)
-                .map_err(|e| NetError::ConfigFile { path: p.display().to_string(), message: e.to_string() })?;
+                .map_err(|e| NetError::ConfigFile { path: p.display().to_string(), message: one_line(&e.to_string()) })?;
             // Multicast scouting stays off unless the user's file asks for it.
             let multicast = c.get_json("scouting/multicast/enabled").map(|v| v.trim() == "true").unwrap_or(false);
             Ok((c, multicast))
@@ -126,7 +143,7 @@ fn parse_string_list(json: &str) -> Option<Vec<String>> {
 
 /// Opens a session.
 pub fn open(c: Config) -> Result<Session, NetError> {
-    zenoh::open(c).wait().map_err(|e| NetError::Open(e.to_string()))
+    zenoh::open(c).wait().map_err(|e| NetError::Open(one_line(&e.to_string())))
 }
 
 /// After a failed `open`: is some endpoint reachable by TCP at all? If so the coordinator
@@ -145,7 +162,10 @@ pub fn probe_refused(connect: &[String]) -> Option<String> {
 /// `warn` unless `RUST_LOG` says otherwise.
 pub fn init_logging() {
     use tracing_subscriber::EnvFilter;
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn"));
+    // The orchestrator's connection warnings repeat what lbsweep itself reports (waiting
+    // for the coordinator, a port in use), once per retry: errors only, by default.
+    let filter =
+        EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn,zenoh::net::runtime::orchestrator=error"));
     let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_target(true).try_init();
 }
 
@@ -200,6 +220,14 @@ mod tests {
         for bad in ["127.0.0.1:7447", "udp/1.2.3.4:1", "tcp/:7447", "tcp/host:99999", "tcp/host"] {
             assert!(check_endpoint(bad).is_err(), "{bad}");
         }
+        assert_eq!(
+            one_line("Unable to connect to any of [x]! at /root/.cargo/registry/src/zenoh-1.10.2/src/net/o.rs:447."),
+            "Unable to connect to any of [x]!"
+        );
+        assert_eq!(
+            one_line(" --> 1:1\n  |\n1 | { bad\n  |\n  = expected value at /a/b.rs:12."),
+            "--> 1:1 1 | { bad = expected value"
+        );
         let c = router_config(&["tcp/127.0.0.1:7999".into()], None).unwrap();
         assert_eq!(endpoints(&c, "listen/endpoints"), vec!["tcp/127.0.0.1:7999".to_string()]);
     }

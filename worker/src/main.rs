@@ -45,6 +45,9 @@ pub struct Args {
     /// coordinator drops it and hands its tasks to others.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
     pub transport_lease_secs: f64,
+    /// Print the model fingerprint of this build (a hash of the library's source) and exit.
+    #[arg(long, hide = true)]
+    pub model_fingerprint: bool,
     /// Test hook: speak another protocol version.
     #[arg(long, hide = true, value_name = "V")]
     pub fake_protocol_version: Option<u16>,
@@ -80,6 +83,10 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if args.model_fingerprint {
+        println!("{:016x}", lbsweep::protocol::model_fingerprint());
+        return ExitCode::SUCCESS;
+    }
     lbsweep::net::init_logging();
     match work::run(&args) {
         End::Done => ExitCode::SUCCESS,

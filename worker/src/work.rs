@@ -289,9 +289,8 @@ fn deliver(session: &Session, sh: &Shared, key: &str, rec: &[u8], task: u64) -> 
 fn flush_unsent(session: &Session, sh: &Shared) {
     let pending: Vec<(String, u64, Vec<u8>)> = std::mem::take(&mut *sh.unsent.lock().expect("unsent"));
     for (sweep, task, rec) in pending {
-        match deliver(session, sh, &Keys::for_sweep(&sweep).result, &rec, task) {
-            Delivery::Unreachable => sh.unsent.lock().expect("unsent").push((sweep, task, rec)),
-            _ => {}
+        if let Delivery::Unreachable = deliver(session, sh, &Keys::for_sweep(&sweep).result, &rec, task) {
+            sh.unsent.lock().expect("unsent").push((sweep, task, rec));
         }
     }
 }

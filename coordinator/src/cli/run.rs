@@ -69,6 +69,12 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let wall = t0.elapsed().as_secs_f64();
     let f = session::finish(&p, !a.no_plots)?;
     summary(&f, p.pending_runs, wall, &format!("{threads} threads"));
+    written(&out, &f)
+}
+
+/// The line naming what was written; failed runs make the command fail (after the tables
+/// that show them are written).
+pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), CliError> {
     crate::outln!(
         "wrote {}: {}.parquet{}",
         out.display(),

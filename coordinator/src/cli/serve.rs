@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::CliError;
-use super::run::summary;
+use super::run::{summary, written};
 use crate::sweep::{local, serve, session};
 
 #[derive(Debug, Args)]
@@ -104,14 +104,5 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
         snap.rejected,
         snap.failed_tasks
     );
-    crate::outln!(
-        "wrote {}: {}.parquet{}",
-        out.display(),
-        f.tables.join(".parquet, "),
-        if f.figures.is_empty() { String::new() } else { format!("; figures {}", f.figures.join(", ")) }
-    );
-    if f.failed_runs > 0 {
-        return Err(CliError::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
-    }
-    Ok(())
+    written(&out, &f)
 }

@@ -7,6 +7,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
 
+use arrow_array::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+
 /// Runs the `lbsweep` binary built for these tests.
 pub fn lbsweep(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
@@ -18,6 +21,51 @@ pub fn tmp(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// Asserts that a command succeeded, showing its output if not.
+pub fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A whole Parquet table (test tables fit one batch).
+pub fn read(path: &Path) -> RecordBatch {
+    let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 22).build().unwrap();
+    let mut batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
+    assert_eq!(batches.len(), 1, "test tables fit one batch");
+    batches.pop().unwrap()
+}
+
+/// A table without its wall-time columns (the only ones that measure the machine).
+pub fn deterministic(b: &RecordBatch) -> RecordBatch {
+    let keep: Vec<usize> =
+        (0..b.num_columns()).filter(|i| !["wall_time_s", "cost_ratio"].contains(&b.schema().field(*i).name().as_str())).collect();
+    b.project(&keep).unwrap()
+}
+
+/// Every table of `a` equals `b`'s, except the wall-time columns.
+pub fn same_tables(a: &Path, b: &Path) {
+    let mut names: Vec<String> = std::fs::read_dir(a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".parquet"))
+        .collect();
+    names.sort();
+    assert!(names.iter().any(|n| n == "runs.parquet"), "{names:?}");
+    for n in names {
+        assert_eq!(deterministic(&read(&a.join(&n))), deterministic(&read(&b.join(&n))), "{n} differs");
+    }
 }
 
 /// One record of a journal segment: where it is and which task it holds.
@@ -73,36 +121,6 @@ impl Guard {
                 let _ = child.kill();
                 let _ = child.wait();
                 self.0 = None;
-                panic!("process did not exit within {secs} s");
-            }
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
-    }
-    /// Output of a process started with piped stdout/stderr, after it exits within `secs`.
-    pub fn output_secs(mut self, secs: u64) -> Output {
-        let st = self.wait_secs_keep(secs);
-        let mut child = self.0.take().expect("kept");
-        let mut stdout = Vec::new();
-        let mut stderr = Vec::new();
-        use std::io::Read;
-        if let Some(mut o) = child.stdout.take() {
-            let _ = o.read_to_end(&mut stdout);
-        }
-        if let Some(mut e) = child.stderr.take() {
-            let _ = e.read_to_end(&mut stderr);
-        }
-        Output { status: st, stdout, stderr }
-    }
-    fn wait_secs_keep(&mut self, secs: u64) -> std::process::ExitStatus {
-        let child = self.0.as_mut().expect("running");
-        let until = std::time::Instant::now() + std::time::Duration::from_secs(secs);
-        loop {
-            if let Some(st) = child.try_wait().expect("try_wait") {
-                return st;
-            }
-            if std::time::Instant::now() > until {
-                let _ = child.kill();
-                let _ = child.wait();
                 panic!("process did not exit within {secs} s");
             }
             std::thread::sleep(std::time::Duration::from_millis(20));
