@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 use std::fs::File;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
@@ -76,6 +76,10 @@ pub enum TableError {
     Parquet { path: String, source: parquet::errors::ParquetError },
     #[error("arrow: {0}")]
     Arrow(#[from] arrow_schema::ArrowError),
+    #[error("{path}: a piece with other columns than the first")]
+    Schema { path: String },
+    #[error("{path}: no rows were ever appended")]
+    Empty { path: String },
 }
 
 impl Table {
@@ -101,8 +105,15 @@ impl Table {
         self.columns.first().map_or(0, |(_, c)| c.len())
     }
 
-    /// Writes the table to `path` atomically (temp file + rename).
+    /// Writes the table to `path` atomically (temp file + rename), as one row group.
     pub fn write(&self, path: &Path) -> Result<(), TableError> {
+        let mut w = TableWriter::create(path, self.metadata.clone());
+        w.append(self)?;
+        w.finish().map(|_| ())
+    }
+
+    /// The table as an Arrow batch whose schema carries `metadata`.
+    fn to_batch(&self, metadata: &[(String, String)]) -> Result<RecordBatch, TableError> {
         let n = self.rows();
         let mut fields = Vec::with_capacity(self.columns.len());
         let mut arrays = Vec::with_capacity(self.columns.len());
@@ -117,33 +128,81 @@ impl Table {
         // The key–value pairs go on the Arrow schema too: pyarrow's `read_table(..).schema
         // .metadata` and Polars read them there, DuckDB and `ParquetFile(..).metadata` from
         // the Parquet footer.
-        let meta: HashMap<String, String> = self.metadata.iter().cloned().collect();
+        let meta: HashMap<String, String> = metadata.iter().cloned().collect();
         let schema = Arc::new(Schema::new(fields).with_metadata(meta));
-        let batch = RecordBatch::try_new(schema.clone(), arrays)?;
-        let kv = self.metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
-        let props = WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(kv)).build();
-        let p = path.display().to_string();
-        let tmp = path.with_extension("parquet.tmp");
-        let result = encode(&tmp, schema, &batch, props, &p).and_then(|()| {
-            let io = |source| TableError::Io { path: p.clone(), source };
-            std::fs::rename(&tmp, path).map_err(io)?;
-            durable::sync_parent(path).map_err(io)
-        });
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result
+        Ok(RecordBatch::try_new(schema, arrays)?)
     }
 }
 
-/// Writes `batch` to `tmp` and syncs it to the disk (before it is renamed into place, so
-/// that a crash cannot leave a renamed but empty file).
-fn encode(tmp: &Path, schema: Arc<Schema>, batch: &RecordBatch, props: WriterProperties, p: &str) -> Result<(), TableError> {
-    let io = |source| TableError::Io { path: p.to_string(), source };
-    let perr = |source| TableError::Parquet { path: p.to_string(), source };
-    let file = File::create(tmp).map_err(io)?;
-    let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(perr)?;
-    w.write(batch).map_err(perr)?;
-    let file = w.into_inner().map_err(perr)?;
-    file.sync_all().map_err(io)
+/// A Parquet file written in pieces: each [`TableWriter::append`] becomes one row group
+/// (so memory holds one piece, not the table), and [`TableWriter::finish`] syncs the
+/// temporary and renames it into place. Dropped unfinished, it removes the temporary: a
+/// reader never sees a partial table, and an interrupted write leaves the old one intact.
+pub struct TableWriter {
+    path: PathBuf,
+    tmp: PathBuf,
+    metadata: Vec<(String, String)>,
+    writer: Option<ArrowWriter<File>>,
+    schema: Option<Arc<Schema>>,
+    rows: usize,
+    finished: bool,
+}
+
+impl TableWriter {
+    /// A writer of `path` whose file metadata (and Arrow schema metadata) is `metadata`.
+    pub fn create(path: &Path, metadata: Vec<(String, String)>) -> TableWriter {
+        let tmp = path.with_extension("parquet.tmp");
+        TableWriter { path: path.to_path_buf(), tmp, metadata, writer: None, schema: None, rows: 0, finished: false }
+    }
+
+    fn display(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    /// Appends the rows of `t` as one row group; every piece must have the same columns.
+    pub fn append(&mut self, t: &Table) -> Result<(), TableError> {
+        let batch = t.to_batch(&self.metadata)?;
+        let p = self.display();
+        let perr = |source| TableError::Parquet { path: p.clone(), source };
+        if self.writer.is_none() {
+            let file = File::create(&self.tmp).map_err(|source| TableError::Io { path: p.clone(), source })?;
+            let kv = self.metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+            let props = WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(kv)).build();
+            self.writer = Some(ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(perr)?);
+            self.schema = Some(batch.schema());
+        }
+        if self.schema.as_ref().is_some_and(|s| s.fields() != batch.schema().fields()) {
+            return Err(TableError::Schema { path: p.clone() });
+        }
+        let w = self.writer.as_mut().expect("created above");
+        w.write(&batch).map_err(perr)?;
+        w.flush().map_err(perr)?;
+        self.rows += batch.num_rows();
+        Ok(())
+    }
+
+    /// Closes the file, syncs it, renames it into place and syncs the folder; returns the
+    /// rows written.
+    pub fn finish(mut self) -> Result<usize, TableError> {
+        let p = self.display();
+        let io = |source| TableError::Io { path: p.clone(), source };
+        let perr = |source| TableError::Parquet { path: p.clone(), source };
+        let w = self.writer.take().ok_or_else(|| TableError::Empty { path: p.clone() })?;
+        let file = w.into_inner().map_err(perr)?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&self.tmp, &self.path).map_err(io)?;
+        self.finished = true;
+        durable::sync_parent(&self.path).map_err(io)?;
+        Ok(self.rows)
+    }
+}
+
+impl Drop for TableWriter {
+    fn drop(&mut self) {
+        // Unfinished (an error, a panic): the temporary goes; a finished one was renamed.
+        if !self.finished {
+            self.writer = None;
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }

@@ -51,14 +51,24 @@ pub fn segments(dir: &Path) -> Vec<(u64, PathBuf)> {
     s
 }
 
-/// What reading a journal found.
+/// Where a task's record is: segment (index into [`Loaded::segments`]), offset, length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    pub segment: usize,
+    pub offset: u64,
+    pub len: usize,
+}
+
+/// What reading a journal found: where each finished task's sound record is, not the
+/// results themselves (a million-run journal is read back one task at a time).
 pub struct Loaded {
-    /// Finished tasks by id (the first sound record of each).
-    pub results: BTreeMap<u64, TaskResult>,
+    pub segments: Vec<PathBuf>,
+    /// Finished tasks by id: the first sound record of each.
+    pub index: BTreeMap<u64, Location>,
     /// Damage and foreign records, one line each.
     pub warnings: Vec<String>,
-    /// Segments with damage, and the sound records they still hold.
-    damaged: Vec<(PathBuf, Vec<Vec<u8>>)>,
+    /// Segments with damage, and where their sound records are in them.
+    damaged: Vec<(PathBuf, Vec<Location>)>,
 }
 
 /// Checks a record's bytes as a finished task of `plan`: the framing, this plan and this
@@ -75,10 +85,10 @@ pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResul
     Ok(r)
 }
 
-/// Reads every segment of `dir` for `plan`.
+/// Reads every segment of `dir` for `plan`, checking every record; keeps their places.
 pub fn load(dir: &Path, plan: &Plan) -> Loaded {
     let fp = plan.fingerprint_u64();
-    let mut out = Loaded { results: BTreeMap::new(), warnings: Vec::new(), damaged: Vec::new() };
+    let mut out = Loaded { segments: Vec::new(), index: BTreeMap::new(), warnings: Vec::new(), damaged: Vec::new() };
     for (_, path) in segments(dir) {
         let name = path.display().to_string();
         let bytes = match fs::read(&path) {
@@ -88,17 +98,19 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
                 continue;
             }
         };
+        let segment = out.segments.len();
+        out.segments.push(path.clone());
         let mut sound = Vec::new();
         let mut damage = false;
         let mut pos = 0;
         while pos < bytes.len() {
             match record::parse(&bytes[pos..]) {
                 Ok((_, _, used)) => {
-                    let rec = &bytes[pos..pos + used];
-                    match check_result(rec, plan, fp) {
+                    match check_result(&bytes[pos..pos + used], plan, fp) {
                         Ok(r) => {
-                            sound.push(rec.to_vec());
-                            out.results.entry(r.id).or_insert(r);
+                            let at = Location { segment, offset: pos as u64, len: used };
+                            sound.push(at);
+                            out.index.entry(r.id).or_insert(at);
                         }
                         Err(e) => {
                             damage = true;
@@ -133,6 +145,26 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
         }
     }
     out
+}
+
+fn read_at(path: &Path, at: Location) -> std::io::Result<Vec<u8>> {
+    use std::os::unix::fs::FileExt;
+    let mut buf = vec![0u8; at.len];
+    File::open(path)?.read_exact_at(&mut buf, at.offset)?;
+    Ok(buf)
+}
+
+impl Loaded {
+    /// The result of finished task `id`, read from its record and checked again (the
+    /// file may have changed since it was indexed).
+    pub fn read(&self, id: u64, plan: &Plan) -> Result<TaskResult, SweepError> {
+        let at = *self.index.get(&id).ok_or_else(|| SweepError::Internal(format!("task {id} is not in the journal")))?;
+        let path = &self.segments[at.segment];
+        let bytes = read_at(path, at).map_err(|e| SweepError::io("reading", path, e))?;
+        check_result(&bytes, plan, plan.fingerprint_u64()).map_err(|e| {
+            SweepError::Internal(format!("{}: the record of task {id} changed since it was read: {e}", path.display()))
+        })
+    }
 }
 
 /// Appends records to this process's segment.
@@ -175,14 +207,18 @@ impl Writer {
     /// Moves the sound records of damaged segments into the current segment, then removes
     /// the damaged files (in that order: a crash in between leaves duplicates, which load
     /// ignores, never a loss).
-    pub fn compact(&mut self, loaded: &mut Loaded) -> Result<(), SweepError> {
-        for (path, sound) in std::mem::take(&mut loaded.damaged) {
-            for rec in &sound {
-                self.append(rec)?;
+    /// Returns whether anything was compacted (the index is stale then: load again).
+    pub fn compact(&mut self, loaded: &mut Loaded) -> Result<bool, SweepError> {
+        let damaged = std::mem::take(&mut loaded.damaged);
+        for (path, sound) in &damaged {
+            for at in sound {
+                let rec = read_at(path, *at).map_err(|e| SweepError::io("reading", path, e))?;
+                self.append(&rec)?;
             }
-            fs::remove_file(&path).map_err(|e| SweepError::io("removing", &path, e))?;
+            fs::remove_file(path).map_err(|e| SweepError::io("removing", path, e))?;
         }
-        sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))
+        sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))?;
+        Ok(!damaged.is_empty())
     }
 }
 
@@ -228,17 +264,19 @@ mod tests {
         bytes.truncate(bytes.len() - 5);
         fs::write(&seg, &bytes).unwrap();
         let mut l = load(&d, &p);
-        assert_eq!(l.results.keys().copied().collect::<Vec<_>>(), vec![0], "{:?}", l.warnings);
+        assert_eq!(l.index.keys().copied().collect::<Vec<_>>(), vec![0], "{:?}", l.warnings);
+        let first = l.read(0, &p).unwrap();
         assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
         assert!(l.warnings[0].contains("checksum"), "{:?}", l.warnings);
         assert!(l.warnings[1].contains("not a whole record"), "{:?}", l.warnings);
         // Compaction keeps the sound record and drops the damage: read again, no warnings.
         let mut w = Writer::new(&d);
-        w.compact(&mut l).unwrap();
+        assert!(w.compact(&mut l).unwrap());
         let again = load(&d, &p);
         assert!(again.warnings.is_empty(), "{:?}", again.warnings);
-        assert_eq!(again.results.len(), 1);
-        assert_eq!(again.results[&0], l.results[&0]);
+        assert_eq!(again.index.len(), 1);
+        assert_eq!(again.read(0, &p).unwrap(), first);
+        assert_eq!(first.id, 0);
     }
 
     #[test]
@@ -255,7 +293,7 @@ mod tests {
         w.append(&record::encode(RecordKind::TaskResult, p.fingerprint_u64(), model_fingerprint(), &bogus).unwrap()).unwrap();
         w.append(&recs[2]).unwrap();
         let l = load(&d, &p);
-        assert_eq!(l.results.keys().copied().collect::<Vec<_>>(), vec![2]);
+        assert_eq!(l.index.keys().copied().collect::<Vec<_>>(), vec![2]);
         assert!(l.warnings[0].contains("another sweep"), "{:?}", l.warnings);
         assert!(l.warnings[1].contains("not in the plan"), "{:?}", l.warnings);
     }
@@ -267,6 +305,6 @@ mod tests {
         Writer::new(&d).append(&recs[0]).unwrap();
         Writer::new(&d).append(&recs[1]).unwrap();
         assert_eq!(segments(&d).iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
-        assert_eq!(load(&d, &p).results.len(), 2);
+        assert_eq!(load(&d, &p).index.len(), 2);
     }
 }

@@ -508,7 +508,8 @@ mod tests {
         assert_eq!(s.lease("a"), Leased::Done);
         s.wait().unwrap();
         let loaded = crate::sweep::journal::load(&d, &s.plan);
-        let r = &loaded.results[&0].runs[0];
+        let failed = loaded.read(0, &s.plan).unwrap();
+        let r = &failed.runs[0];
         assert!(matches!(&r.status, RunStatus::Failed(m) if m.contains("failed on 3 workers: boom")), "{:?}", r.status);
         assert_eq!(s.snapshot().failed_tasks, 1);
     }

@@ -4,11 +4,13 @@
 //! threads, Zenoh workers) and waits; [`finish`] reads the finished tasks back from the
 //! journal — the single path from results to tables — and writes the tables and figures.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
-use lbsweep::sweep::{Plan, SweepSpec};
+use lbsweep::analysis::attractors::AttractorIds;
+use lbsweep::sweep::{Plan, RunStatus, SweepSpec};
 
 use super::error::SweepError;
 use super::journal::{self, Writer};
@@ -55,10 +57,12 @@ pub fn prepare(
     let mut loaded = journal::load(&dir, &plan);
     warnings.append(&mut loaded.warnings);
     let mut writer = Writer::new(&dir);
-    writer.compact(&mut loaded)?;
-    let done: Vec<u64> = loaded.results.keys().copied().collect();
+    if writer.compact(&mut loaded)? {
+        loaded = journal::load(&dir, &plan);
+    }
+    let done: Vec<u64> = loaded.index.keys().copied().collect();
     let from_journal = done.len();
-    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.results.contains_key(&t.id)).map(|t| t.runs.len()).sum();
+    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.index.contains_key(&t.id)).map(|t| t.runs.len()).sum();
     drop(loaded);
     let scheduler = Arc::new(Scheduler::new(Arc::new(plan), &done, writer, lease_time, stop_after));
     Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
@@ -75,34 +79,51 @@ pub struct Finished {
     pub failed_runs: usize,
 }
 
-/// Reads the sweep's results from its journal and writes the tables and (if `plots`) the
-/// figures.
+/// Reads the sweep's results back from its journal, in task order and a piece at a time
+/// (memory holds one piece), writes the tables and (if `plots`) the figures.
 pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
     let plan = &p.scheduler.plan;
     let loaded = journal::load(&p.folder.journal_dir(), plan);
-    if loaded.results.len() != plan.tasks.len() {
+    if loaded.index.len() != plan.tasks.len() {
         return Err(SweepError::Internal(format!(
             "the journal holds {} of {} tasks after the sweep: {}",
-            loaded.results.len(),
+            loaded.index.len(),
             plan.tasks.len(),
             loaded.warnings.join("; ")
         )));
     }
-    let results: Vec<_> = loaded.results.into_values().collect();
-    let assembled = tables::assemble(plan, &results, p.spec.classify.attractor_tolerance);
-    let written = tables::write(&p.folder, &p.spec, plan, &assembled)?;
-    let figs = if plots && p.spec.output.plots { figures::draw_all(&p.folder)? } else { Vec::new() };
-    let mut classes: std::collections::BTreeMap<String, usize> = Default::default();
-    for r in &assembled.results {
-        *classes.entry(r.class.name()).or_default() += 1;
+    let mut out = tables::Tables::open(&p.folder, &p.spec, plan)?;
+    let mut ids = AttractorIds::new(p.spec.classify.attractor_tolerance);
+    let mut classes: BTreeMap<String, usize> = BTreeMap::new();
+    let (mut rhs_evals, mut failed_runs) = (0u64, 0usize);
+    let per_piece = tables::piece_runs(&p.spec);
+    let mut start = 0;
+    while start < plan.tasks.len() {
+        let mut end = start;
+        let mut runs = 0;
+        while end < plan.tasks.len() && (end == start || runs < per_piece) {
+            runs += plan.tasks[end].runs.len();
+            end += 1;
+        }
+        let tasks = &plan.tasks[start..end];
+        let results = tasks.iter().map(|t| loaded.read(t.id, plan)).collect::<Result<Vec<_>, _>>()?;
+        let a = tables::assemble(tasks, &results, &mut ids);
+        for r in &a.results {
+            *classes.entry(r.class.name()).or_default() += 1;
+            rhs_evals += r.stats.rhs_evals;
+            failed_runs += matches!(r.status, RunStatus::Failed(_)) as usize;
+        }
+        out.append(&a)?;
+        start = end;
     }
-    let ids: std::collections::BTreeSet<u64> = assembled.ids.iter().flatten().copied().collect();
+    let written = out.finish(&p.folder)?;
+    let figs = if plots && p.spec.output.plots { figures::draw_all(&p.folder)? } else { Vec::new() };
     Ok(Finished {
         tables: written,
         figures: figs,
         classes: classes.into_iter().collect(),
-        attractors: ids.len(),
-        rhs_evals: assembled.results.iter().map(|r| r.stats.rhs_evals).sum(),
-        failed_runs: assembled.results.iter().filter(|r| matches!(r.status, lbsweep::sweep::RunStatus::Failed(_))).count(),
+        attractors: ids.count(),
+        rhs_evals,
+        failed_runs,
     })
 }

@@ -1,47 +1,65 @@
-//! The sweep's Parquet tables, assembled from the plan and its task results (in run-id
-//! order, so the files do not depend on which thread finished first): `runs`, `maxima`,
-//! `poincare`, `basins`, `events`, `trajectories`. Schemas are documented in
-//! `sweeps/README.md`. Every file carries the sweep TOML, the model fingerprint and the
-//! lbsweep version in its key–value metadata.
+//! The sweep's Parquet tables, assembled from the plan and its task results in run-id
+//! order (so the files do not depend on which thread or worker finished first): `runs`,
+//! `maxima`, `poincare`, `basins`, `events`, `trajectories`. They are streamed: the
+//! results are fed in pieces of consecutive tasks ([`Tables::append`]), each piece one
+//! row group of every table, so memory holds one piece, never the sweep. Schemas are
+//! documented in `sweeps/README.md`. Every file carries the sweep TOML, the model
+//! fingerprint and the lbsweep version in its key–value metadata.
 
-use lbsweep::analysis::attractors::{assign_ids, attractor_type};
+use lbsweep::analysis::attractors::{AttractorIds, attractor_type};
 use lbsweep::model::params::model_fingerprint;
 use lbsweep::model::{Guard, Switching};
 use lbsweep::sweep::spec::Kind;
-use lbsweep::sweep::{Plan, RunResult, RunSpec, StartSpec, SweepSpec, TaskResult};
+use lbsweep::sweep::{Plan, RunResult, RunSpec, StartSpec, SweepSpec, Task, TaskResult};
 
 use super::error::SweepError;
 use crate::output::folder::OutputFolder;
-use crate::output::table::{Column, Table};
+use crate::output::table::{Column, Table, TableWriter};
 
-/// The runs of a sweep joined with their specs, in run-id order, and their attractor ids.
+/// A piece of a sweep: runs of consecutive tasks joined with their specs, in run-id
+/// order, and their attractor ids.
 pub struct Assembled<'a> {
     pub specs: Vec<&'a RunSpec>,
     pub results: Vec<&'a RunResult>,
     pub ids: Vec<Option<u64>>,
 }
 
-pub fn assemble<'a>(plan: &'a Plan, results: &'a [TaskResult], tol: f64) -> Assembled<'a> {
-    let mut pairs: Vec<(&RunSpec, &RunResult)> = Vec::with_capacity(plan.runs);
-    for t in &plan.tasks {
-        let r = results.iter().find(|r| r.id == t.id).expect("every task has a result");
+/// Joins `tasks` with their `results` (the same tasks, in the same order) and assigns the
+/// runs' attractor ids, continuing `ids` from the pieces before.
+pub fn assemble<'a>(tasks: &'a [Task], results: &'a [TaskResult], ids: &mut AttractorIds) -> Assembled<'a> {
+    let mut pairs: Vec<(&RunSpec, &RunResult)> = Vec::new();
+    for (t, r) in tasks.iter().zip(results) {
+        assert_eq!(t.id, r.id, "results are read in task order");
         pairs.extend(t.runs.iter().zip(&r.runs));
     }
     pairs.sort_by_key(|(s, _)| s.run_id);
     let specs: Vec<&RunSpec> = pairs.iter().map(|p| p.0).collect();
     let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
-    let mach: Vec<f64> = specs.iter().map(|s| s.mach).collect();
-    let ids = assign_ids(&results, &mach, tol);
+    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign(r, s.mach)).collect();
     Assembled { specs, results, ids }
 }
 
-fn with_meta(t: Table, spec: &SweepSpec, plan: &Plan) -> Table {
-    t.meta("lbsweep_version", env!("CARGO_PKG_VERSION"))
-        .meta("model_fingerprint", model_fingerprint(&spec.model))
-        .meta("plan_fingerprint", plan.fingerprint())
-        .meta("sweep_name", spec.name.clone())
-        .meta("sweep_kind", spec.kind.name())
-        .meta("sweep_toml", spec.source.clone())
+/// Tasks of `plan` per piece: consecutive tasks holding at least this many runs (a list
+/// sweep is one piece: its cost and error columns compare runs across the list).
+pub fn piece_runs(spec: &SweepSpec) -> usize {
+    match spec.kind {
+        Kind::List { .. } => usize::MAX,
+        _ => 4096,
+    }
+}
+
+fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
+    [
+        ("lbsweep_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("model_fingerprint", model_fingerprint(&spec.model)),
+        ("plan_fingerprint", plan.fingerprint()),
+        ("sweep_name", spec.name.clone()),
+        ("sweep_kind", spec.kind.name().to_string()),
+        ("sweep_toml", spec.source.clone()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
 }
 
 fn states(t: &mut Table, rows: &[[f64; 16]]) {
@@ -50,38 +68,67 @@ fn states(t: &mut Table, rows: &[[f64; 16]]) {
     }
 }
 
-/// Writes every table the spec asks for into `out` (each recorded in the folder's manifest
-/// first), then removes tables an earlier run of lbsweep left there that this sweep does
-/// not write. Returns the table names written.
-pub fn write(out: &OutputFolder, spec: &SweepSpec, plan: &Plan, a: &Assembled) -> Result<Vec<String>, SweepError> {
-    let mut written = Vec::new();
-    let mut put = |name: &str, t: Table| -> Result<(), SweepError> {
-        let path = out.claim(&format!("{name}.parquet"))?;
-        with_meta(t, spec, plan).write(&path).map_err(SweepError::internal)?;
-        written.push(name.to_string());
+/// Which tables a sweep writes, and a writer for each.
+pub struct Tables<'a> {
+    spec: &'a SweepSpec,
+    writers: Vec<(&'static str, TableWriter)>,
+}
+
+impl<'a> Tables<'a> {
+    /// Opens a writer for every table the spec asks for (each recorded in the folder's
+    /// manifest first). `trajectories` is written when some run of the plan keeps one.
+    pub fn open(out: &OutputFolder, spec: &'a SweepSpec, plan: &Plan) -> Result<Tables<'a>, SweepError> {
+        let tabs = spec.output.tables;
+        let names = [
+            ("runs", true),
+            ("maxima", tabs.maxima),
+            ("poincare", tabs.poincare),
+            ("basins", tabs.basins && matches!(spec.kind, Kind::Basins { .. })),
+            ("events", tabs.events),
+            ("trajectories", plan.tasks.iter().any(|t| t.runs.iter().any(|r| r.trajectory))),
+        ];
+        let meta = metadata(spec, plan);
+        let mut writers = Vec::new();
+        for (name, on) in names {
+            if on {
+                let path = out.claim(&format!("{name}.parquet"))?;
+                writers.push((name, TableWriter::create(&path, meta.clone())));
+            }
+        }
+        Ok(Tables { spec, writers })
+    }
+
+    /// Appends a piece of the sweep to every table.
+    pub fn append(&mut self, a: &Assembled) -> Result<(), SweepError> {
+        let spec = self.spec;
+        for (name, w) in &mut self.writers {
+            let t = match *name {
+                "runs" => runs_table(spec, a),
+                "maxima" => maxima_table(a),
+                "poincare" => poincare_table(a),
+                "basins" => match &spec.kind {
+                    Kind::Basins { x, y, .. } => basins_table(a, x.component.name(), y.component.name(), &x.values, &y.values),
+                    _ => unreachable!("opened for basin sweeps only"),
+                },
+                "events" => events_table(a),
+                _ => trajectories_table(a),
+            };
+            w.append(&t).map_err(SweepError::internal)?;
+        }
         Ok(())
-    };
-    put("runs", runs_table(spec, a))?;
-    let tabs = spec.output.tables;
-    if tabs.maxima {
-        put("maxima", maxima_table(a))?;
     }
-    if tabs.poincare {
-        put("poincare", poincare_table(a))?;
+
+    /// Puts every table in place, then removes tables an earlier run of lbsweep left in
+    /// `out` that this sweep does not write. Returns the table names written.
+    pub fn finish(self, out: &OutputFolder) -> Result<Vec<String>, SweepError> {
+        let mut written = Vec::new();
+        for (name, w) in self.writers {
+            w.finish().map_err(SweepError::internal)?;
+            written.push(name.to_string());
+        }
+        out.retire_tables(&written.iter().map(|n| format!("{n}.parquet")).collect::<Vec<_>>())?;
+        Ok(written)
     }
-    if tabs.basins
-        && let Kind::Basins { x, y, .. } = &spec.kind
-    {
-        put("basins", basins_table(a, x.component.name(), y.component.name(), &x.values, &y.values))?;
-    }
-    if tabs.events {
-        put("events", events_table(a))?;
-    }
-    if a.results.iter().any(|r| !r.trajectory.is_empty()) {
-        put("trajectories", trajectories_table(a))?;
-    }
-    out.retire_tables(&written.iter().map(|n| format!("{n}.parquet")).collect::<Vec<_>>())?;
-    Ok(written)
 }
 
 fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
@@ -251,4 +298,64 @@ fn trajectories_table(a: &Assembled) -> Table {
     let mut t = Table::new().column("run_id", Column::U64(id)).column("s", Column::F64(s));
     states(&mut t, &x);
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lbsweep::sweep::execute;
+
+    /// Reads every table of `dir` as (name, rows of every column but the wall time).
+    fn contents(dir: &std::path::Path, names: &[String]) -> Vec<(String, Vec<String>)> {
+        names
+            .iter()
+            .map(|n| {
+                let t = crate::output::read::ReadTable::open(&dir.join(format!("{n}.parquet"))).unwrap();
+                let cols: Vec<String> = t
+                    .schema
+                    .fields()
+                    .iter()
+                    .filter(|f| f.name() != "wall_time_s")
+                    .map(|f| {
+                        let name = f.name();
+                        t.f64(name)
+                            .map(|v| format!("{name}: {:?}", v.iter().map(|x| x.to_bits()).collect::<Vec<_>>()))
+                            .or_else(|_| t.u64(name).map(|v| format!("{name}: {v:?}")))
+                            .or_else(|_| t.str(name).map(|v| format!("{name}: {v:?}")))
+                            .unwrap()
+                    })
+                    .collect();
+                (n.clone(), cols)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn tables_streamed_in_pieces_equal_tables_written_at_once() {
+        let spec = SweepSpec::parse(
+            "[run]\ntransient = 300.0\nrecord = 300.0\n[basins]\nmach = 0.3228\nx = { from = 0.05, to = 0.35, points = 4 }\ny = { from = 0.0, to = 0.2, points = 3 }\nblock = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"basins\", \"events\"]\n",
+            "t.toml",
+        )
+        .unwrap();
+        let plan = Plan::new(&spec);
+        let results: Vec<TaskResult> = plan.tasks.iter().map(execute).collect();
+        let mut written = Vec::new();
+        for (name, cuts) in [("whole", vec![plan.tasks.len()]), ("pieces", vec![1, 3, 4, plan.tasks.len()])] {
+            let d = std::env::temp_dir().join(format!("lbsweep-tables-{}-{name}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&d);
+            let (folder, _) = OutputFolder::for_sweep(&d, &plan.fingerprint(), false).unwrap();
+            let mut t = Tables::open(&folder, &spec, &plan).unwrap();
+            let mut ids = AttractorIds::new(spec.classify.attractor_tolerance);
+            let mut start = 0;
+            for end in cuts {
+                let a = assemble(&plan.tasks[start..end], &results[start..end], &mut ids);
+                t.append(&a).unwrap();
+                start = end;
+            }
+            let names = t.finish(&folder).unwrap();
+            written.push(contents(&d, &names));
+        }
+        assert_eq!(written[0].len(), 5);
+        assert_eq!(written[0], written[1], "the pieces change nothing but the row groups");
+    }
 }

@@ -65,27 +65,49 @@ fn same(a: &RunResult, b: &RunResult, tol: f64) -> bool {
     }
 }
 
+/// Attractor ids handed out run by run, in run-id order: each run is compared with the
+/// first run of every attractor seen so far at its Mach number, so a sweep's ids can be
+/// assigned while its results stream past, holding one representative per attractor.
+#[derive(Debug, Clone)]
+pub struct AttractorIds {
+    tol: f64,
+    /// (id, Mach bits, representative run without its trajectory and events).
+    reps: Vec<(u64, u64, RunResult)>,
+}
+
+impl AttractorIds {
+    pub fn new(tol: f64) -> AttractorIds {
+        AttractorIds { tol, reps: Vec::new() }
+    }
+
+    /// The id of run `r` at Mach number `mach` (None: diverged, unconverged, failed).
+    pub fn assign(&mut self, r: &RunResult, mach: f64) -> Option<u64> {
+        if matches!(r.class, Class::Diverged | Class::Unconverged | Class::Failed) {
+            return None;
+        }
+        let bits = mach.to_bits();
+        if let Some((id, _, _)) = self.reps.iter().find(|(_, m, rep)| *m == bits && same(rep, r, self.tol)) {
+            return Some(*id);
+        }
+        let id = self.reps.len() as u64;
+        let mut rep = r.clone();
+        rep.trajectory = Vec::new();
+        rep.events = Vec::new();
+        self.reps.push((id, bits, rep));
+        Some(id)
+    }
+
+    /// Distinct ids handed out.
+    pub fn count(&self) -> usize {
+        self.reps.len()
+    }
+}
+
 /// Ids for `runs` (in run-id order) with Mach numbers `mach`: deterministic, numbered
 /// from 0 in order of first appearance.
 pub fn assign_ids(runs: &[&RunResult], mach: &[f64], tol: f64) -> Vec<Option<u64>> {
-    let mut reps: Vec<(u64, usize)> = Vec::new();
-    let mut out = Vec::with_capacity(runs.len());
-    for (i, r) in runs.iter().enumerate() {
-        if matches!(r.class, Class::Diverged | Class::Unconverged | Class::Failed) {
-            out.push(None);
-            continue;
-        }
-        let found = reps.iter().find(|(_, j)| mach[*j].to_bits() == mach[i].to_bits() && same(runs[*j], r, tol));
-        match found {
-            Some((id, _)) => out.push(Some(*id)),
-            None => {
-                let id = reps.len() as u64;
-                reps.push((id, i));
-                out.push(Some(id));
-            }
-        }
-    }
-    out
+    let mut ids = AttractorIds::new(tol);
+    runs.iter().zip(mach).map(|(r, m)| ids.assign(r, *m)).collect()
 }
 
 #[cfg(test)]
