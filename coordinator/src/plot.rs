@@ -43,6 +43,66 @@ pub struct Figure {
     pub vlines: Vec<(f64, String)>,
     /// Horizontal lines y = v with labels.
     pub hlines: Vec<(f64, String)>,
+    /// A grid of coloured cells under the series (a basin map).
+    pub raster: Option<Raster>,
+}
+
+/// A grid of `nx` × `ny` cells over [x0, x1] × [y0, y1] (cell centres at the ends),
+/// each a colour index into `legend` or none. Drawn at most [`RASTER_CELLS`] cells a side
+/// (nearest cell), so a 1000 × 1000 basin map is one picture of bounded cost, in PNG and
+/// in SVG alike.
+#[derive(Debug, Clone)]
+pub struct Raster {
+    pub nx: usize,
+    pub ny: usize,
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    /// Row-major (y outer): `cells[j * nx + i]`.
+    pub cells: Vec<Option<u16>>,
+    pub legend: Vec<(String, RGBColor)>,
+}
+
+/// Cells drawn per side of a raster, at most (PNG; the SVG draws a quarter as many).
+pub const RASTER_CELLS: usize = 400;
+
+impl Raster {
+    /// The cell edges of index `k` of `n` cells whose centres span [a, b].
+    fn edges(k: usize, n: usize, (a, b): (f64, f64)) -> (f64, f64) {
+        let h = if n > 1 { (b - a) / (n - 1) as f64 } else { 1e-3_f64.max(a.abs() * 1e-3) };
+        let c = a + h * k as f64;
+        (c - 0.5 * h, c + 0.5 * h)
+    }
+
+    fn draw<DB: DrawingBackend, CT: plotters::coord::CoordTranslate<From = (f64, f64)>>(
+        &self,
+        chart: &mut ChartContext<'_, DB, CT>,
+        side: usize,
+    ) -> Result<(), String> {
+        let (mx, my) = (self.nx.min(side), self.ny.min(side));
+        let mut rects = Vec::with_capacity(mx * my);
+        for v in 0..my {
+            for u in 0..mx {
+                // The cell of the full grid nearest the drawn cell's centre.
+                let i = ((u as f64 + 0.5) * self.nx as f64 / mx as f64) as usize;
+                let j = ((v as f64 + 0.5) * self.ny as f64 / my as f64) as usize;
+                let Some(k) = self.cells[j.min(self.ny - 1) * self.nx + i.min(self.nx - 1)] else { continue };
+                let (xa, _) = Raster::edges(u * self.nx / mx, self.nx, self.x);
+                let (_, xb) = Raster::edges(((u + 1) * self.nx / mx).max(1) - 1, self.nx, self.x);
+                let (ya, _) = Raster::edges(v * self.ny / my, self.ny, self.y);
+                let (_, yb) = Raster::edges(((v + 1) * self.ny / my).max(1) - 1, self.ny, self.y);
+                rects.push(Rectangle::new([(xa, ya), (xb, yb)], self.legend[k as usize].1.filled()));
+            }
+        }
+        chart.draw_series(rects).map(|_| ()).map_err(|e| e.to_string())
+    }
+
+    fn bounds(&self) -> (f64, f64, f64, f64) {
+        let (x0, _) = Raster::edges(0, self.nx, self.x);
+        let (_, x1) = Raster::edges(self.nx - 1, self.nx, self.x);
+        let (y0, _) = Raster::edges(0, self.ny, self.y);
+        let (_, y1) = Raster::edges(self.ny - 1, self.ny, self.y);
+        (x0, x1, y0, y1)
+    }
 }
 
 /// At most this many points per series are drawn (evenly strided).
@@ -55,6 +115,9 @@ fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 impl Figure {
     fn bounds(&self) -> (f64, f64, f64, f64) {
+        if let Some(r) = &self.raster {
+            return r.bounds();
+        }
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for (x, y) in self.series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| x.is_finite() && y.is_finite()) {
             x0 = x0.min(*x);
@@ -90,6 +153,9 @@ impl Figure {
         for s in &self.series {
             out.push((s.label.clone(), if s.scatter { Marker::Dot } else { Marker::Line }, s.color));
         }
+        if let Some(r) = &self.raster {
+            out.extend(r.legend.iter().map(|(l, c)| (l.clone(), Marker::Dot, *c)));
+        }
         out
     }
 
@@ -99,7 +165,7 @@ impl Figure {
         if longest == 0 { 0 } else { (40 + 7 * longest as u32).min(480) }
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, raster_side: usize) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
         let (width, _) = root.dim_in_pixel();
@@ -120,6 +186,9 @@ impl Figure {
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(e)?;
+        if let Some(r) = &self.raster {
+            r.draw(&mut chart, raster_side)?;
+        }
         for (v, _) in &self.vlines {
             chart.draw_series(LineSeries::new([(*v, y0), (*v, y1)], REFERENCE_V.stroke_width(1))).map_err(e)?;
         }
@@ -158,8 +227,8 @@ impl Figure {
             base.with_file_name(name)
         };
         let (png, svg) = (with(".png"), with(".svg"));
-        replace(&png, is_complete_png, |tmp| self.draw(&BitMapBackend::new(tmp, size).into_drawing_area()))?;
-        replace(&svg, is_complete_svg, |tmp| self.draw(&SVGBackend::new(tmp, size).into_drawing_area()))?;
+        replace(&png, is_complete_png, |tmp| self.draw(&BitMapBackend::new(tmp, size).into_drawing_area(), RASTER_CELLS))?;
+        replace(&svg, is_complete_svg, |tmp| self.draw(&SVGBackend::new(tmp, size).into_drawing_area(), RASTER_CELLS / 4))?;
         Ok(())
     }
 }

@@ -224,6 +224,7 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
         series: vec![Series { label: "trajectory".into(), points: rec.series(8, 9), color: PALETTE[0], scatter: false }],
         vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
         hlines: vec![(0.7, "x10 = 0.7".into())],
+        raster: None,
     }
     .save(&a.out.join("phase_x9_x10"))
     .map_err(CliError::internal)?;

@@ -33,6 +33,14 @@ impl ReadTable {
         Ok(ReadTable { path: p, schema, metadata, batches })
     }
 
+    /// The Arrow schema of a Parquet file, from its footer alone.
+    pub fn schema_of(path: &Path) -> Result<SchemaRef, String> {
+        let p = path.display().to_string();
+        let file = File::open(path).map_err(|e| format!("{p}: {e}"))?;
+        let b = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| format!("{p}: not a readable Parquet file ({e})"))?;
+        Ok(b.schema().clone())
+    }
+
     pub fn rows(&self) -> usize {
         self.batches.iter().map(|b| b.num_rows()).sum()
     }
@@ -86,4 +94,40 @@ pub fn key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, String> 
         .key_value_metadata()
         .map(|kv| kv.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
         .unwrap_or_default())
+}
+
+/// The rows of `columns` of a Parquet file, one batch at a time (memory holds one batch
+/// of those columns, whatever the size of the table).
+pub fn for_each_batch(
+    path: &Path,
+    columns: &[&str],
+    mut f: impl FnMut(&RecordBatch) -> Result<(), String>,
+) -> Result<(), String> {
+    use parquet::arrow::ProjectionMask;
+    let p = path.display().to_string();
+    let file = File::open(path).map_err(|e| format!("{p}: {e}"))?;
+    let b = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| format!("{p}: not a readable Parquet file ({e})"))?;
+    let schema = b.parquet_schema();
+    let mut roots = Vec::new();
+    for c in columns {
+        let i = (0..schema.root_schema().get_fields().len())
+            .find(|i| schema.root_schema().get_fields()[*i].name() == *c)
+            .ok_or_else(|| format!("{p}: no column {c}"))?;
+        roots.push(i);
+    }
+    let mask = ProjectionMask::roots(schema, roots);
+    let reader = b.with_projection(mask).with_batch_size(65_536).build().map_err(|e| format!("{p}: {e}"))?;
+    for batch in reader {
+        f(&batch.map_err(|e| format!("{p}: {e}"))?)?;
+    }
+    Ok(())
+}
+
+/// Column `name` of a batch as a typed array.
+pub fn column<'a, T: 'static>(b: &'a RecordBatch, name: &str) -> Result<&'a T, String> {
+    b.column_by_name(name)
+        .ok_or_else(|| format!("no column {name}"))?
+        .as_any()
+        .downcast_ref::<T>()
+        .ok_or_else(|| format!("column {name} has an unexpected type"))
 }

@@ -13,7 +13,7 @@ use lbsweep::sweep::filename::escape_label;
 use super::error::SweepError;
 use crate::output::folder::OutputFolder;
 use crate::output::read::ReadTable;
-use crate::plot::{Figure, PALETTE, Series};
+use crate::plot::{Figure, PALETTE, Raster, Series};
 
 fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, SweepError> {
     let p = out.join(format!("{name}.parquet"));
@@ -84,34 +84,10 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
         drawn.push("bifurcation".into());
     }
 
-    if let Some(b) = open(out, "basins")? {
-        if b.schema.fields().len() < 4 {
-            return Err(SweepError::Input(format!("{}: not a basins table (fewer than 4 columns)", b.path)));
-        }
-        let (xn, yn) = (b.schema.field(2).name().clone(), b.schema.field(3).name().clone());
-        let (x, y, att, ty) = (
-            b.f64(&xn).map_err(bad)?,
-            b.f64(&yn).map_err(bad)?,
-            b.u64("attractor_id").map_err(bad)?,
-            b.str("attractor_type").map_err(bad)?,
-        );
-        let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-        for i in 0..x.len() {
-            let key = match att[i] {
-                Some(id) => format!("attractor {id}: {}", ty[i]),
-                None => ty[i].clone(),
-            };
-            g.entry(key).or_default().push((x[i], y[i]));
-        }
-        Figure {
-            title: format!("{name}: basins of attraction at M = {}", machs.first().copied().unwrap_or(f64::NAN)),
-            x_label: xn,
-            y_label: yn,
-            series: scatter(g),
-            ..Figure::default()
-        }
-        .save(&claim(folder, "basins")?)
-        .map_err(SweepError::Internal)?;
+    let basins = out.join("basins.parquet");
+    if basins.exists() {
+        let mach = machs.first().copied().unwrap_or(f64::NAN);
+        basin_map(&basins, &name, mach)?.save(&claim(folder, "basins")?).map_err(SweepError::Internal)?;
         drawn.push("basins".into());
     }
 
@@ -167,6 +143,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
                 series: vec![Series { label: type_of(id), points: phase, color: PALETTE[0], scatter: false }],
                 vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
                 hlines: vec![(0.7, "x10 = 0.7".into())],
+                raster: None,
             }
             .save(&claim(folder, &format!("phase_{stem}"))?)
             .map_err(SweepError::Internal)?;
@@ -184,4 +161,70 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
         }
     }
     Ok(drawn)
+}
+
+/// The basin map of a basins table as a raster: one cell per grid point, coloured by
+/// attractor. The table is read a batch at a time (grid indices, axis values, ids), so a
+/// 1000 × 1000 grid costs one byte pair per cell, not its table.
+fn basin_map(path: &Path, name: &str, mach: f64) -> Result<Figure, SweepError> {
+    use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
+    use crate::output::read::{column, for_each_batch};
+    let bad = |e: String| SweepError::Input(format!("{}: {e}", path.display()));
+    // The axis names are the third and fourth columns (`i, j, AXIS_X, AXIS_Y, ...`).
+    let schema = crate::output::read::ReadTable::schema_of(path).map_err(SweepError::Input)?;
+    if schema.fields().len() < 4 {
+        return Err(bad("not a basins table (fewer than 4 columns)".into()));
+    }
+    let (xn, yn) = (schema.field(2).name().clone(), schema.field(3).name().clone());
+    let mut cells: Vec<(u32, u32, Option<u16>)> = Vec::new();
+    let (mut nx, mut ny) = (0usize, 0usize);
+    let (mut x, mut y) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+    let mut keys: Vec<String> = Vec::new();
+    for_each_batch(path, &["i", "j", &xn, &yn, "attractor_id", "attractor_type"], |b| {
+        let (i, j) = (column::<UInt64Array>(b, "i")?, column::<UInt64Array>(b, "j")?);
+        let (xv, yv) = (column::<Float64Array>(b, &xn)?, column::<Float64Array>(b, &yn)?);
+        let (id, ty) = (column::<UInt64Array>(b, "attractor_id")?, column::<StringArray>(b, "attractor_type")?);
+        for r in 0..b.num_rows() {
+            let key = if id.is_null(r) { ty.value(r).to_string() } else { format!("attractor {}: {}", id.value(r), ty.value(r)) };
+            let k = match keys.iter().position(|q| *q == key) {
+                Some(k) => k,
+                None if keys.len() < u16::MAX as usize => {
+                    keys.push(key);
+                    keys.len() - 1
+                }
+                None => return Err("more than 65535 attractors".into()),
+            };
+            let (ci, cj) = (i.value(r) as usize, j.value(r) as usize);
+            if ci > 1 << 20 || cj > 1 << 20 {
+                return Err(format!("grid index ({ci}, {cj}) is not a basin grid's"));
+            }
+            nx = nx.max(ci + 1);
+            ny = ny.max(cj + 1);
+            x = (x.0.min(xv.value(r)), x.1.max(xv.value(r)));
+            y = (y.0.min(yv.value(r)), y.1.max(yv.value(r)));
+            cells.push((ci as u32, cj as u32, Some(k as u16)));
+        }
+        Ok(())
+    })
+    .map_err(SweepError::Input)?;
+    let mut grid = vec![None; nx * ny];
+    for (i, j, k) in cells {
+        grid[j as usize * nx + i as usize] = k;
+    }
+    // Legend order: attractor keys sorted, as the scatter legends are.
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by(|a, b| keys[*a].cmp(&keys[*b]));
+    let mut rank = vec![0u16; keys.len()];
+    for (r, k) in order.iter().enumerate() {
+        rank[*k] = r as u16;
+    }
+    let grid = grid.into_iter().map(|c| c.map(|k: u16| rank[k as usize])).collect();
+    let legend = order.iter().enumerate().map(|(r, k)| (keys[*k].clone(), color(r))).collect();
+    Ok(Figure {
+        title: format!("{name}: basins of attraction at M = {mach}"),
+        x_label: xn,
+        y_label: yn,
+        raster: (nx > 0).then_some(Raster { nx, ny, x, y, cells: grid, legend }),
+        ..Figure::default()
+    })
 }
