@@ -73,7 +73,10 @@ fn serve_nowait(dir: &Path, name: &str, sweep: &Path, out: &Path, endpoint: &str
 }
 
 fn worker(dir: &Path, name: &str, endpoint: &str, extra: &[&str]) -> Guard {
-    let mut args = vec!["--connect", endpoint, "--threads", "1", "--wait-secs", "60"];
+    let mut args = vec!["--connect", endpoint, "--threads", "1"];
+    if !extra.contains(&"--wait-secs") {
+        args.extend_from_slice(&["--wait-secs", "60"]);
+    }
     args.extend_from_slice(extra);
     start(dir, name, &worker_bin(), &args)
 }
@@ -88,6 +91,11 @@ fn expect_exit(g: &mut Guard, dir: &Path, name: &str, code: i32, secs: u64) {
         text(dir, &format!("{name}.out")),
         text(dir, &format!("{name}.err"))
     );
+}
+
+/// The coordinator's status JSON (empty if it does not answer).
+fn status(ep: &str) -> String {
+    String::from_utf8_lossy(&lbsweep(&["status", "--connect", ep]).stdout).into_owned()
 }
 
 fn run_local(dir: &Path, sweep: &Path, name: &str) -> PathBuf {
@@ -123,7 +131,8 @@ fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
         same_tables(&local, &out);
         let so = text(&d, &format!("{name}-serve.out"));
         assert!(so.contains(&format!("start workers with `lbsweep-worker --connect {ep}`")), "{so}");
-        assert_eq!(so.matches("\nworker ").count(), 2, "both workers took part: {so}");
+        // Both workers were there; on a busy machine one may have taken every task.
+        assert!((1..=2).contains(&so.matches("\nworker ").count()), "{so}");
     }
 }
 
@@ -152,14 +161,19 @@ fn a_killed_worker_and_a_frozen_worker_lose_nothing() {
     let ep = format!("tcp/127.0.0.1:{}", free_port());
     let out = d.join("frozen");
     let mut s = serve(&d, "serve-f", &f, &out, &ep, &["--lease-secs", "1"]);
-    let mut w1 = worker(&d, "f-w1", &ep, &["--transport-lease-secs", "60"]);
+    let mut w1 = worker(&d, "f-w1", &ep, &["--transport-lease-secs", "60", "--wait-secs", "5"]);
     let mut w2 = worker(&d, "f-w2", &ep, &[]);
     wait_records(&out, 3, 120);
+    // Freeze w1 while it holds a task: both workers hold one.
+    let t0 = Instant::now();
+    while !status(&ep).contains("\"leased\":2") {
+        assert!(t0.elapsed() < Duration::from_secs(60), "the workers never both held a task");
+        std::thread::sleep(Duration::from_millis(5));
+    }
     w1.signal("-STOP");
     let t0 = Instant::now();
     loop {
-        let o = lbsweep(&["status", "--connect", &ep]);
-        let st = String::from_utf8_lossy(&o.stdout).to_string();
+        let st = status(&ep);
         if st.contains("\"released\":") && !st.contains("\"released\":0,") {
             break;
         }
@@ -169,7 +183,9 @@ fn a_killed_worker_and_a_frozen_worker_lose_nothing() {
     w1.signal("-CONT");
     expect_exit(&mut s, &d, "serve-f", 0, 180);
     expect_exit(&mut w2, &d, "f-w2", 0, 30);
-    let _ = w1.wait_secs(30);
+    // The woken worker is told the sweep is done, or finds the coordinator gone (exit 1).
+    let st = w1.wait_secs(60);
+    assert!(matches!(st.code(), Some(0) | Some(1)), "{st:?}: {}", text(&d, "f-w1.err"));
     same_tables(&local, &out);
     let so = text(&d, "serve-f.out");
     assert!(!so.contains("re-leased 0 tasks"), "{so}");

@@ -112,9 +112,17 @@ pub fn frame_as_version(version: u16, kind: RecordKind, plan: u64, model: u64, b
     out
 }
 
-/// Encodes `value` and frames it.
+/// Encodes `value` and frames it; a body over [`MAX_BODY_BYTES`] is an error (no reader
+/// would accept it).
 pub fn encode<T: serde::Serialize>(kind: RecordKind, plan: u64, model: u64, value: &T) -> Result<Vec<u8>, CodecError> {
-    Ok(frame(kind, plan, model, &codec::encode(value)?))
+    let body = codec::encode(value)?;
+    if body.len() > MAX_BODY_BYTES {
+        return Err(CodecError::Encode(format!(
+            "a record body of {} bytes exceeds the {MAX_BODY_BYTES}-byte limit (split the task: a smaller `chunk` or `block`)",
+            body.len()
+        )));
+    }
+    Ok(frame(kind, plan, model, &body))
 }
 
 fn u16_at(b: &[u8], at: usize) -> u16 {

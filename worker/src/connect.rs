@@ -25,7 +25,8 @@ pub fn open(a: &Args) -> Result<Session, End> {
         // A listener that takes TCP connections but not our session: credentials or TLS.
         if let Some(ep) = net::probe_refused(&a.connect) {
             refused += 1;
-            if refused >= 3 {
+            // A few consecutive refusals: a coordinator that is merely busy accepts soon.
+            if refused >= 4 {
                 return Err(End::Refused(format!(
                     "the coordinator at {ep} refused the session: authentication (user/password) or TLS settings likely \
                      failed; check --zenoh-config ({err})"

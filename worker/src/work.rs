@@ -39,6 +39,10 @@ struct Shared {
     unsent: Mutex<Vec<(String, u64, Vec<u8>)>>,
     lease_ms: AtomicU64,
     done: AtomicBool,
+    /// Some thread found the coordinator gone: every thread ends this session.
+    lost: AtomicBool,
+    /// The coordinator answered since this was last cleared (the unreachable clock restarts).
+    answered: AtomicBool,
     tasks: AtomicU64,
     runs: AtomicU64,
     /// Warnings already printed (once each).
@@ -65,9 +69,9 @@ fn check_args(a: &Args) -> Result<(u32, u64), End> {
     for e in &a.connect {
         net::check_endpoint(e).map_err(|e| End::BadInput(e.to_string()))?;
     }
-    for (name, v) in [("--wait-secs", a.wait_secs), ("--transport-lease-secs", a.transport_lease_secs)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(End::BadInput(format!("{name} must be > 0 (got {v})")));
+    for (name, v, max) in [("--wait-secs", a.wait_secs, 1e7), ("--transport-lease-secs", a.transport_lease_secs, 3600.0)] {
+        if !(v.is_finite() && v > 0.0 && v <= max) {
+            return Err(End::BadInput(format!("{name} must be > 0 and <= {max} (got {v})")));
         }
     }
     let threads = match a.threads {
@@ -98,8 +102,11 @@ pub fn run(a: &Args) -> End {
         Err(e) => return e,
     };
     let host = hostname();
+    // Host and PID, and a nonce: containers share host names and PIDs.
+    let nonce = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.subsec_nanos()).unwrap_or(0)
+        ^ std::process::id().rotate_left(16);
     let sh = Arc::new(Shared {
-        id: protocol::key_chunk(&format!("{host}-{}", std::process::id())),
+        id: protocol::key_chunk(&format!("{host}-{}-{:06x}", std::process::id(), nonce & 0xff_ffff)),
         host,
         threads,
         version: a.fake_protocol_version.unwrap_or(protocol::PROTOCOL_VERSION),
@@ -108,6 +115,8 @@ pub fn run(a: &Args) -> End {
         unsent: Mutex::new(Vec::new()),
         lease_ms: AtomicU64::new(30_000),
         done: AtomicBool::new(false),
+        lost: AtomicBool::new(false),
+        answered: AtomicBool::new(false),
         tasks: AtomicU64::new(0),
         runs: AtomicU64::new(0),
         said: Mutex::new(Default::default()),
@@ -135,6 +144,7 @@ pub fn run(a: &Args) -> End {
             std::thread::spawn(move || renew_loop(&session, &sh, &stop))
         };
         let lease_key = Keys::for_sweep(a.sweep.as_deref().unwrap_or("*")).lease;
+        sh.lost.store(false, Ordering::SeqCst);
         let outcomes: Vec<Outcome> = pool.broadcast(|_| thread_loop(&session, &sh, &lease_key));
         stop_renew.store(true, Ordering::SeqCst);
         let _ = renewer.join();
@@ -148,15 +158,16 @@ pub fn run(a: &Args) -> End {
             println!("worker {}: the sweep is done; computed {tasks} tasks ({runs} runs)", sh.id);
             return End::Done;
         }
+        // The clock of --wait-secs runs from the coordinator's last answer.
+        if sh.answered.swap(false, Ordering::SeqCst) {
+            unreachable_since = None;
+        }
         let since = *unreachable_since.get_or_insert_with(Instant::now);
         if since.elapsed() >= secs(a.wait_secs) {
             return End::Unreachable(format!("the coordinator has not answered for {:.0} s", a.wait_secs));
         }
         eprintln!("worker {}: the coordinator stopped answering; reconnecting", sh.id);
         std::thread::sleep(Duration::from_millis(500));
-        if outcomes.iter().any(|o| matches!(o, Outcome::Done)) {
-            unreachable_since = None;
-        }
     }
 }
 
@@ -168,11 +179,17 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
         if sh.done.load(Ordering::SeqCst) {
             return Outcome::Done;
         }
+        if sh.lost.load(Ordering::SeqCst) {
+            return Outcome::Lost;
+        }
         let selector = format!("{lease_key}?worker={}", sh.id);
         let msg = sh.frame(RecordKind::LeaseRequest, 0, &request);
         let expect = protocol::expect_from_coordinator(RecordKind::LeaseReply);
         let reply = net::request(session, &selector, msg, Duration::from_secs(15), &expect)
             .and_then(|(h, body)| net::decode::<LeaseReply>(&selector, &body).map(|r| (h, r)));
+        if reply.is_ok() {
+            sh.answered.store(true, Ordering::SeqCst);
+        }
         match reply {
             Ok((h, LeaseReply::Task { sweep, lease_ms, task })) => {
                 misses = 0;
@@ -196,6 +213,7 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
             Err(e) => {
                 misses += 1;
                 if misses >= 4 {
+                    sh.lost.store(true, Ordering::SeqCst);
                     return Outcome::Lost;
                 }
                 sh.warn_once(format!("lease: {e}; retrying"));
@@ -214,6 +232,11 @@ fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, task: &lbswee
     match result {
         Ok(r) => {
             let rec = sh.frame(RecordKind::TaskResult, plan, &r);
+            if rec.len() > record::MAX_BODY_BYTES {
+                let error = format!("the result is {} bytes, over the {}-byte record limit", rec.len(), record::MAX_BODY_BYTES);
+                report_failure(session, sh, &keys.fail, plan, task.id, error);
+                return None;
+            }
             match deliver(session, sh, &keys.result, &rec, task.id) {
                 Delivery::Delivered => {
                     sh.tasks.fetch_add(1, Ordering::SeqCst);
@@ -223,6 +246,7 @@ fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, task: &lbswee
                 Delivery::Refused(m) => Some(Outcome::Refused(m)),
                 Delivery::Unreachable => {
                     sh.unsent.lock().expect("unsent").push((sweep.to_string(), task.id, rec));
+                    sh.lost.store(true, Ordering::SeqCst);
                     Some(Outcome::Lost)
                 }
             }
@@ -233,18 +257,18 @@ fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, task: &lbswee
                 .map(|s| s.to_string())
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".into());
-            eprintln!("warning: task {} panicked on this worker: {error}", task.id);
-            let msg = sh.frame(RecordKind::Failure, plan, &Failure { worker: sh.id.clone(), task: task.id, error });
-            let _ = net::request(
-                session,
-                &format!("{}?worker={}", keys.fail, sh.id),
-                msg,
-                Duration::from_secs(15),
-                &protocol::expect_from_coordinator(RecordKind::Ack),
-            );
+            report_failure(session, sh, &keys.fail, plan, task.id, error);
             None
         }
     }
+}
+
+/// Tells the coordinator that `task` failed here (it may lease it to another worker).
+fn report_failure(session: &Session, sh: &Shared, key: &str, plan: u64, task: u64, error: String) {
+    eprintln!("warning: task {task} failed on this worker: {error}");
+    let msg = sh.frame(RecordKind::Failure, plan, &Failure { worker: sh.id.clone(), task, error });
+    let selector = format!("{key}?worker={}", sh.id);
+    let _ = net::request(session, &selector, msg, Duration::from_secs(15), &protocol::expect_from_coordinator(RecordKind::Ack));
 }
 
 enum Delivery {

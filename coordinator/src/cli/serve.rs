@@ -48,8 +48,8 @@ pub struct ServeArgs {
 
 pub fn run(a: ServeArgs) -> Result<(), CliError> {
     lbsweep::net::init_logging();
-    if !(a.lease_secs.is_finite() && a.lease_secs >= 0.3) {
-        return Err(CliError::Input(format!("--lease-secs must be >= 0.3 (got {})", a.lease_secs)));
+    if !(a.lease_secs.is_finite() && (0.3..=86_400.0).contains(&a.lease_secs)) {
+        return Err(CliError::Input(format!("--lease-secs must be between 0.3 and 86400 (got {})", a.lease_secs)));
     }
     let spec = session::read_spec(&a.sweep)?;
     let out = a.out.clone().unwrap_or_else(|| session::default_out(&spec));
@@ -67,12 +67,14 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
         p.from_journal,
         a.threads
     );
+    let t0 = Instant::now();
+    let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
+    // Printed once the sweep is served: a worker started on this line finds its keys.
     for e in &endpoints {
         let hint = if e.contains("0.0.0.0") || e.contains("[::]") { " (with this host's address)" } else { "" };
         crate::outln!("serving on {e}: start workers with `lbsweep-worker --connect {e}`{hint}");
     }
-    let t0 = Instant::now();
-    let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
+
     let local = if a.threads > 0 { Some(local::spawn(p.scheduler.clone(), a.threads)?) } else { None };
     let waited = p.scheduler.wait();
     if let Some(h) = local {
@@ -84,8 +86,9 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
     }
     let wall = t0.elapsed().as_secs_f64();
     let finished = session::finish(&p, !a.no_plots);
-    // Workers are told the sweep is done while the tables are written; give the rest a moment.
-    server.shutdown(Duration::from_secs(3));
+    // Workers are told the sweep is done while the tables are written; give the rest a
+    // moment (one renewal period: a worker computing a duplicate learns it then).
+    server.shutdown(Duration::from_secs_f64((a.lease_secs / 3.0 + 1.0).clamp(3.0, 15.0)));
     let f = finished?;
     let snap = p.scheduler.snapshot();
     summary(&f, p.pending_runs, wall, &format!("{} workers", snap.workers.len()));

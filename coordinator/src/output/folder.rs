@@ -123,14 +123,15 @@ fn create(out: &Path) -> Result<(), SweepError> {
 }
 
 impl OutputFolder {
-    /// Opens `out` for a sweep of plan `fingerprint`: locks it, refuses results of another
-    /// plan unless `force` (which removes exactly what lbsweep wrote there), and stamps the
-    /// journal with the plan. Returns warnings for the user.
-    pub fn for_sweep(out: &Path, fingerprint: &str, force: bool) -> Result<(OutputFolder, Vec<String>), SweepError> {
+    /// Opens `out` for a sweep of plan `fingerprint` computed by the build `model`: locks
+    /// it, refuses results of another plan or build unless `force` (which removes exactly
+    /// what lbsweep wrote there), and stamps the journal with both. Returns warnings.
+    pub fn for_sweep(out: &Path, fingerprint: &str, model: &str, force: bool) -> Result<(OutputFolder, Vec<String>), SweepError> {
         create(out)?;
         let lock = open_lock(out)?;
         let mut warnings = Vec::new();
-        if let Some(why) = foreign(out, fingerprint) {
+        let stamp_text = format!("{fingerprint} {model}");
+        if let Some(why) = foreign(out, fingerprint, model) {
             if !force {
                 return Err(SweepError::Input(format!(
                     "{} holds results of a different sweep ({why}); use --force to replace them, or choose another --out",
@@ -140,8 +141,8 @@ impl OutputFolder {
             warnings.extend(clear(out)?);
         }
         let stamp = out.join(JOURNAL).join(STAMP);
-        if journal_stamp(out).as_deref() != Some(fingerprint) {
-            write_atomic(&stamp, format!("{fingerprint}\n").as_bytes()).map_err(|e| SweepError::io("writing", &stamp, e))?;
+        if journal_stamp(out).as_deref() != Some(stamp_text.as_str()) {
+            write_atomic(&stamp, format!("{stamp_text}\n").as_bytes()).map_err(|e| SweepError::io("writing", &stamp, e))?;
         }
         let manifest = Mutex::new(read_manifest(out));
         Ok((OutputFolder { path: out.to_path_buf(), _lock: lock, manifest }, warnings))
@@ -191,14 +192,22 @@ impl OutputFolder {
     }
 }
 
-/// Why `out` holds results of another plan than `fingerprint`, if it does.
-fn foreign(out: &Path, fingerprint: &str) -> Option<String> {
+/// Why `out` holds results of another plan than `fingerprint`, or of another build than
+/// `model`, if it does.
+fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
     let stamp = journal_stamp(out);
     let tables = lbsweep_tables(out);
-    if let Some(s) = &stamp
-        && s != fingerprint
-    {
-        return Some(format!("its journal is of plan {s}, this sweep is plan {fingerprint}"));
+    if let Some(s) = &stamp {
+        let (plan, theirs) = s.split_once(' ').unwrap_or((s.as_str(), ""));
+        if plan != fingerprint {
+            return Some(format!("its journal is of plan {plan}, this sweep is plan {fingerprint}"));
+        }
+        if theirs != model {
+            return Some(format!(
+                "its journal was computed by another build of lbsweep (model fingerprint {theirs}, this build {model}); \
+                 resume it with that build, or start over with --force"
+            ));
+        }
     }
     let other: Vec<&str> = tables.iter().filter(|t| t.plan.as_deref() != Some(fingerprint)).map(|t| t.name.as_str()).collect();
     if stamp.is_none() {

@@ -167,8 +167,8 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
 /// attractor. The table is read a batch at a time (grid indices, axis values, ids), so a
 /// 1000 × 1000 grid costs one byte pair per cell, not its table.
 fn basin_map(path: &Path, name: &str, mach: f64) -> Result<Figure, SweepError> {
-    use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
     use crate::output::read::{column, for_each_batch};
+    use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
     let bad = |e: String| SweepError::Input(format!("{}: {e}", path.display()));
     // The axis names are the third and fourth columns (`i, j, AXIS_X, AXIS_Y, ...`).
     let schema = crate::output::read::ReadTable::schema_of(path).map_err(SweepError::Input)?;

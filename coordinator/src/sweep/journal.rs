@@ -21,6 +21,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use lbsweep::model::Guard;
 use lbsweep::protocol::model_fingerprint;
 use lbsweep::record::{self, Expect, RecordKind};
 use lbsweep::sweep::{Plan, TaskResult};
@@ -82,6 +83,11 @@ pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResul
     if r.runs.len() != task.runs.len() || r.runs.iter().zip(&task.runs).any(|(a, b)| a.run_id != b.run_id) {
         return Err(format!("the result of task {} does not hold that task's runs", r.id));
     }
+    // Indices the tables look up (an event's guard) must exist: a result from the network
+    // must not be able to crash the coordinator when the tables are written.
+    if r.runs.iter().flat_map(|x| &x.events).any(|e| Guard::ALL.get(e.1 as usize).is_none()) {
+        return Err(format!("the result of task {} names a guard that does not exist", r.id));
+    }
     Ok(r)
 }
 
@@ -113,7 +119,8 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
                             out.index.entry(r.id).or_insert(at);
                         }
                         Err(e) => {
-                            damage = true;
+                            // A sound record that is not this sweep's (another plan, other
+                            // code): reported, recomputed, but never deleted by compaction.
                             out.warnings.push(format!("{name}: record at byte {pos} refused ({e}); its task will be recomputed"));
                         }
                     }

@@ -7,7 +7,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::time::Duration;
 
-use lbsweep::protocol::model_fingerprint;
+use lbsweep::protocol::{Ack, model_fingerprint};
 use lbsweep::record::{self, RecordKind};
 use lbsweep::sweep::execute;
 
@@ -44,9 +44,17 @@ fn work(sched: &Scheduler, me: &str) {
                 let task = sched.task(i);
                 match catch_unwind(AssertUnwindSafe(|| execute(task))) {
                     Ok(r) => {
-                        let rec = record::encode(RecordKind::TaskResult, sched.plan_fp, model_fingerprint(), &r)
-                            .expect("results encode");
-                        sched.complete(me, &rec);
+                        // A result the scheduler refuses (too large to be a record) is a
+                        // failure of the task, not something to wait for.
+                        let outcome = record::encode(RecordKind::TaskResult, sched.plan_fp, model_fingerprint(), &r)
+                            .map_err(|e| e.to_string())
+                            .map(|rec| sched.complete(me, &rec));
+                        match outcome {
+                            Ok(Ack::Rejected(why)) | Err(why) => {
+                                sched.fail(me, task.id, &why);
+                            }
+                            Ok(_) => {}
+                        }
                     }
                     Err(p) => {
                         sched.fail(me, task.id, &panic_text(p.as_ref()));

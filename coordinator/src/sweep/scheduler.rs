@@ -26,6 +26,25 @@ use super::journal::{Writer, check_result};
 /// Attempts after which a failing task is written as failed rows.
 pub const MAX_FAILURES: usize = 3;
 
+/// Distinct workers vanishing with a task after which it is written as failed rows (more
+/// than [`MAX_FAILURES`]: a worker killed for reasons of its own is not the task's fault).
+pub const MAX_VANISHED: usize = 5;
+
+/// Workers of this process are named `local-K`.
+pub fn is_local(worker: &str) -> bool {
+    worker.starts_with("local-")
+}
+
+/// The lease of a local thread: a year (it ends with the process).
+const LOCAL_LEASE: Duration = Duration::from_secs(365 * 24 * 3600);
+
+/// Longest worker id or host name kept from the network.
+const MAX_NAME: usize = 128;
+
+fn clip(s: &str) -> String {
+    s.chars().take(MAX_NAME).collect()
+}
+
 /// What a lease request gets.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Leased {
@@ -63,6 +82,8 @@ struct State {
     done_runs: usize,
     /// Failed attempts per task: (worker, error).
     failures: HashMap<usize, Vec<(String, String)>>,
+    /// Workers that vanished while holding a task.
+    vanished: HashMap<usize, Vec<String>>,
     workers: BTreeMap<String, WorkerStats>,
     released: u64,
     duplicates: u64,
@@ -157,12 +178,20 @@ impl Scheduler {
     pub fn lease(&self, worker: &str) -> Leased {
         let mut st = self.lock();
         self.expire_locked(&mut st);
+        // A coordinator that cannot journal stops; its workers are not told the sweep is
+        // done (they wait for a restarted coordinator instead of exiting).
+        if st.fatal.is_some() {
+            return Leased::Wait;
+        }
         if st.finished() {
             return Leased::Done;
         }
         match st.pending.pop_front() {
             Some(i) => {
-                st.leased.insert(i, Lease { worker: worker.to_string(), deadline: Instant::now() + self.lease_time });
+                // This process's own threads cannot freeze apart from it: their leases
+                // never expire (and are never renewed).
+                let time = if is_local(worker) { LOCAL_LEASE } else { self.lease_time };
+                st.leased.insert(i, Lease { worker: worker.to_string(), deadline: Instant::now() + time });
                 st.workers.entry(worker.to_string()).or_default().alive = true;
                 Leased::Task(i)
             }
@@ -193,10 +222,15 @@ impl Scheduler {
     /// Registers a worker's details (for the status).
     pub fn hello(&self, worker: &str, host: &str, threads: u32) {
         let mut st = self.lock();
-        let w = st.workers.entry(worker.to_string()).or_default();
+        let w = st.workers.entry(clip(worker)).or_default();
         w.alive = true;
-        w.host = host.to_string();
+        w.host = clip(host);
         w.threads = threads;
+    }
+
+    /// Is `worker`'s liveliness token present (or has it asked for work since it vanished)?
+    pub fn is_alive(&self, worker: &str) -> bool {
+        self.lock().workers.get(worker).is_some_and(|w| w.alive)
     }
 
     /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own.
@@ -272,6 +306,9 @@ impl Scheduler {
         if st.done[i] {
             return Ack::Duplicate;
         }
+        if st.fatal.is_some() {
+            return Ack::Rejected("the coordinator cannot journal results".into());
+        }
         if st.leased.get(&i).is_some_and(|l| l.worker == worker) {
             st.leased.remove(&i);
         }
@@ -303,15 +340,43 @@ impl Scheduler {
         Ack::Accepted
     }
 
+    /// Journals task `i` as failed rows carrying `why` and marks it done.
+    fn fail_now(&self, st: &mut State, i: usize, worker: &str, why: &str) -> Result<(), String> {
+        let rec =
+            record::encode(RecordKind::TaskResult, self.plan_fp, model_fingerprint(), &failed_result(&self.plan.tasks[i], why))
+                .expect("failed rows encode");
+        if let Err(e) = self.journal.lock().expect("journal").append(&rec) {
+            st.fatal = Some(e.to_string());
+            self.changed.notify_all();
+            return Err(e.to_string());
+        }
+        st.failed_tasks += 1;
+        self.mark_done(st, i, worker);
+        Ok(())
+    }
+
     /// A worker vanished (its liveliness token is gone): its leases return to pending now.
+    /// A task whose workers vanish while computing it, [`MAX_VANISHED`] different ones, is
+    /// taken to kill them (an abort, a stack overflow, memory) and written as failed rows.
     pub fn worker_gone(&self, worker: &str) {
         let mut st = self.lock();
         let mut mine: Vec<usize> = st.leased.iter().filter(|(_, l)| l.worker == worker).map(|(i, _)| *i).collect();
         mine.sort_unstable();
         for i in mine.into_iter().rev() {
             st.leased.remove(&i);
-            st.pending.push_front(i);
             st.released += 1;
+            let lost = st.vanished.entry(i).or_default();
+            if !lost.iter().any(|w| w == worker) {
+                lost.push(worker.to_string());
+            }
+            let n = lost.len();
+            if n >= MAX_VANISHED {
+                let why = format!("{n} workers vanished while computing it (a crash or out of memory?)");
+                // A journal failure here is recorded as fatal and stops the sweep.
+                let _ = self.fail_now(&mut st, i, worker, &why);
+            } else {
+                st.pending.push_front(i);
+            }
         }
         if let Some(w) = st.workers.get_mut(worker) {
             w.alive = false;
@@ -516,7 +581,7 @@ mod tests {
 
     #[test]
     fn leases_return_on_expiry_or_when_the_worker_vanishes_and_duplicates_are_dropped() {
-        let (s, _d) = scheduler("lease", Duration::from_millis(50));
+        let (s, _d) = scheduler("lease", Duration::from_millis(600));
         assert_eq!(s.lease("slow"), Leased::Task(0));
         assert_eq!(s.lease("gone"), Leased::Task(1));
         s.worker_gone("gone");
@@ -526,7 +591,7 @@ mod tests {
         for i in [1, 2] {
             assert_eq!(s.complete("fast", &record_of(&s, i)), Ack::Accepted);
         }
-        std::thread::sleep(Duration::from_millis(80));
+        std::thread::sleep(Duration::from_millis(800));
         assert_eq!(s.renew("slow", &[0]), vec![0], "the expired lease is not renewed");
         assert_eq!(s.lease("fast"), Leased::Task(0), "the expired lease went back to pending");
         let rec = record_of(&s, 0);

@@ -55,12 +55,19 @@ pub struct Log {
 }
 
 impl Log {
+    /// Logs a rejection unless one of the same cause was logged (the cause without its
+    /// numbers: random garbage differs in every checksum); at most [`Log::CAUSES`] lines.
     fn note(&self, sched: &Scheduler, what: &str, worker: &str, why: &str) {
-        let key = format!("{what}: {why}");
-        if self.seen.lock().expect("log").insert(key) {
+        let cause: String = why.chars().filter(|c| !c.is_ascii_digit()).take(80).collect();
+        let key = format!("{what}: {cause}");
+        let mut seen = self.seen.lock().expect("log");
+        if seen.len() < Log::CAUSES && seen.insert(key) {
+            let worker: String = worker.chars().take(64).collect();
             sched.println(&format!("warning: {what} from {worker} {why}"));
         }
     }
+
+    const CAUSES: usize = 64;
 }
 
 fn worker_of(q: &Query) -> Option<String> {
@@ -108,7 +115,13 @@ impl Server {
                 (sched.clone(), stop.clone(), told_done.clone(), log.clone(), sweep.to_string());
             threads.push(std::thread::spawn(move || lease_loop(lease_q, &sched, &stop, &told, &log, &sweep)));
         }
-        let result_q = session.declare_queryable(&keys.result).complete(true).wait().map_err(z)?;
+        // A few results queue at most (each may be large): senders wait, memory does not grow.
+        let result_q = session
+            .declare_queryable(&keys.result)
+            .complete(true)
+            .with(zenoh::handlers::FifoChannel::new(8))
+            .wait()
+            .map_err(z)?;
         {
             let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
             threads.push(std::thread::spawn(move || result_loop(result_q, &sched, &stop, &log)));
@@ -235,6 +248,11 @@ fn lease_loop(
     let mut held: VecDeque<(Query, String, Instant)> = VecDeque::new();
     // Answers a lease query if it can be answered now; gives the query back if not.
     let answer = |query: Query, worker: &str, since: Instant| -> Option<Query> {
+        // A query of a worker that vanished meanwhile gets no task (nobody would compute
+        // it): dropping the query sends its final reply.
+        if !sched.is_alive(worker) {
+            return None;
+        }
         let reply = match sched.lease(worker) {
             Leased::Task(i) => LeaseReply::Task { sweep: sweep.to_string(), lease_ms, task: Box::new(sched.task(i).clone()) },
             Leased::Done => {

@@ -52,7 +52,8 @@ pub fn prepare(
     stop_after: Option<usize>,
 ) -> Result<Prepared, SweepError> {
     let plan = Plan::new(&spec);
-    let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), force)?;
+    let model = format!("{:016x}", lbsweep::protocol::model_fingerprint());
+    let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), &model, force)?;
     let dir = folder.journal_dir();
     let mut loaded = journal::load(&dir, &plan);
     warnings.append(&mut loaded.warnings);
