@@ -188,3 +188,23 @@ fn output_paths_that_cannot_be_folders_are_input_errors() {
     assert!(stderr(&o).starts_with("error: cannot write to the output folder /proc"), "{}", stderr(&o));
     assert_eq!(stderr(&o).lines().count(), 1);
 }
+
+#[test]
+fn a_journal_of_another_build_is_refused_and_kept() {
+    let d = tmp("other-build");
+    let f = write_sweep(&d, "s", SMALL);
+    let out = d.join("out");
+    ok(&run(&f, &out, &["--no-plots"]));
+    // The stamp says which build computed the journal: pretend another one did.
+    let stamp = out.join("journal").join("plan");
+    let text = std::fs::read_to_string(&stamp).unwrap();
+    let (plan, model) = text.trim().split_once(' ').expect("plan and model in the stamp");
+    assert_eq!(model.len(), 16);
+    std::fs::write(&stamp, format!("{plan} 0123456789abcdef\n")).unwrap();
+    let before = journal_records(&out).len();
+    let o = run(&f, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another build of lbsweep") && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(journal_records(&out).len(), before, "the other build's journal is kept");
+    ok(&run(&f, &out, &["--no-plots", "--force"]));
+}
