@@ -69,8 +69,20 @@ impl Motion {
 }
 
 /// α̂ (eq. 37) and q (eq. 38, accelerations neglected as the paper does, MODEL.md §3).
+///
+/// With a_h = −0.5 (the default, the axis at
+/// the quarter chord) the arm 0.5 + a_h is exactly 0 and MODEL.md §3 reduces to
+/// α̂ = α + atan ξ', q = 2α', which [`lb_inputs_quarter_chord`] computes without the
+/// atan2; any other a_h takes the general formula [`lb_inputs_general`].
 #[inline]
 pub fn lb_inputs(k: &Kinematics, a_h: f64) -> (f64, f64) {
+    if 0.5 + a_h == 0.0 { lb_inputs_quarter_chord(k) } else { lb_inputs_general(k, a_h) }
+}
+
+/// Eqs. 37–38 as MODEL.md §3 prints them, for any a_h:
+/// α̂ = atan2(sin α + ξ' cos α + α'(a_h + 0.5), cos α − ξ' sin α), q = 2α'N/D.
+#[inline]
+pub fn lb_inputs_general(k: &Kinematics, a_h: f64) -> (f64, f64) {
     let arm = 0.5 + a_h;
     let num = k.sin_a + k.xi_dot * k.cos_a;
     let alpha_hat = (num + k.alpha_dot * arm).atan2(k.cos_a - k.xi_dot * k.sin_a);
@@ -78,6 +90,29 @@ pub fn lb_inputs(k: &Kinematics, a_h: f64) -> (f64, f64) {
     let base = 1.0 + k.xi_dot * k.xi_dot;
     let q = 2.0 * k.alpha_dot * (base + w * num) / (base + 2.0 * w * num + w * w);
     (alpha_hat, q)
+}
+
+/// Eqs. 37–38 for a_h = −0.5 (arm 0.5 + a_h = 0): α̂ = α + atan ξ' and q = 2α', exactly.
+///
+/// Proof, from MODEL.md §3 (eq. 37) with the arm term zero:
+/// α̂ = atan2(sin α + ξ' cos α, cos α − ξ' sin α). Put φ = atan ξ' ∈ (−π/2, π/2), so
+/// ξ' = sin φ / cos φ with cos φ > 0. Then
+/// sin α + ξ' cos α = (sin α cos φ + cos α sin φ) / cos φ = sin(α + φ) / cos φ and
+/// cos α − ξ' sin α = (cos α cos φ − sin α sin φ) / cos φ = cos(α + φ) / cos φ.
+/// atan2 is unchanged when both arguments are scaled by the same positive factor
+/// (1 / cos φ), so α̂ = atan2(sin(α + φ), cos(α + φ)) = α + φ, reduced to atan2's range
+/// (−π, π] (the wrap below; it never acts for |α| < π/2). For q (eq. 38) w = α'·0 = 0, so
+/// N = D = 1 + ξ'² and q = 2α'. The two paths agree to rounding (tested).
+#[inline]
+pub fn lb_inputs_quarter_chord(k: &Kinematics) -> (f64, f64) {
+    use std::f64::consts::{PI, TAU};
+    let mut alpha_hat = k.alpha + k.xi_dot.atan();
+    if alpha_hat > PI {
+        alpha_hat -= TAU;
+    } else if alpha_hat <= -PI {
+        alpha_hat += TAU;
+    }
+    (alpha_hat, 2.0 * k.alpha_dot)
 }
 
 #[cfg(test)]
@@ -97,6 +132,35 @@ mod tests {
             assert!((ah - (a + f64::atan(xd))).abs() < 1e-14, "{ah}");
             assert!((q - 2.0 * ad).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn quarter_chord_path_agrees_with_the_general_formula() {
+        // Where both apply (a_h = −0.5), the atan-free path and eq. 37 as printed agree to
+        // rounding, over a wide range of α, α', ξ' (both signs, large rates, |α| near π).
+        let mut worst = 0.0f64;
+        for i in 0..=40 {
+            let a = -3.1 + 6.2 * i as f64 / 40.0;
+            for &ad in &[-2.0, -0.1, 0.0, 0.03, 1.5] {
+                for &xd in &[-50.0, -1.0, -0.2, 0.0, 1e-9, 0.4, 3.0, 80.0] {
+                    let k = kin(a, ad, xd);
+                    let (fast, qf) = lb_inputs_quarter_chord(&k);
+                    let (general, qg) = lb_inputs_general(&k, -0.5);
+                    // Compare as angles (a sum just past ±π wraps in both).
+                    let d = (fast - general + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                    worst = worst.max(d.abs());
+                    assert!(d.abs() < 1e-14, "α {a}, α' {ad}, ξ' {xd}: {fast} vs {general}");
+                    assert!((-std::f64::consts::PI..=std::f64::consts::PI).contains(&fast));
+                    assert!((qf - qg).abs() <= 1e-15 * qg.abs(), "{qf} vs {qg}");
+                    assert_eq!(lb_inputs(&k, -0.5), (fast, qf), "a_h = −0.5 takes the quarter-chord path");
+                }
+            }
+        }
+        assert!(worst < 1e-14, "{worst}");
+        // Any other a_h takes the general formula.
+        let k = kin(0.2, 0.1, 0.3);
+        assert_eq!(lb_inputs(&k, -0.4), lb_inputs_general(&k, -0.4));
+        assert_ne!(lb_inputs(&k, -0.4).0, lb_inputs_quarter_chord(&k).0);
     }
 
     #[test]

@@ -4,9 +4,10 @@
 //!
 //! This is the hot path. It is written once and used by both switching formulations:
 //! the discrete state comes either from a frozen [`Mode`] (events) or from the state
-//! itself ([`ModeSource::FromState`]). Transcendentals per call: sin_cos α, atan2 (α̂),
-//! one exp (f is shared by x10' and x12'), two or three sqrt, one sin (x̂^m term), and a
-//! cos only while the vortex is on the chord.
+//! itself ([`ModeSource::FromState`]). Transcendentals per call: sin_cos α, atan ξ' for α̂
+//! (at the default a_h = −0.5; atan2 for any other a_h, see [`lb_inputs`]), one exp (f is
+//! shared by x10' and x12'), two or three sqrt, one sin (x̂^m term), and a cos only while
+//! the vortex is on the chord.
 
 use super::kinematics::{Kinematics, Motion, lb_inputs};
 use super::mode::{Mode, Schedule, Window, alpha1, x10_high};
