@@ -5,9 +5,9 @@
 //! 1. RHS throughput on one core, over states taken from a real trajectory.
 //! 2. Accepted steps per second on the reference trajectory.
 //! 3. The paper's §5.1 comparison on the reference trajectory (M = 0.325, α0 = 0.3,
-//!    ξ0 = 0.1, span 2000): wall time, RHS evaluations, events and the error against an
-//!    event-located run at rtol 1e-13, for events and for the plain formulation at rtol
-//!    1e-8, 1e-10, 1e-12.
+//!    ξ0 = 0.1, span 2000): wall time, RHS evaluations, events (and those that kept the
+//!    step), guard evaluations and the error against an event-located run at rtol 1e-13,
+//!    for events and for the plain formulation at rtol 1e-8, 1e-10, 1e-12.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -95,13 +95,15 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     );
     let (_, _, y_ref) = timed(&reference(a.span, Switching::Events, 1e-13), 1)?;
     crate::outln!(
-        "{:<10} {:>7} {:>10} {:>11} {:>9} {:>8} {:>8} {:>11}",
+        "{:<10} {:>7} {:>10} {:>11} {:>9} {:>8} {:>6} {:>11} {:>8} {:>11}",
         "formulation",
         "rtol",
         "wall_s",
         "rhs_evals",
         "accepted",
         "events",
+        "kept",
+        "guard_evals",
         "cost",
         "error"
     );
@@ -116,21 +118,24 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             }
             let name = if sw == Switching::Events { "events" } else { "plain" };
             crate::outln!(
-                "{:<11} {:>7.0e} {:>10.4} {:>11} {:>9} {:>8} {:>7.2}x {:>11.3e}",
+                "{:<11} {:>7.0e} {:>10.4} {:>11} {:>9} {:>8} {:>6} {:>11} {:>7.2}x {:>11.3e}",
                 name,
                 rtol,
                 wall,
                 st.rhs_evals,
                 st.accepted,
                 st.events,
+                st.steps_kept,
+                st.guard_evals,
                 wall / base_wall,
                 distance(&y, &y_ref)
             );
         }
     }
     crate::outln!(
-        "(cost: wall time over the event-located run at rtol 1e-8; the paper reports 1.3x/3.2x/14.4x for plain at 1e-8/1e-10/1e-12)"
+        "(cost: wall time over the event-located run at rtol 1e-8; the paper reports 1.3x/3.2x/14.4x for plain at 1e-8/1e-10/1e-12;"
     );
+    crate::outln!("kept: events after which the right-hand side was unchanged, so the step went on without a restart)");
     crate::outln!("accepted_steps_per_s = {steps_rate:.0}");
     crate::outln!("rhs_evals_per_s = {rhs_rate:.0}");
     crate::outln!("reference_trajectory_s = {base_wall:.6}");

@@ -46,10 +46,14 @@ impl<const N: usize> SectionRecorder<N> {
 
     fn scan(&mut self, dense: &Dense<N>, s: f64, y: &[f64; N]) {
         let (i, lvl) = (self.section.index, self.section.level);
-        let s0 = dense.s0;
-        let (mut sa, mut ga) = match self.last {
-            Some((sl, gl)) if (sl - s0).abs() <= 4.0 * f64::EPSILON * s0.abs().max(1.0) => (sl, gl),
-            _ => (s0, dense.component(i, s0) - lvl),
+        // Scan from the last reported point: the step start (the previous step's end, to
+        // rounding), or an event inside this step after which the integration went on.
+        let (s0, (mut sa, mut ga)) = match self.last {
+            Some((sl, gl)) if (sl - dense.s0).abs() <= 4.0 * f64::EPSILON * dense.s0.abs().max(1.0) => {
+                (dense.s0, (sl, gl))
+            }
+            Some((sl, gl)) if sl > dense.s0 && sl < s => (sl, (sl, gl)),
+            _ => (dense.s0, (dense.s0, dense.component(i, dense.s0) - lvl)),
         };
         for j in 1..=self.samples {
             let (sb, gb) = if j == self.samples {

@@ -14,10 +14,12 @@ use crate::ode::{Crossing, Dense, Direction, Hybrid, Stats};
 /// Relative floor of the root tolerance: roots are located to max(1e-12, 8 ulp(s)).
 pub const ROOT_TOL_ABS: f64 = 1e-12;
 
-/// Guard values at the start of the current step, kept between steps.
+/// Guard values at the start of the part of the step still to scan (the step start, or
+/// an event inside the step after which the step went on), kept between steps.
 pub struct Monitor {
     n: usize,
     samples: usize,
+    s0: f64,
     g0: [f64; MAX_GUARDS],
 }
 
@@ -42,20 +44,23 @@ impl Monitor {
     pub fn new<S: Hybrid<N>, const N: usize>(sys: &S, s: f64, y: &[f64; N], samples: usize, st: &mut Stats) -> Self {
         let n = sys.guard_count();
         assert!(n <= MAX_GUARDS, "at most {MAX_GUARDS} guards");
-        let mut m = Monitor { n, samples: samples.max(1), g0: [0.0; MAX_GUARDS] };
+        let mut m = Monitor { n, samples: samples.max(1), s0: s, g0: [0.0; MAX_GUARDS] };
         m.restart(sys, s, y, st);
         m
     }
 
-    /// Re-reads the start values after the mode changed (or the state was reset).
+    /// Re-reads the start values at (s, y) after the mode changed (or the state was reset):
+    /// the next [`Monitor::scan`] looks for crossings after s.
     pub fn restart<S: Hybrid<N>, const N: usize>(&mut self, sys: &S, s: f64, y: &[f64; N], st: &mut Stats) {
+        self.s0 = s;
         if self.n > 0 {
             sys.guards(s, y, &mut self.g0[..self.n]);
             st.guard_evals += 1;
         }
     }
 
-    /// Looks for crossings in the step [dense.s0, s1]; `y1` is the exact end state.
+    /// Looks for crossings in the step from the start values (dense.s0, or an event inside
+    /// the step the integration went on from) to s1; `y1` is the exact end state.
     pub fn scan<S: Hybrid<N>, const N: usize>(
         &mut self,
         sys: &S,
@@ -68,7 +73,8 @@ impl Monitor {
         if n == 0 {
             return None;
         }
-        let s0 = dense.s0;
+        let s0 = self.s0;
+        debug_assert!(s0 >= dense.s0 && s0 <= s1, "scan from {s0} outside the step [{}, {s1}]", dense.s0);
         let mut prev = self.g0;
         let mut s_prev = s0;
         let mut cur = [0.0; MAX_GUARDS];
@@ -105,6 +111,7 @@ impl Monitor {
             s_prev = s;
         }
         self.g0 = prev;
+        self.s0 = s1;
         None
     }
 }

@@ -185,6 +185,36 @@ impl Aeroelastic {
     }
 }
 
+/// Everything of the discrete state the frozen-mode right-hand side reads
+/// ([`super::loads::evaluate`] with [`ModeSource::Frozen`]): T_f and T_v (x10', x11',
+/// c_v'), which α1 (eqs. 27, 29: f, hence x10', x12', c_v'), the feed gate (x11', eq. 32),
+/// whether the vortex is on the chord (C_M^v, eq. 31) and the shedding instant (τ_v in
+/// C_M^v). Nothing else of the mode is read: the sides of α, α', x10 − 0.7 and x9 ± C_N1
+/// act only through the schedule and the gate, the window only through the schedule and
+/// `vortex_on_chord`. An event that leaves these equal leaves the RHS the same function.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct RhsInputs {
+    inv_t_f: f64,
+    inv_t_v: f64,
+    reduced_alpha1: bool,
+    feed: bool,
+    vortex_on_chord: bool,
+    s_shed: f64,
+}
+
+impl Aeroelastic {
+    fn rhs_inputs(&self) -> RhsInputs {
+        RhsInputs {
+            inv_t_f: self.sched.inv_t_f,
+            inv_t_v: self.sched.inv_t_v,
+            reduced_alpha1: self.sched.reduced_alpha1,
+            feed: self.mode.feed(),
+            vortex_on_chord: self.mode.window.vortex_on_chord(),
+            s_shed: self.s_shed,
+        }
+    }
+}
+
 /// Does this crossing shed a vortex (|x9| rising through C_N1) [D8]?
 fn sheds(c: &Crossing) -> bool {
     (c.guard == Guard::X9Upper as usize && c.rising) || (c.guard == Guard::X9Lower as usize && !c.rising)
@@ -246,7 +276,10 @@ impl Hybrid<16> for Aeroelastic {
         }
     }
 
-    fn apply(&mut self, s: f64, y: &[f64; 16], crossings: &[Crossing]) {
+    /// Switches the mode ([D8], [D11]) and reports whether the right-hand side changed
+    /// (see [`RhsInputs`]); a kink always cuts the step (that is why it is located).
+    fn apply(&mut self, s: f64, y: &[f64; 16], crossings: &[Crossing]) -> bool {
+        let before = self.rhs_inputs();
         for c in crossings {
             match Guard::from_index(c.guard) {
                 Guard::Clock => {
@@ -263,6 +296,8 @@ impl Hybrid<16> for Aeroelastic {
             }
         }
         self.reread(s, y, crossings);
+        let kink = crossings.iter().any(|c| c.guard >= Guard::SWITCHING);
+        kink || self.rhs_inputs() != before
     }
 
     /// Plain formulation: the vortex clock is reset at the end of the accepted step in

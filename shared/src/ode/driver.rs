@@ -1,6 +1,8 @@
 //! The integration loop (Hairer's DOPCOR): attempt, judge, accept; on acceptance build
 //! the dense output, let the event monitor look for crossings, cut the step at the first
-//! one, let the system switch, and restart from the event point with a fresh FSAL stage.
+//! one, let the system switch, and restart from the event point with a fresh FSAL stage —
+//! unless the switch left the right-hand side unchanged ([`Hybrid::apply`] false): then
+//! the step is kept and the monitor scans the rest of it in the new mode.
 
 use super::controller::{Controller, Verdict};
 use super::dense::Dense;
@@ -108,24 +110,38 @@ where
                 st.accepted += 1;
                 dense.build(s, h, &y, &y1, &k);
                 let s1 = if last { s_end } else { s + h };
-                let found = monitor.scan(sys, &dense, s1, &y1, &mut st);
-                if let Some(ev) = found {
+                let mut found = monitor.scan(sys, &dense, s1, &y1, &mut st);
+                let mut restarted = false;
+                while let Some(ev) = found {
                     let se = ev.s;
                     dense.eval(se, &mut yt);
                     let c1 = obs.step(sys, &dense, se, &yt, true);
-                    sys.apply(se, &yt, ev.crossings());
+                    let restart = sys.apply(se, &yt, ev.crossings());
                     st.events += 1;
                     let c2 = obs.event(sys, se, &yt, ev.crossings());
-                    s = se;
-                    y = yt;
-                    monitor.restart(sys, s, &y, &mut st);
-                    sys.rhs(s, &y, &mut k[0]);
-                    st.rhs_evals += 1;
-                    ctl.reset();
-                    h = h_next.min(opts.h_max);
-                    if c1 == Control::Stop || c2 == Control::Stop {
-                        return Ok(Outcome { s, y, stats: st, stop: StopReason::Observer });
+                    monitor.restart(sys, se, &yt, &mut st);
+                    let stop = c1 == Control::Stop || c2 == Control::Stop;
+                    if restart {
+                        s = se;
+                        y = yt;
+                        sys.rhs(s, &y, &mut k[0]);
+                        st.rhs_evals += 1;
+                        ctl.reset();
+                        h = h_next.min(opts.h_max);
+                        restarted = true;
                     }
+                    if stop {
+                        return Ok(Outcome { s: se, y: yt, stats: st, stop: StopReason::Observer });
+                    }
+                    if restarted {
+                        break;
+                    }
+                    // The RHS is the same function on both sides of the event: the step (its
+                    // end state, its FSAL stage) is the new mode's step too. Scan the rest.
+                    st.steps_kept += 1;
+                    found = monitor.scan(sys, &dense, s1, &y1, &mut st);
+                }
+                if restarted {
                     if s >= s_end {
                         return Ok(Outcome { s, y, stats: st, stop: StopReason::SpanEnd });
                     }

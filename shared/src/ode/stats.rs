@@ -14,6 +14,9 @@ pub struct Stats {
     pub events: u64,
     /// Guard-vector evaluations by the event monitor (samples and root iterations).
     pub guard_evals: u64,
+    /// Event batches that left the right-hand side unchanged, so the step went on past
+    /// them (no restart, no FSAL refresh); counted in `events` too.
+    pub steps_kept: u64,
 }
 
 impl std::ops::AddAssign for Stats {
@@ -23,5 +26,6 @@ impl std::ops::AddAssign for Stats {
         self.rejected += o.rejected;
         self.events += o.events;
         self.guard_evals += o.guard_evals;
+        self.steps_kept += o.steps_kept;
     }
 }

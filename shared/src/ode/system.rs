@@ -66,7 +66,14 @@ pub trait Hybrid<const N: usize>: System<N> {
         Direction::Disarmed
     }
     /// Applies simultaneous crossings (in the order they occurred) at state (s, y).
-    fn apply(&mut self, _s: f64, _y: &[f64; N], _crossings: &[Crossing]) {}
+    /// Returns true if the right-hand side changed, or the step must be cut there for
+    /// another reason (a kink): the integration then restarts from the event point with a
+    /// fresh FSAL stage. False means the RHS computes exactly the same function after the
+    /// event as before it (only guard sides changed), so the step already taken is the
+    /// step of the new mode too and goes on past the event. The default restarts.
+    fn apply(&mut self, _s: f64, _y: &[f64; N], _crossings: &[Crossing]) -> bool {
+        true
+    }
     /// Called after every accepted step that ended without an event. Returns true if the
     /// right-hand side at (s, y) changed (the stored FSAL stage is then re-evaluated,
     /// DOPRI5's IRTRN = 2).
@@ -89,6 +96,9 @@ pub enum Control {
 pub trait Observer<S, const N: usize> {
     /// An accepted step (or the part of it before an event): `dense` covers
     /// [dense.s0, s]; `y` is the state at `s`; `sys` is still in the mode of the step.
+    /// After an event that did not restart the step ([`Hybrid::apply`] false), the next
+    /// call covers the same step again: the part not yet reported starts at that event
+    /// (the `s` of the last [`Observer::event`]), not at dense.s0.
     fn step(&mut self, _sys: &S, _dense: &Dense<N>, _s: f64, _y: &[f64; N], _cut_by_event: bool) -> Control {
         Control::Continue
     }
