@@ -71,3 +71,31 @@ fn plans_follow_their_rules() {
     assert!((s.alpha0 - 0.3).abs() < 1e-12 && (s.xi0 - 0.1).abs() < 1e-12);
     assert!(matches!(basins.kind, Kind::Basins { .. }));
 }
+
+#[test]
+fn basin_blocks_default_from_the_grid() {
+    let tasks = |nx: usize, ny: usize, block: &str| {
+        let toml = format!(
+            "[basins]\nmach = 0.32\nx = {{ from = 0.1, to = 0.3, points = {nx} }}\ny = {{ from = 0.0, to = 0.1, points = {ny} }}\n{block}"
+        );
+        let p = Plan::new(&SweepSpec::parse(&toml, "t.toml").unwrap());
+        assert_eq!(p.tasks.iter().map(|t| t.runs.len()).sum::<usize>(), nx * ny);
+        p.tasks.iter().map(|t| t.runs.len()).collect::<Vec<_>>()
+    };
+    // Without `block`: at least 16 tasks once the grid has 16 points, at most 50 runs each.
+    for (nx, ny) in [(2, 2), (4, 4), (5, 10), (10, 10), (20, 20), (28, 29), (40, 40), (100, 100), (317, 3)] {
+        let t = tasks(nx, ny, "");
+        let n = nx * ny;
+        assert!(t.len() >= 16.min(n), "{nx} x {ny}: {} tasks", t.len());
+        assert!(t.iter().all(|&r| (1..=50).contains(&r)), "{nx} x {ny}: {t:?}");
+        assert_eq!(t[0], lbsweep::sweep::plan::basin_block(n));
+        if n >= 800 {
+            assert_eq!(t[0], 50, "large grids keep blocks of 50");
+        }
+    }
+    assert_eq!(tasks(10, 10, "").len(), 17, "a 10 x 10 grid: 17 tasks of 6 (the last of 4)");
+    assert_eq!(tasks(5, 10, "").len(), 17, "50 runs: 17 tasks, no longer one");
+    // An explicit block is honoured, also on a small grid.
+    assert_eq!(tasks(10, 5, "block = 50\n"), vec![50]);
+    assert_eq!(tasks(10, 10, "block = 30\n"), vec![30, 30, 30, 10]);
+}

@@ -325,7 +325,7 @@ pub(super) fn basins(cx: &Ctx, b: &BasinsKeys) -> Result<Kind, SpecError> {
     if b.block == Some(0) {
         return Err(cx.err(&["basins", "block"], None, "must be >= 1"));
     }
-    Ok(Kind::Basins { mach, x, y, base, block: b.block.unwrap_or(50) })
+    Ok(Kind::Basins { mach, x, y, base, block: b.block })
 }
 
 /// `[[runs]]` and `[list]`; `events`: the events table is written.

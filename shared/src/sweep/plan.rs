@@ -7,7 +7,8 @@
 //!   values, each run starting from the previous run's final state; `chunk` splits a
 //!   chain into contiguous pieces that each restart from the seed (more parallelism,
 //!   less continuation);
-//! - basins: blocks of `block` grid points in row-major order (y outer, x inner);
+//! - basins: blocks of `block` grid points in row-major order (y outer, x inner); without
+//!   `block`, [`basin_block`] sizes them from the grid;
 //! - list: one task per run.
 
 use serde::{Deserialize, Serialize};
@@ -116,7 +117,8 @@ impl Plan {
                     (*mach, StartSpec::Seed(s), RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
                 };
                 let total = nx * y.values.len();
-                for from in (0..total).step_by(*block) {
+                let block = block.unwrap_or_else(|| basin_block(total));
+                for from in (0..total).step_by(block) {
                     b.task((from..(from + block).min(total)).map(point).collect());
                 }
             }
@@ -155,6 +157,19 @@ impl Plan {
     pub fn fingerprint_u64(&self) -> u64 {
         crate::codec::hash_encoded(&self.tasks, env!("CARGO_PKG_VERSION").as_bytes()).expect("plans encode")
     }
+}
+
+/// Fewest tasks a basin grid is cut into when the file gives no `block`: enough for the
+/// scheduler to balance runs of unequal cost over the cores of a host or several workers.
+pub const BASIN_MIN_TASKS: usize = 16;
+/// Most grid points per task when the file gives no `block` (the former fixed block).
+pub const BASIN_MAX_BLOCK: usize = 50;
+
+/// The default block of a basin grid of `total` points: total / 16 (rounded down), between
+/// 1 and 50. A grid of 16 points or more then makes at least 16 tasks (a 10 × 10 grid 17
+/// tasks of 6), one of 800 or more tasks of 50; fewer than 16 points run one per task.
+pub fn basin_block(total: usize) -> usize {
+    (total / BASIN_MIN_TASKS).clamp(1, BASIN_MAX_BLOCK)
 }
 
 fn bif_meta(seed: usize, dir: &str) -> RunMeta {

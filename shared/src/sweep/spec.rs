@@ -105,7 +105,8 @@ pub struct ListRun {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Kind {
     Bifurcation { mach: Vec<f64>, seeds: Vec<Seed>, continuation: Continuation, chunk: Option<usize> },
-    Basins { mach: f64, x: Axis, y: Axis, base: Seed, block: usize },
+    /// `block`: grid points per task as the file gives it (None: [`super::plan::basin_block`]).
+    Basins { mach: f64, x: Axis, y: Axis, base: Seed, block: Option<usize> },
     List { runs: Vec<ListRun>, reference: Option<String>, cost_base: Option<String> },
 }
 
