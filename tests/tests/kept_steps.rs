@@ -124,5 +124,7 @@ fn located_kinks_still_cut_the_step() {
     // Kept steps never skip a kink: every kept batch is a switching-guard batch.
     assert!(kept.stats.steps_kept + kinks(&a) as u64 <= kept.stats.events);
     assert!(kept.stats.steps_kept > 0);
+    assert_eq!(always.stats.steps_kept, 0);
+    assert!(kept.stats.rhs_evals < always.stats.rhs_evals);
     assert!(log_diff(&a, &b, "kinks") < 1e-3);
 }

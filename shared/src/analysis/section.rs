@@ -49,9 +49,7 @@ impl<const N: usize> SectionRecorder<N> {
         // Scan from the last reported point: the step start (the previous step's end, to
         // rounding), or an event inside this step after which the integration went on.
         let (s0, (mut sa, mut ga)) = match self.last {
-            Some((sl, gl)) if (sl - dense.s0).abs() <= 4.0 * f64::EPSILON * dense.s0.abs().max(1.0) => {
-                (dense.s0, (sl, gl))
-            }
+            Some((sl, gl)) if (sl - dense.s0).abs() <= 4.0 * f64::EPSILON * dense.s0.abs().max(1.0) => (dense.s0, (sl, gl)),
             Some((sl, gl)) if sl > dense.s0 && sl < s => (sl, (sl, gl)),
             _ => (dense.s0, (dense.s0, dense.component(i, dense.s0) - lvl)),
         };

@@ -101,11 +101,11 @@ pub struct ListRun {
     pub trajectory: bool,
 }
 
-/// What the sweep varies.
+/// What the sweep varies. A basin grid's `block` is the file's (None: the plan sizes the
+/// blocks from the grid, [`super::plan::basin_block`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Kind {
     Bifurcation { mach: Vec<f64>, seeds: Vec<Seed>, continuation: Continuation, chunk: Option<usize> },
-    /// `block`: grid points per task as the file gives it (None: [`super::plan::basin_block`]).
     Basins { mach: f64, x: Axis, y: Axis, base: Seed, block: Option<usize> },
     List { runs: Vec<ListRun>, reference: Option<String>, cost_base: Option<String> },
 }
