@@ -154,3 +154,25 @@ fn bad_options_are_errors() {
     let e = integrate(&mut Smooth, 0.0, &[f64::NAN, 1.0], 1.0, &Options::new(1e-8, 1e-8), &mut ()).unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
 }
+
+/// y0' = −0.01 y0 (a slowly decaying component, like x11 once the vortex feed stops),
+/// y1' = 0.
+struct Decay;
+impl System<2> for Decay {
+    fn rhs(&self, _s: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+        dy[0] = -0.01 * y[0];
+        dy[1] = 0.0;
+    }
+}
+impl Hybrid<2> for Decay {}
+
+#[test]
+fn a_decaying_component_reaches_zero_not_a_stuck_subnormal() {
+    // e^−1000 underflows. Steps of 1 move a subnormal y0 by 1 % of itself, below half its
+    // ulp once y0 is a few dozen ulps: without the flush it stays there for ever, and every
+    // operation on it is a slow floating-point assist.
+    let opts = Options::new(1e-8, 1e-8).with_h_max(1.0);
+    let out = integrate(&mut Decay, 0.0, &[1.0, 1.0], 100_000.0, &opts, &mut ()).unwrap();
+    assert_eq!(out.y[0], 0.0, "{:e}", out.y[0]);
+    assert_eq!(out.y[1], 1.0);
+}

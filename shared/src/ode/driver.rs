@@ -124,6 +124,7 @@ where
                     if restart {
                         s = se;
                         y = yt;
+                        flush_subnormals(&mut y);
                         sys.rhs(s, &y, &mut k[0]);
                         st.rhs_evals += 1;
                         ctl.reset();
@@ -150,6 +151,7 @@ where
                 let c = obs.step(sys, &dense, s1, &y1, false);
                 let prev = y;
                 y = y1;
+                flush_subnormals(&mut y);
                 let s_prev = s;
                 s = s1;
                 k[0] = k[6];
@@ -166,6 +168,20 @@ where
                 }
                 h = h_next.min(opts.h_max);
             }
+        }
+    }
+}
+
+/// Sets subnormal components of an accepted state to zero. A decaying component (x11 once
+/// the vortex feed stops for good) otherwise ends on a subnormal value that the steps no
+/// longer move (h·y' is below half its ulp), and every later operation on it is a slow
+/// floating-point assist: measured 2× on the down chain of fig2a. The change is below
+/// 2.3e-308, far under any absolute tolerance (atol > 0 is required).
+#[inline]
+fn flush_subnormals<const N: usize>(y: &mut [f64; N]) {
+    for v in y.iter_mut() {
+        if v.is_subnormal() {
+            *v = 0.0;
         }
     }
 }
