@@ -90,6 +90,23 @@ impl ModelArgs {
     }
 }
 
+/// What `run` and `serve` share: the sweep file, where its output goes, and how.
+#[derive(Debug, Clone, Args)]
+pub struct SweepTarget {
+    /// The sweep file (TOML).
+    pub sweep: std::path::PathBuf,
+    /// Output folder (default: out/NAME, NAME from the file's `name` or its stem).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the results of a different sweep found in the output folder (only files
+    /// lbsweep wrote there are removed; the manifest in OUT/journal lists them).
+    #[arg(long)]
+    pub force: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
 /// Integrator options.
 #[derive(Debug, Clone, Args)]
 pub struct IntegratorArgs {

@@ -2,12 +2,12 @@
 //! written if it is bad), plan it, resume from the journal, compute the missing tasks on
 //! local threads through the scheduler, write the Parquet tables and draw the figures.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use clap::Args;
 
 use super::CliError;
+use super::args::SweepTarget;
 use crate::sweep::{local, session};
 
 #[derive(Debug, Args)]
@@ -15,21 +15,11 @@ use crate::sweep::{local, session};
                   The output folder is locked while a sweep writes it; a folder holding another sweep's results \
                   is refused unless --force, which removes only what lbsweep wrote there.")]
 pub struct RunArgs {
-    /// The sweep file (TOML).
-    pub sweep: PathBuf,
-    /// Output folder (default: out/NAME, NAME from the file's `name` or its stem).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub target: SweepTarget,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// Replace the results of a different sweep found in the output folder (only files
-    /// lbsweep wrote there are removed; the manifest in OUT/journal lists them).
-    #[arg(long)]
-    pub force: bool,
-    /// Skip the figures.
-    #[arg(long)]
-    pub no_plots: bool,
     /// Test hook: stop after N tasks, as if killed (the journal keeps them).
     #[arg(long, hide = true, value_name = "N")]
     pub stop_after: Option<usize>,
@@ -44,11 +34,12 @@ pub fn threads_or_all(threads: Option<usize>, flag: &str) -> Result<usize, CliEr
 }
 
 pub fn run(a: RunArgs) -> Result<(), CliError> {
-    let spec = session::read_spec(&a.sweep)?;
+    let t = &a.target;
+    let spec = session::read_spec(&t.sweep)?;
     let threads = threads_or_all(a.threads, "--threads")?;
-    let out = a.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
     // Local threads never freeze apart from the process: the lease only matters remotely.
-    let p = session::prepare(spec, &out, a.force, Duration::from_secs(3600 * 24 * 365), a.stop_after)?;
+    let p = session::prepare(spec, &out, t.force, Duration::from_secs(3600 * 24 * 365), a.stop_after)?;
     for w in &p.warnings {
         eprintln!("warning: {w}");
     }
@@ -67,7 +58,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let _ = handle.join();
     waited?;
     let wall = t0.elapsed().as_secs_f64();
-    let f = session::finish(&p, !a.no_plots)?;
+    let f = session::finish(&p, !t.no_plots)?;
     summary(&f, p.pending_runs, wall, &format!("{threads} threads"));
     written(&out, &f)
 }

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use clap::Args;
 
 use super::CliError;
+use super::args::SweepTarget;
 use super::run::{summary, written};
 use crate::sweep::{local, serve, session};
 
@@ -19,11 +20,8 @@ use crate::sweep::{local, serve, session};
                   network with a Zenoh config (--zenoh-config) for TLS and user/password authentication (README: \
                   \"Running on several machines\"). Watch progress with `lbsweep status --connect ENDPOINT`.")]
 pub struct ServeArgs {
-    /// The sweep file (TOML).
-    pub sweep: PathBuf,
-    /// Output folder (default: out/NAME).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub target: SweepTarget,
     /// Endpoint to listen on, repeatable (default tcp/127.0.0.1:7447, or the config file's).
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
@@ -34,12 +32,6 @@ pub struct ServeArgs {
     /// the endpoints given here and turns scouting off unless the file turns multicast on.
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
-    /// Replace the results of a different sweep found in the output folder.
-    #[arg(long)]
-    pub force: bool,
-    /// Skip the figures.
-    #[arg(long)]
-    pub no_plots: bool,
     /// A task's lease: a worker that neither renews nor returns it in this time (frozen,
     /// cut off) loses it to another worker.
     #[arg(long, value_name = "S", default_value_t = 30.0)]
@@ -51,9 +43,10 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
     if !(a.lease_secs.is_finite() && (0.3..=86_400.0).contains(&a.lease_secs)) {
         return Err(CliError::Input(format!("--lease-secs must be between 0.3 and 86400 (got {})", a.lease_secs)));
     }
-    let spec = session::read_spec(&a.sweep)?;
-    let out = a.out.clone().unwrap_or_else(|| session::default_out(&spec));
-    let p = session::prepare(spec, &out, a.force, Duration::from_secs_f64(a.lease_secs), None)?;
+    let t = &a.target;
+    let spec = session::read_spec(&t.sweep)?;
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
     for w in &p.warnings {
         eprintln!("warning: {w}");
     }
@@ -85,7 +78,7 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
         return Err(e.into());
     }
     let wall = t0.elapsed().as_secs_f64();
-    let finished = session::finish(&p, !a.no_plots);
+    let finished = session::finish(&p, !t.no_plots);
     // Workers are told the sweep is done while the tables are written; give the rest a
     // moment (one renewal period: a worker computing a duplicate learns it then).
     server.shutdown(Duration::from_secs_f64((a.lease_secs / 3.0 + 1.0).clamp(3.0, 15.0)));
