@@ -138,16 +138,19 @@ impl Server {
                     .map_err(z)?,
             );
         }
+        // Failure reports journal (fsync): on a thread of ours, not on a zenoh runtime thread.
+        let fail_q = session.declare_queryable(&keys.fail).complete(true).wait().map_err(z)?;
         {
-            let (sched, log) = (sched.clone(), log.clone());
-            queryables.push(
-                session
-                    .declare_queryable(&keys.fail)
-                    .complete(true)
-                    .callback(move |q| fail(&q, &sched, &log))
-                    .wait()
-                    .map_err(z)?,
-            );
+            let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
+            threads.push(std::thread::spawn(move || {
+                while !stop.load(Ordering::SeqCst) {
+                    match fail_q.recv_timeout(Duration::from_millis(200)) {
+                        Ok(Some(q)) => fail(&q, &sched, &log),
+                        Ok(None) => {}
+                        Err(_) => break,
+                    }
+                }
+            }));
         }
         {
             let (sched, sweep) = (sched.clone(), sweep.to_string());
@@ -268,7 +271,9 @@ fn lease_loop(
         None
     };
     while !stop.load(Ordering::SeqCst) {
-        match q.recv_timeout(Duration::from_millis(20)) {
+        // Held queries are looked at every 20 ms; with none held, wake rarely (the stop flag).
+        let wait = if held.is_empty() { Duration::from_millis(200) } else { Duration::from_millis(20) };
+        match q.recv_timeout(wait) {
             Ok(Some(query)) => {
                 if let Some((worker, req)) =
                     accept::<LeaseRequest>(&query, RecordKind::LeaseRequest, None, sched, log, "lease request")
@@ -298,7 +303,7 @@ fn result_loop(
     log: &Log,
 ) {
     while !stop.load(Ordering::SeqCst) {
-        let query = match q.recv_timeout(Duration::from_millis(50)) {
+        let query = match q.recv_timeout(Duration::from_millis(200)) {
             Ok(Some(query)) => query,
             Ok(None) => continue,
             Err(_) => break,
