@@ -233,16 +233,24 @@ impl Scheduler {
         self.lock().workers.get(worker).is_some_and(|w| w.alive)
     }
 
-    /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own.
+    /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own. A
+    /// task that is pending again (its lease expired, or this coordinator restarted since)
+    /// is leased back to the worker still computing it rather than computed twice.
     pub fn renew(&self, worker: &str, tasks: &[u64]) -> Vec<u64> {
         let mut st = self.lock();
         // A lease past its deadline is gone, even if nobody has asked for it yet.
         self.expire_locked(&mut st);
         let deadline = Instant::now() + self.lease_time;
         let mut lost = Vec::new();
+        let st = &mut *st;
         for &t in tasks {
-            match st.leased.get_mut(&(t as usize)) {
+            let i = t as usize;
+            match st.leased.get_mut(&i) {
                 Some(l) if l.worker == worker => l.deadline = deadline,
+                None if i < st.done.len() && !st.done[i] && st.pending.contains(&i) => {
+                    st.pending.retain(|p| *p != i);
+                    st.leased.insert(i, Lease { worker: worker.to_string(), deadline });
+                }
                 _ => lost.push(t),
             }
         }
@@ -592,8 +600,8 @@ mod tests {
             assert_eq!(s.complete("fast", &record_of(&s, i)), Ack::Accepted);
         }
         std::thread::sleep(Duration::from_millis(800));
-        assert_eq!(s.renew("slow", &[0]), vec![0], "the expired lease is not renewed");
         assert_eq!(s.lease("fast"), Leased::Task(0), "the expired lease went back to pending");
+        assert_eq!(s.renew("slow", &[0, 99]), vec![0, 99], "a lease another worker holds now is not renewed");
         let rec = record_of(&s, 0);
         assert_eq!(s.complete("fast", &rec), Ack::Accepted);
         assert_eq!(s.complete("slow", &rec), Ack::Duplicate, "the slow worker's late result is dropped");
@@ -601,5 +609,17 @@ mod tests {
         let snap = s.snapshot();
         assert_eq!((snap.released, snap.duplicates, snap.rejected), (2, 1, 1));
         assert_eq!(s.lease("fast"), Leased::Done);
+    }
+
+    #[test]
+    fn a_renewal_of_a_pending_task_leases_it_back_to_the_worker_computing_it() {
+        // As after a coordinator restart: every unfinished task is pending, and a worker
+        // renews the one it was computing.
+        let (s, _d) = scheduler("adopt", Duration::from_secs(60));
+        assert_eq!(s.renew("w", &[1]), Vec::<u64>::new(), "adopted, not lost");
+        assert_eq!(s.lease("other"), Leased::Task(0));
+        assert_eq!(s.lease("other"), Leased::Task(2), "task 1 is the renewing worker's");
+        assert_eq!(s.lease("other"), Leased::Wait);
+        assert_eq!(s.renew("other", &[1]), vec![1], "and no one else's");
     }
 }
