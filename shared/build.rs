@@ -18,7 +18,10 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // Read when the script runs, not baked in when it is compiled: a target folder shared
+    // by two clones may reuse the compiled script for either.
+    let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let root = Path::new(&manifest);
     let mut all = Vec::new();
     files(&root.join("src"), &mut all);
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

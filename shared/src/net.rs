@@ -17,7 +17,7 @@ use std::time::Duration;
 use zenoh::query::{ConsolidationMode, QueryTarget};
 use zenoh::{Config, Session, Wait};
 
-use crate::record::{self, Expect, RecordKind};
+use crate::record::{self, Expect};
 
 /// A network set-up that failed, with its cause.
 #[derive(Debug, thiserror::Error)]
@@ -202,11 +202,6 @@ pub fn request(
 /// Decodes a reply body of [`request`].
 pub fn decode<T: serde::de::DeserializeOwned>(selector: &str, body: &[u8]) -> Result<T, NetError> {
     crate::codec::decode(body).map_err(|e| NetError::Reply { key: selector.into(), source: e.into() })
-}
-
-/// Frames a message for [`request`].
-pub fn frame<T: serde::Serialize>(kind: RecordKind, plan: u64, value: &T) -> Vec<u8> {
-    record::encode(kind, plan, crate::protocol::model_fingerprint(), value).expect("protocol messages encode")
 }
 
 #[cfg(test)]

@@ -50,20 +50,10 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
         for (_, p) in &segments {
             let b = std::fs::read(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
             bytes += b.len() as u64;
-            let mut pos = 0;
-            while pos < b.len() {
-                match lbsweep::record::parse(&b[pos..]) {
-                    Ok((_, _, used)) => {
-                        records += 1;
-                        pos += used;
-                    }
-                    Err(_) => {
-                        damaged += 1;
-                        match lbsweep::record::next_magic(&b, pos + 1) {
-                            Some(n) => pos = n,
-                            None => break,
-                        }
-                    }
+            for piece in crate::sweep::journal::scan(&b) {
+                match piece {
+                    crate::sweep::journal::Piece::Record { .. } => records += 1,
+                    crate::sweep::journal::Piece::Damage { .. } => damaged += 1,
                 }
             }
         }

@@ -2,12 +2,13 @@
 //! written if it is bad), plan it, resume from the journal, compute the missing tasks on
 //! local threads through the scheduler, write the Parquet tables and draw the figures.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use clap::Args;
 
 use super::CliError;
 use super::args::SweepTarget;
+use crate::sweep::scheduler::LOCAL_LEASE;
 use crate::sweep::{local, session};
 
 #[derive(Debug, Args)]
@@ -38,20 +39,9 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     let spec = session::read_spec(&t.sweep)?;
     let threads = threads_or_all(a.threads, "--threads")?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
-    // Local threads never freeze apart from the process: the lease only matters remotely.
-    let p = session::prepare(spec, &out, t.force, Duration::from_secs(3600 * 24 * 365), a.stop_after)?;
-    for w in &p.warnings {
-        eprintln!("warning: {w}");
-    }
-    crate::outln!(
-        "sweep {}: {}, {} runs in {} tasks ({} tasks from the journal), {} threads",
-        p.spec.name,
-        p.spec.kind.name(),
-        p.scheduler.plan.runs,
-        p.scheduler.plan.tasks.len(),
-        p.from_journal,
-        threads
-    );
+    // Only local threads compute here, and their leases never expire.
+    let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
+    announce(&p, &format!("{threads} threads"));
     let t0 = Instant::now();
     let handle = local::spawn(p.scheduler.clone(), threads)?;
     let waited = p.scheduler.wait();
@@ -76,6 +66,21 @@ pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), CliEr
         return Err(CliError::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
     }
     Ok(())
+}
+
+/// The journal's warnings, then the line saying what the sweep is and what is left of it.
+pub fn announce(p: &session::Prepared, on: &str) {
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
+    crate::outln!(
+        "sweep {}: {}, {} runs in {} tasks ({} tasks from the journal), {on}",
+        p.spec.name,
+        p.spec.kind.name(),
+        p.scheduler.plan.runs,
+        p.scheduler.plan.tasks.len(),
+        p.from_journal,
+    );
 }
 
 /// The summary lines (classes, attractors, cost) scripts read.

@@ -11,7 +11,7 @@ use clap::Args;
 
 use super::CliError;
 use super::args::SweepTarget;
-use super::run::{summary, written};
+use super::run::{announce, summary, written};
 use crate::sweep::{local, serve, session};
 
 #[derive(Debug, Args)]
@@ -47,19 +47,8 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
     let spec = session::read_spec(&t.sweep)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
     let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
-    for w in &p.warnings {
-        eprintln!("warning: {w}");
-    }
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
-    crate::outln!(
-        "sweep {}: {}, {} runs in {} tasks ({} tasks from the journal), {} threads here",
-        p.spec.name,
-        p.spec.kind.name(),
-        p.scheduler.plan.runs,
-        p.scheduler.plan.tasks.len(),
-        p.from_journal,
-        a.threads
-    );
+    announce(&p, &format!("{} threads here", a.threads));
     let t0 = Instant::now();
     let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
     // Printed once the sweep is served: a worker started on this line finds its keys.

@@ -91,6 +91,38 @@ pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResul
     Ok(r)
 }
 
+/// What a scan of a segment finds, in order.
+pub enum Piece {
+    /// A record whose framing and checksum are sound, at byte `at`.
+    Record { at: usize, len: usize },
+    /// Bytes at `at` that are not a record; the scan resumes at the next magic, if any
+    /// (None: the rest of the segment is a torn tail).
+    Damage { at: usize, error: record::RecordError, resumes: Option<usize> },
+}
+
+/// The records and the damage of a segment's bytes: the one scan of the journal format.
+pub fn scan(bytes: &[u8]) -> Vec<Piece> {
+    let mut out = Vec::new();
+    let mut pos = 0;
+    while pos < bytes.len() {
+        match record::parse(&bytes[pos..]) {
+            Ok((_, _, len)) => {
+                out.push(Piece::Record { at: pos, len });
+                pos += len;
+            }
+            Err(error) => {
+                let resumes = record::next_magic(bytes, pos + 1);
+                out.push(Piece::Damage { at: pos, error, resumes });
+                match resumes {
+                    Some(next) => pos = next,
+                    None => break,
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Reads every segment of `dir` for `plan`, checking every record; keeps their places.
 pub fn load(dir: &Path, plan: &Plan) -> Loaded {
     let fp = plan.fingerprint_u64();
@@ -108,42 +140,33 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
         out.segments.push(path.clone());
         let mut sound = Vec::new();
         let mut damage = false;
-        let mut pos = 0;
-        while pos < bytes.len() {
-            match record::parse(&bytes[pos..]) {
-                Ok((_, _, used)) => {
-                    match check_result(&bytes[pos..pos + used], plan, fp) {
-                        Ok(r) => {
-                            let at = Location { segment, offset: pos as u64, len: used };
-                            sound.push(at);
-                            out.index.entry(r.id).or_insert(at);
-                        }
-                        Err(e) => {
-                            // A sound record that is not this sweep's (another plan, other
-                            // code): reported, recomputed, but never deleted by compaction.
-                            out.warnings.push(format!("{name}: record at byte {pos} refused ({e}); its task will be recomputed"));
-                        }
+        for piece in scan(&bytes) {
+            match piece {
+                Piece::Record { at, len } => match check_result(&bytes[at..at + len], plan, fp) {
+                    Ok(r) => {
+                        let loc = Location { segment, offset: at as u64, len };
+                        sound.push(loc);
+                        out.index.entry(r.id).or_insert(loc);
                     }
-                    pos += used;
-                }
-                Err(e) => {
+                    // A sound record that is not this sweep's (another plan, other code):
+                    // reported, recomputed, but never deleted by compaction.
+                    Err(e) => {
+                        out.warnings.push(format!("{name}: record at byte {at} refused ({e}); its task will be recomputed"))
+                    }
+                },
+                Piece::Damage { at, error, resumes: Some(next) } => {
                     damage = true;
-                    match record::next_magic(&bytes, pos + 1) {
-                        Some(next) => {
-                            out.warnings.push(format!(
-                                "{name}: damaged record at byte {pos} ({e}); skipped {} bytes, its task will be recomputed",
-                                next - pos
-                            ));
-                            pos = next;
-                        }
-                        None => {
-                            out.warnings.push(format!(
-                                "{name}: {} bytes at the end are not a whole record ({e}), dropped (an interrupted write)",
-                                bytes.len() - pos
-                            ));
-                            break;
-                        }
-                    }
+                    out.warnings.push(format!(
+                        "{name}: damaged record at byte {at} ({error}); skipped {} bytes, its task will be recomputed",
+                        next - at
+                    ));
+                }
+                Piece::Damage { at, error, resumes: None } => {
+                    damage = true;
+                    out.warnings.push(format!(
+                        "{name}: {} bytes at the end are not a whole record ({error}), dropped (an interrupted write)",
+                        bytes.len() - at
+                    ));
                 }
             }
         }
@@ -162,6 +185,18 @@ fn read_at(path: &Path, at: Location) -> std::io::Result<Vec<u8>> {
 }
 
 impl Loaded {
+    /// Records that task `id`'s record is at `offset` in `segment` (the first one counts).
+    fn locate(&mut self, id: u64, segment: PathBuf, offset: u64, len: usize) {
+        let k = match self.segments.iter().position(|p| *p == segment) {
+            Some(k) => k,
+            None => {
+                self.segments.push(segment);
+                self.segments.len() - 1
+            }
+        };
+        self.index.entry(id).or_insert(Location { segment: k, offset, len });
+    }
+
     /// The result of finished task `id`, read from its record and checked again (the
     /// file may have changed since it was indexed).
     pub fn read(&self, id: u64, plan: &Plan) -> Result<TaskResult, SweepError> {
@@ -171,6 +206,22 @@ impl Loaded {
         check_result(&bytes, plan, plan.fingerprint_u64()).map_err(|e| {
             SweepError::Internal(format!("{}: the record of task {id} changed since it was read: {e}", path.display()))
         })
+    }
+}
+
+/// The journal of a running sweep: the writer and the index of every finished task, kept
+/// up to date as records are appended, so the tables are read back without a rescan.
+pub struct Journal {
+    pub writer: Writer,
+    pub index: Loaded,
+}
+
+impl Journal {
+    /// Appends the record of task `id` durably and indexes it.
+    pub fn append(&mut self, id: u64, rec: &[u8]) -> Result<(), SweepError> {
+        let (segment, offset) = self.writer.append(rec)?;
+        self.index.locate(id, segment, offset, rec.len());
+        Ok(())
     }
 }
 
@@ -204,11 +255,13 @@ impl Writer {
     }
 
     /// Appends one record durably: when this returns Ok, the record survives a power cut.
-    pub fn append(&mut self, rec: &[u8]) -> Result<(), SweepError> {
+    /// Returns the segment and offset it went to.
+    pub fn append(&mut self, rec: &[u8]) -> Result<(PathBuf, u64), SweepError> {
         let (f, p, len) = self.segment()?;
         f.write_all(rec).and_then(|_| f.sync_data()).map_err(|e| SweepError::io("writing", p, e))?;
+        let at = *len;
         *len += rec.len() as u64;
-        Ok(())
+        Ok((p.clone(), at))
     }
 
     /// Moves the sound records of damaged segments into the current segment, then removes

@@ -21,7 +21,7 @@ use lbsweep::record::{self, RecordKind};
 use lbsweep::sweep::{Plan, Task, failed_result};
 
 use super::error::SweepError;
-use super::journal::{Writer, check_result};
+use super::journal::{Journal, check_result};
 
 /// Attempts after which a failing task is written as failed rows.
 pub const MAX_FAILURES: usize = 3;
@@ -36,7 +36,7 @@ pub fn is_local(worker: &str) -> bool {
 }
 
 /// The lease of a local thread: a year (it ends with the process).
-const LOCAL_LEASE: Duration = Duration::from_secs(365 * 24 * 3600);
+pub const LOCAL_LEASE: Duration = Duration::from_secs(365 * 24 * 3600);
 
 /// Longest worker id or host name kept from the network.
 const MAX_NAME: usize = 128;
@@ -127,18 +127,18 @@ pub struct Scheduler {
     pub lease_time: Duration,
     state: Mutex<State>,
     changed: Condvar,
-    journal: Mutex<Writer>,
+    journal: Mutex<Journal>,
     bar: ProgressBar,
     started: Instant,
     runs_at_start: usize,
 }
 
 impl Scheduler {
-    /// A scheduler for `plan` whose tasks `done` (by index) are in the journal already.
-    pub fn new(plan: Arc<Plan>, done: &[u64], journal: Writer, lease_time: Duration, stop_after: Option<usize>) -> Scheduler {
+    /// A scheduler for `plan`; the tasks in `journal`'s index are done already.
+    pub fn new(plan: Arc<Plan>, journal: Journal, lease_time: Duration, stop_after: Option<usize>) -> Scheduler {
         let n = plan.tasks.len();
         let mut st = State { done: vec![false; n], stop_after, ..State::default() };
-        for &id in done {
+        for &id in journal.index.index.keys() {
             let i = id as usize;
             if i < n && !st.done[i] {
                 st.done[i] = true;
@@ -277,7 +277,7 @@ impl Scheduler {
             return Ack::Rejected("the coordinator cannot journal results".into());
         }
         // Journaled under the state lock: a result is done exactly when it is on disk.
-        if let Err(e) = self.journal.lock().expect("journal").append(rec) {
+        if let Err(e) = self.journal.lock().expect("journal").append(result.id, rec) {
             st.fatal = Some(e.to_string());
             self.changed.notify_all();
             return Ack::Rejected(format!("the coordinator cannot journal results: {e}"));
@@ -327,20 +327,9 @@ impl Scheduler {
         distinct.dedup();
         if distinct.len() >= MAX_FAILURES || attempts.len() >= MAX_FAILURES {
             let why = format!("failed on {} workers: {}", distinct.len(), attempts.last().map(|a| a.1.as_str()).unwrap_or(""));
-            let rec = record::encode(
-                RecordKind::TaskResult,
-                self.plan_fp,
-                model_fingerprint(),
-                &failed_result(&self.plan.tasks[i], &why),
-            )
-            .expect("results encode");
-            if let Err(e) = self.journal.lock().expect("journal").append(&rec) {
-                st.fatal = Some(e.to_string());
-                self.changed.notify_all();
-                return Ack::Rejected(e.to_string());
+            if let Err(e) = self.fail_now(&mut st, i, worker, &why) {
+                return Ack::Rejected(e);
             }
-            st.failed_tasks += 1;
-            self.mark_done(&mut st, i, worker);
         } else if !st.leased.contains_key(&i) && !st.pending.contains(&i) {
             st.pending.push_front(i);
             self.changed.notify_all();
@@ -353,7 +342,7 @@ impl Scheduler {
         let rec =
             record::encode(RecordKind::TaskResult, self.plan_fp, model_fingerprint(), &failed_result(&self.plan.tasks[i], why))
                 .expect("failed rows encode");
-        if let Err(e) = self.journal.lock().expect("journal").append(&rec) {
+        if let Err(e) = self.journal.lock().expect("journal").append(i as u64, &rec) {
             st.fatal = Some(e.to_string());
             self.changed.notify_all();
             return Err(e.to_string());
@@ -455,9 +444,9 @@ impl Scheduler {
         Ok(())
     }
 
-    /// True once nothing more will be handed out.
-    pub fn finished(&self) -> bool {
-        self.lock().finished()
+    /// The journal, to read the finished sweep back (its index covers every task then).
+    pub fn journal(&self) -> std::sync::MutexGuard<'_, Journal> {
+        self.journal.lock().expect("journal")
     }
 
     /// The task with index `i`.
@@ -559,7 +548,9 @@ mod tests {
         let d = std::env::temp_dir().join(format!("lbsweep-sched-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
-        (Scheduler::new(Arc::new(Plan::new(&spec)), &[], Writer::new(&d), lease, None), d)
+        let plan = Arc::new(Plan::new(&spec));
+        let journal = Journal { writer: crate::sweep::journal::Writer::new(&d), index: crate::sweep::journal::load(&d, &plan) };
+        (Scheduler::new(plan, journal, lease, None), d)
     }
 
     fn record_of(s: &Scheduler, i: usize) -> Vec<u8> {
@@ -582,6 +573,9 @@ mod tests {
         s.wait().unwrap();
         let loaded = crate::sweep::journal::load(&d, &s.plan);
         let failed = loaded.read(0, &s.plan).unwrap();
+        // (Compared as text: the failed rows hold NaN, which equals nothing.)
+        let indexed = s.journal().index.read(0, &s.plan).unwrap();
+        assert_eq!(format!("{indexed:?}"), format!("{failed:?}"), "the running index knows the appended record");
         let r = &failed.runs[0];
         assert!(matches!(&r.status, RunStatus::Failed(m) if m.contains("failed on 3 workers: boom")), "{:?}", r.status);
         assert_eq!(s.snapshot().failed_tasks, 1);

@@ -13,7 +13,7 @@ use lbsweep::analysis::attractors::AttractorIds;
 use lbsweep::sweep::{Plan, RunStatus, SweepSpec};
 
 use super::error::SweepError;
-use super::journal::{self, Writer};
+use super::journal::{self, Journal, Writer};
 use super::scheduler::Scheduler;
 use super::{figures, tables};
 use crate::output::folder::OutputFolder;
@@ -61,11 +61,10 @@ pub fn prepare(
     if writer.compact(&mut loaded)? {
         loaded = journal::load(&dir, &plan);
     }
-    let done: Vec<u64> = loaded.index.keys().copied().collect();
-    let from_journal = done.len();
+    let from_journal = loaded.index.len();
     let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.index.contains_key(&t.id)).map(|t| t.runs.len()).sum();
-    drop(loaded);
-    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), &done, writer, lease_time, stop_after));
+    let journal = Journal { writer, index: loaded };
+    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, stop_after));
     Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
 }
 
@@ -81,10 +80,13 @@ pub struct Finished {
 }
 
 /// Reads the sweep's results back from its journal, in task order and a piece at a time
-/// (memory holds one piece), writes the tables and (if `plots`) the figures.
+/// (memory holds one piece), writes the tables and (if `plots`) the figures. Each record
+/// is found through the index kept while the journal was written, and checked as it is
+/// read.
 pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
     let plan = &p.scheduler.plan;
-    let loaded = journal::load(&p.folder.journal_dir(), plan);
+    let journal = p.scheduler.journal();
+    let loaded = &journal.index;
     if loaded.index.len() != plan.tasks.len() {
         return Err(SweepError::Internal(format!(
             "the journal holds {} of {} tasks after the sweep: {}",
@@ -118,6 +120,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
         start = end;
     }
     let written = out.finish(&p.folder)?;
+    drop(journal);
     let figs = if plots && p.spec.output.plots { figures::draw_all(&p.folder)? } else { Vec::new() };
     Ok(Finished {
         tables: written,
