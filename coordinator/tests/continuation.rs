@@ -1,6 +1,6 @@
 //! Attractors followed across Mach (issue 9 §3) end to end: `attractors.parquet` joins the
 //! attractors of neighbouring Mach values into branches, so the Hopf orbit, the upper
-//! periodic orbit and the nonperiodic attractor of MODEL.md §8's sequence (our Mach
+//! periodic orbit and the nonperiodic attractor of docs/model.md §8's sequence (our Mach
 //! values: sweeps/README.md, "What lbsweep finds") each keep one id along Mach, and a
 //! Mach × grid sweep gives basin fractions per branch as a function of Mach.
 

@@ -392,3 +392,45 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     let so = text(&d, "serve.out");
     assert!(so.contains(&format!("rejected {} messages", n + 1)), "{so}");
 }
+
+/// A worker frozen until after its coordinator finished learns, once it wakes, that the
+/// coordinator has ended, and exits 0 within `--restart-secs`, not after `--wait-secs`.
+#[test]
+fn a_worker_frozen_past_the_end_of_the_sweep_exits_0_when_it_wakes() {
+    let d = tmp("dist-frozen-past-end");
+    let f = file(&d, "long.toml", LONG);
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("out");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &["--threads", "1", "--lease-secs", "1"]);
+    let mut w = worker(&d, "w", &ep, &["--wait-secs", "600", "--restart-secs", "3"]);
+    let t0 = Instant::now();
+    while !status(&ep).contains("\"leased\":2") {
+        assert!(t0.elapsed() < Duration::from_secs(60), "the worker never held a task");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    w.signal("-STOP");
+    expect_exit(&mut s, &d, "serve", 0, 180);
+    w.signal("-CONT");
+    let woke = Instant::now();
+    expect_exit(&mut w, &d, "w", 0, 60);
+    assert!(woke.elapsed() < Duration::from_secs(40), "it waited {:?}", woke.elapsed());
+    assert!(text(&d, "w.out").contains("has ended"), "{}", text(&d, "w.out"));
+}
+
+/// A worker asking for a sweep the coordinator does not serve is told which one it serves
+/// (exit 2); a second coordinator refused on a busy port leaves no output folder behind.
+#[test]
+fn a_worker_for_another_sweep_and_a_busy_port_are_named() {
+    let d = tmp("dist-other-sweep");
+    let f = file(&d, "tiny.toml", TINY);
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    // No threads of its own: the sweep waits for workers, so it is still served below.
+    let _s = serve(&d, "serve", &f, &d.join("out"), &ep, &[]);
+    let mut w = worker(&d, "w", &ep, &["--sweep", "other", "--wait-secs", "600"]);
+    let second = d.join("second");
+    let o = lbsweep(&["serve", f.to_str().unwrap(), "--out", second.to_str().unwrap(), "--listen", &ep, "--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!second.exists(), "the refused coordinator left {} behind", second.display());
+    expect_exit(&mut w, &d, "w", 2, 60);
+    assert!(text(&d, "w.err").contains("serves sweep \"tiny\", not \"other\""), "{}", text(&d, "w.err"));
+}

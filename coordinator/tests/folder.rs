@@ -198,13 +198,103 @@ fn a_journal_of_another_build_is_refused_and_kept() {
     // The stamp says which build computed the journal: pretend another one did.
     let stamp = out.join("journal").join("plan");
     let text = std::fs::read_to_string(&stamp).unwrap();
-    let (plan, model) = text.trim().split_once(' ').expect("plan and model in the stamp");
+    let parts: Vec<&str> = text.split_whitespace().collect();
+    let (plan, model) = (parts[0], parts[1]);
     assert_eq!(model.len(), 16);
-    std::fs::write(&stamp, format!("{plan} 0123456789abcdef\n")).unwrap();
+    assert_eq!(parts.get(2), Some(&"8"), "the stamp counts the plan's tasks");
+    std::fs::write(&stamp, format!("{plan} 0123456789abcdef 8\n")).unwrap();
     let before = journal_records(&out).len();
     let o = run(&f, &out, &["--no-plots"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("another build of lbsweep") && stderr(&o).contains("--force"), "{}", stderr(&o));
     assert_eq!(journal_records(&out).len(), before, "the other build's journal is kept");
     ok(&run(&f, &out, &["--no-plots", "--force"]));
+}
+
+/// A user's file where lbsweep would write is never replaced, with or without --force,
+/// and --force removes from the journal folder only what lbsweep wrote there.
+#[test]
+fn a_users_file_is_never_replaced_or_removed() {
+    let d = tmp("user-file-in-the-way");
+    let f = write_sweep(&d, "a", SMALL);
+    // A new folder holding the user's own maxima.parquet: refused before anything runs.
+    let out = d.join("new");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("maxima.parquet"), b"the user's own table").unwrap();
+    let o = run(&f, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("maxima.parquet") && stderr(&o).contains("did not write"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("maxima.parquet")).unwrap(), b"the user's own table");
+    assert!(!out.join("runs.parquet").exists(), "nothing was computed");
+
+    // After a sweep, the user adds a table and a note; another sweep with --force.
+    // (The first sweep writes no maxima table, so the name is not in its manifest.)
+    let runs_only = write_sweep(&d, "r", &SMALL.replace("[\"runs\", \"maxima\", \"poincare\", \"events\"]", "[\"runs\"]"));
+    let out = d.join("after");
+    ok(&run(&runs_only, &out, &["--no-plots"]));
+    assert!(!out.join("maxima.parquet").exists());
+    std::fs::write(out.join("maxima.parquet"), b"mine").unwrap();
+    std::fs::write(out.join("journal").join("my_note.txt"), b"notes").unwrap();
+    let other = write_sweep(&d, "b", &SMALL.replace("points = 8", "points = 3"));
+    let o = run(&other, &out, &["--force", "--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "the user's maxima.parquet is in the way: {}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("maxima.parquet")).unwrap(), b"mine");
+    assert!(out.join("runs.parquet").exists(), "nothing was removed by the refused --force");
+    std::fs::rename(out.join("maxima.parquet"), d.join("mine.parquet")).unwrap();
+    let o = run(&other, &out, &["--force", "--no-plots"]);
+    ok(&o);
+    assert_eq!(std::fs::read(out.join("journal").join("my_note.txt")).unwrap(), b"notes", "--force kept the note");
+    assert!(stderr(&o).contains("journal/my_note.txt"), "the warning names it: {}", stderr(&o));
+    assert_eq!(read(&out.join("runs.parquet")).num_rows(), 3);
+}
+
+/// Another sweep's segment copied into the journal, and a duplicated segment of its own:
+/// reported once (one line each), the foreign bytes kept in a named file, the repeats
+/// dropped; `inspect` counts each of the plan's tasks once.
+#[test]
+fn foreign_and_repeated_journal_records_are_reported_once() {
+    let d = tmp("journal-foreign");
+    let f = write_sweep(&d, "a", SMALL);
+    let out = d.join("out");
+    ok(&run(&f, &out, &["--no-plots"]));
+    let other = d.join("other");
+    ok(&run(&write_sweep(&d, "b", &SMALL.replace("points = 8", "points = 3")), &other, &["--no-plots"]));
+    let seg = |o: &Path| journal_records(o)[0].segment.clone();
+    std::fs::copy(seg(&other), out.join("journal").join("seg-000050.lbj")).unwrap();
+    std::fs::copy(seg(&out), out.join("journal").join("seg-000051.lbj")).unwrap();
+    let inspect = |o: &Path| String::from_utf8_lossy(&lbsweep(&["inspect", o.to_str().unwrap()]).stdout).into_owned();
+    let before = inspect(&out);
+    assert!(before.contains("journal: 8 of 8 tasks finished") && before.contains("3 records of another sweep"), "{before}");
+    let o = run(&f, &out, &["--no-plots"]);
+    ok(&o);
+    let warnings: Vec<&str> = std::str::from_utf8(&o.stderr).unwrap().lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 2, "one line per segment: {warnings:?}");
+    assert!(warnings.iter().any(|w| w.contains("3 records are not this sweep's")), "{warnings:?}");
+    assert!(warnings.iter().any(|w| w.contains("8 records repeat")), "{warnings:?}");
+    let kept = out.join("journal").join("foreign-seg-000050.lbj");
+    assert_eq!(std::fs::read(&kept).unwrap(), std::fs::read(seg(&other)).unwrap(), "the foreign bytes are kept");
+    let o = run(&f, &out, &["--no-plots"]);
+    ok(&o);
+    assert!(!stderr(&o).contains("warning"), "reported once: {}", stderr(&o));
+    let after = inspect(&out);
+    assert!(after.contains("journal: 8 of 8 tasks finished") && !after.contains("another sweep"), "{after}");
+    assert_eq!(read(&out.join("runs.parquet")).num_rows(), 8);
+}
+
+/// A journal whose plan stamp was deleted is still recognised by its records: the same
+/// sweep resumes it, another sweep is told whose records they are.
+#[test]
+fn a_journal_without_its_stamp_resumes() {
+    let d = tmp("journal-no-stamp");
+    let f = write_sweep(&d, "a", SMALL);
+    let out = d.join("out");
+    ok(&run(&f, &out, &["--no-plots"]));
+    std::fs::remove_file(out.join("journal").join("plan")).unwrap();
+    let o = run(&f, &out, &["--no-plots"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(8 tasks from the journal)"), "{}", String::from_utf8_lossy(&o.stdout));
+    std::fs::remove_file(out.join("journal").join("plan")).unwrap();
+    let o = run(&write_sweep(&d, "b", &SMALL.replace("points = 8", "points = 3")), &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("lost its plan stamp"), "{}", stderr(&o));
 }

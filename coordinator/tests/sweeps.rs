@@ -236,7 +236,7 @@ fn plot_inspect_and_a_corrupt_journal_file() {
         "maxima.parquet",
         "meta model_fingerprint",
         "meta sweep_name = tools",
-        "journal: 6 finished tasks",
+        "journal: 6 of 6 tasks finished",
     ] {
         assert!(text.contains(needle), "inspect output lacks {needle:?}:\n{text}");
     }

@@ -38,6 +38,12 @@ pub fn decode<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
     Ok(v)
 }
 
+/// Decodes a value from the start of `bytes`, ignoring what follows: the leading field of
+/// a larger message (a journal record's task id, read without decoding its runs).
+pub fn decode_prefix<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, CodecError> {
+    bincode::serde::decode_from_slice(bytes, config()).map(|(v, _)| v).map_err(|e| CodecError::Decode(e.to_string()))
+}
+
 /// FNV-1a 64-bit hash, hex: a stable fingerprint of bytes (plans, models).
 pub fn fingerprint(bytes: &[u8]) -> String {
     let mut h = Fnv::default();

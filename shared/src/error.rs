@@ -3,7 +3,7 @@
 /// Why a model could not be built or evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    #[error("Mach number {mach} is outside Table 1 ([{lo}, {hi}]); the table is never extrapolated (MODEL.md D2)")]
+    #[error("Mach number {mach} is outside Table 1 ([{lo}, {hi}]); the table is never extrapolated (docs/model.md [D2])")]
     MachOutOfRange { mach: f64, lo: f64, hi: f64 },
     #[error("parameter {name} = {value} is not finite")]
     NonFinite { name: &'static str, value: f64 },

@@ -1,5 +1,5 @@
 //! lbsweep, as a library: the Leishman–Beddoes dynamic-stall aeroelastic model
-//! (MODEL.md is the authority; decisions are cited as [D#], the paper's equations as
+//! (docs/model.md is the authority; decisions are cited as [D#], the paper's equations as
 //! eq. N), an event-locating Dormand–Prince integrator generic over any system, and the
 //! analysis built on them.
 //!

@@ -6,7 +6,7 @@
 //! A user's JSON5 file (`--zenoh-config`) is read first, so TLS and user/password
 //! authentication are configured the Zenoh way; lbsweep then sets only what its topology
 //! needs (mode, endpoints given on the command line, scouting off unless the file turns
-//! multicast on). Facts this relies on were checked with zenoh 1.10 (../shared/DESIGN.md):
+//! multicast on). Facts this relies on were checked with zenoh 1.10 (docs/zenoh.md):
 //! `scouting/delay` > 0 makes a router's `open` sleep; a client's `connect/timeout_ms` = 0
 //! fails at once when the coordinator is not up yet; zenoh reports refused credentials
 //! only as "Unable to connect", so [`probe_refused`] tells the user what likely happened.
@@ -63,11 +63,55 @@ fn base(file: Option<&Path>) -> Result<(Config, bool), NetError> {
         Some(p) => {
             let c = Config::from_file(p)
                 .map_err(|e| NetError::ConfigFile { path: p.display().to_string(), message: one_line(&e.to_string()) })?;
+            check_files(&c, p)?;
             // Multicast scouting stays off unless the user's file asks for it.
             let multicast = c.get_json("scouting/multicast/enabled").map(|v| v.trim() == "true").unwrap_or(false);
             Ok((c, multicast))
         }
     }
+}
+
+/// The config keys that name files (certificates, keys, the password dictionary).
+const FILE_KEYS: [&str; 6] = [
+    "transport/link/tls/root_ca_certificate",
+    "transport/link/tls/connect_certificate",
+    "transport/link/tls/connect_private_key",
+    "transport/link/tls/listen_certificate",
+    "transport/link/tls/listen_private_key",
+    "transport/auth/usrpwd/dictionary_file",
+];
+
+/// Every file a config names must be readable: zenoh would report a missing certificate
+/// as a failed connection ("authentication likely failed", "is the port in use?"), which
+/// names the wrong cause.
+fn check_files(c: &Config, file: &Path) -> Result<(), NetError> {
+    for key in FILE_KEYS {
+        let Ok(json) = c.get_json(key) else { continue };
+        let Some(named) = json.trim().strip_prefix('"').and_then(|j| j.strip_suffix('"')) else { continue };
+        // Relative paths are read from the working folder, as zenoh reads them.
+        if let Err(e) = std::fs::File::open(named) {
+            return Err(NetError::ConfigFile {
+                path: file.display().to_string(),
+                message: format!("{} names the file {named}, which cannot be read: {e}", key.rsplit('/').next().unwrap_or(key)),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// After a session was lost: does nothing listen at any of the endpoints (every TCP
+/// connection refused at once, as when the process that listened has ended), as opposed
+/// to a host that does not answer (a network cut), which may come back? False when the
+/// endpoints are not known (they are in a config file).
+pub fn nothing_listens(connect: &[String]) -> bool {
+    use std::net::{TcpStream, ToSocketAddrs};
+    !connect.is_empty()
+        && connect.iter().all(|e| {
+            let Some(sa) = e.split_once('/').and_then(|(_, a)| a.to_socket_addrs().ok()).and_then(|mut s| s.next()) else {
+                return false;
+            };
+            matches!(TcpStream::connect_timeout(&sa, Duration::from_millis(500)), Err(e) if e.kind() == std::io::ErrorKind::ConnectionRefused)
+        })
 }
 
 /// Checks endpoints of the form `PROTO/HOST:PORT` (tcp or tls), so a typo is named here and
@@ -167,7 +211,14 @@ pub fn init_logging() {
     // for the coordinator, a port in use), once per retry: errors only, by default.
     let filter =
         EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn,zenoh::net::runtime::orchestrator=error"));
-    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_target(true).try_init();
+    // Colour codes only for a terminal: a worker's stderr redirected to a file stays text.
+    use std::io::IsTerminal;
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_target(true)
+        .try_init();
 }
 
 /// Sends one query carrying `payload` to the single coordinator queryable at `selector`
@@ -226,5 +277,22 @@ mod tests {
         );
         let c = router_config(&["tcp/127.0.0.1:7999".into()], None).unwrap();
         assert_eq!(endpoints(&c, "listen/endpoints"), vec!["tcp/127.0.0.1:7999".to_string()]);
+    }
+
+    #[test]
+    fn a_config_naming_a_missing_file_is_refused_naming_it() {
+        let d = std::env::temp_dir().join(format!("lbsweep-net-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let router = d.join("router.json5");
+        std::fs::write(&router, "{ transport: { auth: { usrpwd: { dictionary_file: \"/nonexistent/creds.txt\" } } } }").unwrap();
+        let e = router_config(&[], Some(&router)).unwrap_err().to_string();
+        assert!(e.contains("dictionary_file names the file /nonexistent/creds.txt, which cannot be read"), "{e}");
+        let client = d.join("client.json5");
+        std::fs::write(&client, "{ transport: { link: { tls: { root_ca_certificate: \"/nonexistent/ca.pem\" } } } }").unwrap();
+        let e = client_config(&["tls/127.0.0.1:1".into()], Some(&client), Duration::from_secs(1), Duration::from_secs(1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("root_ca_certificate names the file /nonexistent/ca.pem"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
     }
 }

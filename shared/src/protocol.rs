@@ -7,10 +7,15 @@
 //! Work is pulled:
 //!
 //! 1. `lbsweep/<sweep>/lease`: a worker's query carries a [`LeaseRequest`]; the reply is a
-//!    [`LeaseReply`]: a task with its lease, `Wait` (held briefly by the coordinator first,
-//!    so idle workers do not spin), `Done`, or `Refused` with the reason.
+//!    [`LeaseReply`]: a task with its lease and the lease's tag, `Wait` (held briefly by
+//!    the coordinator first, so idle workers do not spin), or `Done`. A refusal (other
+//!    code, another protocol or sweep) is an error reply in plain text, readable by a
+//!    worker of any version. A worker gets work only while its liveliness token (6.) is
+//!    present, and at most as many leases as it declares threads.
 //! 2. `lbsweep/<sweep>/renew`: while it computes, a worker renews its leases ([`Renew`])
 //!    every third of the lease; a frozen worker stops renewing and its task is re-leased.
+//!    Only the caller's own leases are renewed: a task that is pending again is leased
+//!    back only to a worker showing that lease's tag.
 //! 3. `lbsweep/<sweep>/result`: the query's payload is the task's result record
 //!    (kind `TaskResult`, the journal's own record); the reply is the [`Ack`]. At least
 //!    once: a duplicate (a slow worker finishing a re-leased task) is acknowledged and
@@ -85,21 +90,20 @@ pub struct LeaseRequest {
 /// The coordinator's answer to a lease request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum LeaseReply {
-    /// Compute this task; renew the lease every `lease_ms / 3`.
-    Task { sweep: String, lease_ms: u64, task: Box<Task> },
+    /// Compute this task; renew the lease every `lease_ms / 3`, showing `tag` (the
+    /// coordinator's signature of this lease, which a renewal must carry).
+    Task { sweep: String, lease_ms: u64, tag: u64, task: Box<Task> },
     /// Nothing to lease now (every pending task is leased); ask again.
     Wait { retry_ms: u64 },
     /// The sweep is complete: exit.
     Done,
-    /// This worker may not take part (other code, another protocol, another sweep).
-    Refused(String),
 }
 
-/// A worker renews the leases of the tasks it is computing.
+/// A worker renews the leases of the tasks it is computing: (task, the lease's tag).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Renew {
     pub worker: String,
-    pub tasks: Vec<u64>,
+    pub tasks: Vec<(u64, u64)>,
 }
 
 /// The tasks among a [`Renew`]'s that are no longer this worker's (re-leased or done):

@@ -237,7 +237,9 @@ const CRC32C_TABLE: [u32; 256] = {
     t
 };
 
-fn crc32c_update(mut crc: u32, bytes: &[u8]) -> u32 {
+/// Feeds `bytes` to a running CRC-32C (start from `!0`, finish with `!`): [`crc32c`] of
+/// data read a piece at a time.
+pub fn crc32c_update(mut crc: u32, bytes: &[u8]) -> u32 {
     for b in bytes {
         crc = CRC32C_TABLE[((crc ^ *b as u32) & 0xff) as usize] ^ (crc >> 8);
     }

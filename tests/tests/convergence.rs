@@ -1,6 +1,6 @@
 //! Event location converges, and the plain formulation needs a much tighter tolerance for
 //! the same accuracy (the paper's §5.1 claim), on a periodic orbit that crosses
-//! x9 = ±C_N1 (our model's upper periodic branch at M = 0.323, cf. MODEL.md §8).
+//! x9 = ±C_N1 (our model's upper periodic branch at M = 0.323, cf. docs/model.md §8).
 //!
 //! The run starts on the attractor, so errors are not amplified by a chaotic transient.
 
@@ -56,7 +56,7 @@ fn event_location_converges_and_plain_needs_tighter_tolerance() {
     // Successive differences shrink as rtol falls.
     assert!(successive.windows(2).all(|w| w[1] < w[0]), "{msg}");
     // At rtol ≥ 1e-8 the step is held by the stability limit of the stiff x6 pole
-    // (MODEL.md §7), so those runs are more accurate than their tolerance and the gain
+    // (docs/model.md §7), so those runs are more accurate than their tolerance and the gain
     // from 1e-8 to 1e-10 is small; from 1e-10 to 1e-12 it is tolerance-driven again.
     assert!(ev_err[3] < 1e-2 * ev_err[0] && ev_err[3] < 1e-7, "{msg}");
     // The plain run at the same tolerance is much less accurate, and needs a tolerance at

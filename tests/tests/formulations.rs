@@ -1,4 +1,4 @@
-//! The two switching formulations of MODEL.md §7 agree where no switch changes the
+//! The two switching formulations of docs/model.md §7 agree where no switch changes the
 //! right-hand side (small amplitude at M = 0.309: reattachment phase, x10 ≥ 0.7, no
 //! vortex, so the α, α' and c_v' crossings switch nothing); and, through switches, the
 //! frozen mode after each event agrees with the mode read from the state (the [D11]

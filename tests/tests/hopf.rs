@@ -1,4 +1,4 @@
-//! The Hopf bifurcation with the calibrated κ (MODEL.md [D3], §8): the calibration
+//! The Hopf bifurcation with the calibrated κ ([D3], docs/model.md §8): the calibration
 //! reproduces the default, the linear margin changes sign at M_H = 0.3107, and the
 //! nonlinear simulation agrees — oscillations decay below and grow above.
 

@@ -1,4 +1,4 @@
-//! The structure equations (MODEL.md §6) against analytic facts: with μ → ∞ the loads
+//! The structure equations (docs/model.md §6) against analytic facts: with μ → ∞ the loads
 //! vanish and the section is an undamped linear 2-DOF oscillator — its energy is conserved
 //! and the linearisation's structural frequencies are the roots of
 //! det(K − ω² M) = 0 with M = [[1, x_α], [x_α, r_α²]], K = diag((ω̄/U*)², r_α²/U*²).

@@ -1,4 +1,4 @@
-//! The event rules of MODEL.md [D8] and [D11], checked on located events: the vortex clock
+//! The event rules [D8] and [D11] of docs/model.md, checked on located events: the vortex clock
 //! resets exactly at upward |x9| crossings of C_N1, the window edges follow at exactly
 //! T_vl and 2T_vl, a restart on a surface does not fire again, and a guard at zero at the
 //! start takes its side from the flow.

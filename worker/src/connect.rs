@@ -9,9 +9,13 @@ use zenoh::Session;
 
 use crate::{Args, End, secs};
 
-/// Opens a client session, retrying with back-off up to `--wait-secs`.
-pub fn open(a: &Args) -> Result<Session, End> {
+/// Opens a client session, retrying with back-off up to `--wait-secs`. `served`: this
+/// worker has worked for a coordinator there; once nothing listens any more for
+/// `--restart-secs`, that coordinator has ended ([`End::Gone`], with `done` saying what
+/// the worker computed).
+pub fn open(a: &Args, served: bool, done: &dyn Fn() -> String) -> Result<Session, End> {
     let started = Instant::now();
+    let mut ended_since: Option<Instant> = None;
     let mut delay = Duration::from_millis(200);
     let mut refused = 0;
     let mut said = false;
@@ -34,6 +38,20 @@ pub fn open(a: &Args) -> Result<Session, End> {
             }
         } else {
             refused = 0;
+            if served && net::nothing_listens(&a.connect) {
+                let since = *ended_since.get_or_insert_with(Instant::now);
+                if since.elapsed() >= secs(a.restart_secs) {
+                    return Err(End::Gone(format!(
+                        "the coordinator at {} has ended and nothing has listened there for {:.0} s: its sweep is done or it \
+                         was stopped; {}",
+                        a.connect.join(", "),
+                        a.restart_secs,
+                        done()
+                    )));
+                }
+            } else {
+                ended_since = None;
+            }
         }
         if started.elapsed() >= secs(a.wait_secs) {
             return Err(End::Unreachable(format!("no coordinator at {} for {:.0} s ({err})", a.connect.join(", "), a.wait_secs)));

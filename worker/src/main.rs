@@ -1,8 +1,10 @@
 //! `lbsweep-worker --connect ENDPOINT`: leases tasks of a sweep from an `lbsweep serve`
 //! coordinator over Zenoh, computes them on a rayon pool with the same `lbsweep` code as
 //! local mode (results are bit-identical), returns each result and leases again. It exits
-//! 0 when the coordinator says the sweep is done, 2 when it is refused (credentials, other
-//! code, another protocol), 1 when the coordinator stays unreachable for `--wait-secs`.
+//! 0 when the coordinator says the sweep is done (or, having worked for it, finds it ended
+//! and not restarted within `--restart-secs`), 2 when it is refused (credentials, other
+//! code, another protocol, another sweep), 1 when the coordinator stays unreachable for
+//! `--wait-secs`.
 //! No arrow, parquet or plotting code is linked.
 
 mod connect;
@@ -21,7 +23,9 @@ use clap::Parser;
     version,
     max_term_width = 100,
     after_help = "Example: lbsweep-worker --connect tcp/10.0.0.5:7447 --threads 8. Start it before or after the \
-                  coordinator: it retries with back-off. With TLS or user/password authentication pass the same \
+                  coordinator: it retries with back-off. A worker that loses its coordinator waits --wait-secs for \
+                  a host that does not answer (a network cut), but only --restart-secs once nothing listens \
+                  there any more (the coordinator ended: its sweep is done, or it was stopped). With TLS or user/password authentication pass the same \
                   kind of Zenoh config as the coordinator (README: \"Running on several machines\"). Exit codes: 0 \
                   the sweep is done, 2 refused (credentials, other code), 1 unreachable or internal failure."
 )]
@@ -41,6 +45,10 @@ pub struct Args {
     /// Give up after the coordinator has been unreachable this long.
     #[arg(long, value_name = "S", default_value_t = 600.0)]
     pub wait_secs: f64,
+    /// After the coordinator it worked for has ended (nothing listens at its endpoint any
+    /// more), wait this long for a restart before concluding the sweep is over (exit 0).
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub restart_secs: f64,
     /// The transport lease this worker announces: if it freezes for longer, the
     /// coordinator drops it and hands its tasks to others.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
@@ -65,6 +73,8 @@ pub enum End {
     Refused(String),
     /// The coordinator could not be reached (the reason).
     Unreachable(String),
+    /// The coordinator it worked for has ended and did not come back (what it computed).
+    Gone(String),
     /// The worker's own arguments are wrong.
     BadInput(String),
 }
@@ -90,6 +100,10 @@ fn main() -> ExitCode {
     lbsweep::net::init_logging();
     match work::run(&args) {
         End::Done => ExitCode::SUCCESS,
+        End::Gone(m) => {
+            println!("{m}");
+            ExitCode::SUCCESS
+        }
         End::Refused(m) | End::BadInput(m) => {
             eprintln!("error: {m}");
             ExitCode::from(2)

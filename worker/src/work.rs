@@ -33,8 +33,8 @@ struct Shared {
     threads: u32,
     version: u16,
     model: u64,
-    /// Running tasks: id → (sweep, plan).
-    held: Mutex<HashMap<u64, (String, u64)>>,
+    /// Running tasks: id → (sweep, plan, the lease's tag).
+    held: Mutex<HashMap<u64, (String, u64, u64)>>,
     /// Results that could not be delivered yet: (sweep, task, record).
     unsent: Mutex<Vec<(String, u64, Vec<u8>)>>,
     lease_ms: AtomicU64,
@@ -69,16 +69,16 @@ fn check_args(a: &Args) -> Result<(u32, u64), End> {
     for e in &a.connect {
         net::check_endpoint(e).map_err(|e| End::BadInput(e.to_string()))?;
     }
-    for (name, v, max) in [("--wait-secs", a.wait_secs, 1e7), ("--transport-lease-secs", a.transport_lease_secs, 3600.0)] {
+    for (name, v, max) in [
+        ("--wait-secs", a.wait_secs, 1e7),
+        ("--restart-secs", a.restart_secs, 1e7),
+        ("--transport-lease-secs", a.transport_lease_secs, 3600.0),
+    ] {
         if !(v.is_finite() && v > 0.0 && v <= max) {
             return Err(End::BadInput(format!("{name} must be > 0 and <= {max} (got {v})")));
         }
     }
-    let threads = match a.threads {
-        Some(0) => return Err(End::BadInput("--threads must be >= 1".into())),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-    };
+    let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(End::BadInput)?;
     let model = match &a.fake_model_fingerprint {
         Some(h) => u64::from_str_radix(h, 16).map_err(|_| End::BadInput(format!("--fake-model-fingerprint {h} is not hex")))?,
         None => protocol::model_fingerprint(),
@@ -130,8 +130,13 @@ pub fn run(a: &Args) -> End {
         Err(e) => return End::Unreachable(format!("cannot start {threads} threads: {e}")),
     };
     let mut unreachable_since: Option<Instant> = None;
+    // Has a coordinator answered this worker yet (then its end can be told from a cut)?
+    let mut served = false;
+    let done = || {
+        format!("worker {} computed {} tasks ({} runs)", sh.id, sh.tasks.load(Ordering::SeqCst), sh.runs.load(Ordering::SeqCst))
+    };
     loop {
-        let session = match connect::open(a) {
+        let session = match connect::open(a, served, &done) {
             Ok(s) => s,
             Err(e) => return e,
         };
@@ -148,6 +153,21 @@ pub fn run(a: &Args) -> End {
         let outcomes: Vec<Outcome> = pool.broadcast(|_| thread_loop(&session, &sh, &lease_key));
         stop_renew.store(true, Ordering::SeqCst);
         let _ = renewer.join();
+        // A worker for one sweep that was never answered: is the coordinator serving another?
+        if let Some(want) = &a.sweep
+            && !served
+            && !sh.answered.load(Ordering::SeqCst)
+        {
+            let there = served_sweeps(&session);
+            if !there.is_empty() && !there.iter().any(|n| protocol::key_chunk(n) == protocol::key_chunk(want)) {
+                let _ = session.close().wait();
+                return End::BadInput(format!(
+                    "the coordinator at {} serves sweep {}, not {want:?} (--sweep); leave --sweep out to work for it",
+                    a.connect.join(", "),
+                    there.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ")
+                ));
+            }
+        }
         drop(token);
         let _ = session.close().wait();
         let (tasks, runs) = (sh.tasks.load(Ordering::SeqCst), sh.runs.load(Ordering::SeqCst));
@@ -161,6 +181,7 @@ pub fn run(a: &Args) -> End {
         // The clock of --wait-secs runs from the coordinator's last answer.
         if sh.answered.swap(false, Ordering::SeqCst) {
             unreachable_since = None;
+            served = true;
         }
         let since = *unreachable_since.get_or_insert_with(Instant::now);
         if since.elapsed() >= secs(a.wait_secs) {
@@ -169,6 +190,21 @@ pub fn run(a: &Args) -> End {
         eprintln!("worker {}: the coordinator stopped answering; reconnecting", sh.id);
         std::thread::sleep(Duration::from_millis(500));
     }
+}
+
+/// The sweeps the coordinator serves, from their status replies (`"sweep":"NAME"`).
+fn served_sweeps(session: &Session) -> Vec<String> {
+    let Ok(replies) = session.get(Keys::for_sweep("*").status).timeout(Duration::from_secs(3)).wait() else { return Vec::new() };
+    let mut names = Vec::new();
+    while let Ok(r) = replies.recv() {
+        if let Ok(sample) = r.result() {
+            let text = String::from_utf8_lossy(&sample.payload().to_bytes()).into_owned();
+            if let Some(name) = text.strip_prefix("{\"sweep\":\"").and_then(|t| t.split('"').next()) {
+                names.push(name.to_string());
+            }
+        }
+    }
+    names
 }
 
 /// One pool thread: lease, compute, return, until done, refused or lost.
@@ -191,10 +227,10 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
             sh.answered.store(true, Ordering::SeqCst);
         }
         match reply {
-            Ok((h, LeaseReply::Task { sweep, lease_ms, task })) => {
+            Ok((h, LeaseReply::Task { sweep, lease_ms, tag, task })) => {
                 misses = 0;
                 sh.lease_ms.store(lease_ms.max(300), Ordering::SeqCst);
-                if let Some(o) = compute(session, sh, &sweep, h.plan, &task) {
+                if let Some(o) = compute(session, sh, &sweep, h.plan, tag, &task) {
                     return o;
                 }
             }
@@ -206,7 +242,6 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
                 sh.done.store(true, Ordering::SeqCst);
                 return Outcome::Done;
             }
-            Ok((_, LeaseReply::Refused(why))) => return Outcome::Refused(why),
             Err(NetError::Query { message, .. }) if message.starts_with("refused:") || message.starts_with("rejected:") => {
                 return Outcome::Refused(message);
             }
@@ -224,8 +259,8 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
 }
 
 /// Computes one task and delivers its result; Some(outcome) if the thread must stop.
-fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, task: &lbsweep::sweep::Task) -> Option<Outcome> {
-    sh.held.lock().expect("held").insert(task.id, (sweep.to_string(), plan));
+fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, task: &lbsweep::sweep::Task) -> Option<Outcome> {
+    sh.held.lock().expect("held").insert(task.id, (sweep.to_string(), plan, tag));
     let result = catch_unwind(AssertUnwindSafe(|| execute(task)));
     sh.held.lock().expect("held").remove(&task.id);
     let keys = Keys::for_sweep(sweep);
@@ -329,10 +364,10 @@ fn renew_loop(session: &Session, sh: &Shared, stop: &AtomicBool) {
             continue;
         }
         last = Instant::now();
-        let held: Vec<(u64, (String, u64))> = sh.held.lock().expect("held").iter().map(|(k, v)| (*k, v.clone())).collect();
-        let mut by_sweep: HashMap<(String, u64), Vec<u64>> = HashMap::new();
-        for (t, key) in held {
-            by_sweep.entry(key).or_default().push(t);
+        let held: Vec<(u64, (String, u64, u64))> = sh.held.lock().expect("held").iter().map(|(k, v)| (*k, v.clone())).collect();
+        let mut by_sweep: HashMap<(String, u64), Vec<(u64, u64)>> = HashMap::new();
+        for (t, (sweep, plan, tag)) in held {
+            by_sweep.entry((sweep, plan)).or_default().push((t, tag));
         }
         for ((sweep, plan), tasks) in by_sweep {
             let selector = format!("{}?worker={}", Keys::for_sweep(&sweep).renew, sh.id);

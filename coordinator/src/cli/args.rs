@@ -7,7 +7,7 @@ use lbsweep::run::Settings;
 
 use super::CliError;
 
-/// Model options (MODEL.md decisions in brackets).
+/// Model options (decisions of docs/model.md in brackets).
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
     /// κ = U*/M, the airspeed coupling [D3]. Default: the calibrated value (see `lbsweep calibrate`).

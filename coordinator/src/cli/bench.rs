@@ -52,7 +52,7 @@ fn reference(span: f64, switching: Switching, rtol: f64) -> Spec {
 fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError> {
     let mut best = f64::INFINITY;
     let mut last = None;
-    for _ in 0..repeat.max(1) {
+    for _ in 0..repeat {
         let t0 = Instant::now();
         let (out, _) = trajectory(spec, &mut ()).map_err(run_error)?;
         best = best.min(t0.elapsed().as_secs_f64());
@@ -62,10 +62,26 @@ fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError
     Ok((best, st, y))
 }
 
-pub fn run(a: BenchArgs) -> Result<(), CliError> {
-    if !(a.span.is_finite() && a.span > 0.0) {
-        return Err(CliError::Input(format!("--span must be finite and > 0 (got {})", a.span)));
+/// The longest reference span: the bench keeps every step's state of it (for the RHS
+/// loop) and integrates it seven times per repetition, at rtol down to 1e-13.
+const MAX_SPAN: f64 = 1e5;
+
+/// Refuses options that would measure nothing or never finish.
+fn check(a: &BenchArgs) -> Result<(), CliError> {
+    if !(a.span.is_finite() && a.span > 0.0 && a.span <= MAX_SPAN) {
+        return Err(CliError::Input(format!("--span must be > 0 and <= {MAX_SPAN:e} s (got {})", a.span)));
     }
+    if !(1..=100).contains(&a.repeat) {
+        return Err(CliError::Input(format!("--repeat must be between 1 and 100 (got {})", a.repeat)));
+    }
+    if !(1_000..=10_000_000_000).contains(&a.rhs_evals) {
+        return Err(CliError::Input(format!("--rhs-evals must be between 1000 and 1e10 (got {})", a.rhs_evals)));
+    }
+    Ok(())
+}
+
+pub fn run(a: BenchArgs) -> Result<(), CliError> {
+    check(&a)?;
     // 1. RHS throughput.
     let spec = reference(a.span, Switching::Events, 1e-8);
     let mut states = States(Vec::new());
@@ -73,7 +89,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     let xs = states.0;
     let mut dy = [0.0; 16];
     let mut best = f64::INFINITY;
-    for _ in 0..a.repeat.max(1) {
+    for _ in 0..a.repeat {
         let t0 = Instant::now();
         let mut acc = 0.0;
         for i in 0..a.rhs_evals {

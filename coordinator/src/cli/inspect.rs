@@ -22,8 +22,10 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
     let mut files: Vec<PathBuf> =
         rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "parquet")).collect();
     files.sort();
-    if files.is_empty() {
-        return Err(CliError::Input(format!("{} holds no .parquet tables", a.out.display())));
+    let journal = a.out.join(crate::output::folder::JOURNAL);
+    let segments = crate::sweep::journal::segments(&journal);
+    if files.is_empty() && segments.is_empty() {
+        return Err(CliError::Input(format!("{} holds no .parquet tables and no journal", a.out.display())));
     }
     let mut toml = None;
     for f in &files {
@@ -43,31 +45,59 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
             crate::outln!("  meta {k} = {v}");
         }
     }
-    let journal = a.out.join(crate::output::folder::JOURNAL);
-    let segments = crate::sweep::journal::segments(&journal);
     if !segments.is_empty() {
-        let (mut records, mut bytes, mut damaged) = (0usize, 0u64, 0usize);
-        for (_, p) in &segments {
-            let b = std::fs::read(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
-            bytes += b.len() as u64;
-            for piece in crate::sweep::journal::scan(&b) {
-                match piece {
-                    crate::sweep::journal::Piece::Record { .. } => records += 1,
-                    crate::sweep::journal::Piece::Damage { .. } => damaged += 1,
-                }
-            }
-        }
-        crate::outln!(
-            "journal: {records} finished tasks in {} segments ({bytes} bytes) in {}{}",
-            segments.len(),
-            journal.display(),
-            if damaged > 0 { format!("; {damaged} damaged records (recomputed by the next run)") } else { String::new() }
-        );
+        journal_progress(&journal, &segments)?;
     }
     if a.toml
         && let Some(t) = toml
     {
         crate::outln!("--- sweep ---\n{t}");
     }
+    Ok(())
+}
+
+/// The journal's state: the finished tasks of the sweep its stamp names (each task once,
+/// whatever copies of its record the segments hold), and what else is there.
+fn journal_progress(journal: &std::path::Path, segments: &[(u64, PathBuf)]) -> Result<(), CliError> {
+    use crate::sweep::journal::{Piece, scan};
+    let out = journal.parent().unwrap_or(journal);
+    let stamp = crate::output::folder::journal_stamp(out);
+    let (plan, model, total) = stamp.as_deref().map(crate::output::folder::stamp_parts).unwrap_or(("", "", None));
+    let mut tasks = std::collections::BTreeSet::new();
+    let (mut bytes, mut damaged, mut foreign, mut repeated) = (0u64, 0usize, 0usize, 0usize);
+    for (_, p) in segments {
+        let b = std::fs::read(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+        bytes += b.len() as u64;
+        for piece in scan(&b) {
+            let Piece::Record { at, len } = piece else {
+                damaged += 1;
+                continue;
+            };
+            let Ok((h, body, _)) = lbsweep::record::parse(&b[at..at + len]) else { continue };
+            let ours = format!("{:016x}", h.plan) == plan && format!("{:016x}", h.model) == model;
+            match lbsweep::codec::decode_prefix::<u64>(body) {
+                Ok(id) if ours => repeated += !tasks.insert(id) as usize,
+                _ => foreign += 1,
+            }
+        }
+    }
+    let mut notes = Vec::new();
+    if foreign > 0 {
+        notes.push(format!("{foreign} records of another sweep or build (moved aside by the next run)"));
+    }
+    if repeated > 0 {
+        notes.push(format!("{repeated} repeated records (dropped by the next run)"));
+    }
+    if damaged > 0 {
+        notes.push(format!("{damaged} damaged records (recomputed by the next run)"));
+    }
+    let of = total.map(|t| format!(" of {t}")).unwrap_or_default();
+    crate::outln!(
+        "journal: {}{of} tasks finished, in {} segments ({bytes} bytes) in {}{}",
+        tasks.len(),
+        segments.len(),
+        journal.display(),
+        if notes.is_empty() { String::new() } else { format!("; {}", notes.join("; ")) }
+    );
     Ok(())
 }

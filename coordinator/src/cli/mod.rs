@@ -54,7 +54,7 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Linear stability of the fixed point at one Mach number (eigenvalues, margin).
     Stability(stability::StabilityArgs),
-    /// Recompute the default κ: the value that puts the Hopf point at M = 0.3107 (MODEL.md D3).
+    /// Recompute the default κ: the value that puts the Hopf point at M = 0.3107 ([D3], docs/model.md).
     Calibrate(stability::CalibrateArgs),
     /// Measure RHS throughput and the cost/accuracy of events vs no events.
     Bench(bench::BenchArgs),

@@ -26,18 +26,10 @@ pub struct RunArgs {
     pub stop_after: Option<usize>,
 }
 
-pub fn threads_or_all(threads: Option<usize>, flag: &str) -> Result<usize, CliError> {
-    match threads {
-        Some(0) => Err(CliError::Input(format!("{flag} must be >= 1"))),
-        Some(n) => Ok(n),
-        None => Ok(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
-    }
-}
-
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     let t = &a.target;
     let spec = session::read_spec(&t.sweep)?;
-    let threads = threads_or_all(a.threads, "--threads")?;
+    let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(CliError::Input)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
     // Only local threads compute here, and their leases never expire.
     let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;

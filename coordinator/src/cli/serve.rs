@@ -38,16 +38,23 @@ pub struct ServeArgs {
     pub lease_secs: f64,
 }
 
+/// Workers named one by one in the summary.
+const SUMMARY_WORKERS: usize = 32;
+
 pub fn run(a: ServeArgs) -> Result<(), CliError> {
     lbsweep::net::init_logging();
     if !(a.lease_secs.is_finite() && (0.3..=86_400.0).contains(&a.lease_secs)) {
         return Err(CliError::Input(format!("--lease-secs must be between 0.3 and 86400 (got {})", a.lease_secs)));
     }
+    if a.threads > 0 {
+        lbsweep::sweep::limits::thread_count(Some(a.threads), "--threads").map_err(CliError::Input)?;
+    }
     let t = &a.target;
     let spec = session::read_spec(&t.sweep)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
-    let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
+    // The port first: a coordinator refused on a busy port leaves no folder behind.
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
+    let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
     announce(&p, &format!("{} threads here", a.threads));
     let t0 = Instant::now();
     let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
@@ -74,12 +81,24 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
     let f = finished?;
     let snap = p.scheduler.snapshot();
     summary(&f, p.pending_runs, wall, &format!("{} workers", snap.workers.len()));
-    for (id, w) in &snap.workers {
+    // The busiest workers by name; the rest summed (a sweep may have thousands).
+    let mut busy: Vec<_> = snap.workers.iter().filter(|(_, w)| w.tasks > 0).collect();
+    busy.sort_by(|a, b| b.1.tasks.cmp(&a.1.tasks).then(a.0.cmp(b.0)));
+    for (id, w) in busy.iter().take(SUMMARY_WORKERS) {
         crate::outln!(
             "worker {id}{}: {} tasks, {} runs",
             if w.host.is_empty() { String::new() } else { format!(" ({})", w.host) },
             w.tasks,
             w.runs
+        );
+    }
+    if busy.len() > SUMMARY_WORKERS {
+        let rest = &busy[SUMMARY_WORKERS..];
+        crate::outln!(
+            "and {} more workers: {} tasks, {} runs",
+            rest.len(),
+            rest.iter().map(|(_, w)| w.tasks).sum::<u64>(),
+            rest.iter().map(|(_, w)| w.runs).sum::<u64>()
         );
     }
     crate::outln!(

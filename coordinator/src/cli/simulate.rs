@@ -88,6 +88,12 @@ impl SimulateArgs {
             (Some(s), _) => s,
             (None, Some(t)) => {
                 let (a, b) = (self.model.sound_speed.unwrap_or(f64::NAN), self.model.semichord.unwrap_or(f64::NAN));
+                // Named here: a bad divisor would otherwise surface as an infinite span.
+                for (flag, v) in [("--sound-speed", a), ("--semichord", b), ("--span-seconds", t)] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(CliError::Input(format!("{flag} must be finite and > 0 (got {v})")));
+                    }
+                }
                 self.mach * a * t / b
             }
             (None, None) => unreachable!("clap requires one of --span, --span-seconds"),
@@ -111,6 +117,11 @@ impl SimulateArgs {
         {
             return Err(CliError::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
         }
+        let settings = self.integrator.settings();
+        let span = self.span()?;
+        if let Some(why) = lbsweep::sweep::limits::simulate_problem(span, settings.rtol, settings.h_max, self.sample_every) {
+            return Err(CliError::Input(why));
+        }
         Ok(Spec {
             mach: self.mach,
             model: self.model.options()?,
@@ -126,8 +137,8 @@ impl SimulateArgs {
                 },
             }),
             tau_v0: self.tau_v0,
-            span: self.span()?,
-            settings: self.integrator.settings(),
+            span,
+            settings,
         })
     }
 }
@@ -144,6 +155,9 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let spec = a.spec()?;
     spec.settings.options().validate().map_err(CliError::input)?;
     let (sys0, y0) = spec.build().map_err(run_error)?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(CliError::Input(format!("--out {} is a file; the output must be a folder", a.out.display())));
+    }
     std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("cannot create {}: {e}", a.out.display())))?;
 
     let progress = Progress::span(spec.span, "simulate");

@@ -1,5 +1,5 @@
 //! `lbsweep stability` and `lbsweep calibrate`: the linearisation at the fixed point and
-//! the κ calibration of MODEL.md [D3].
+//! the κ calibration of [D3] (docs/model.md).
 
 use clap::Args;
 use lbsweep::analysis::stability::{calibrate_kappa_at, hopf_mach, linearise};

@@ -31,14 +31,13 @@ pub fn run(a: StatusArgs) -> Result<(), CliError> {
     }
     let c = lbsweep::net::client_config(&a.connect, a.zenoh_config.as_deref(), Duration::from_secs(3), Duration::from_secs(10))
         .map_err(CliError::input)?;
-    let s = lbsweep::net::open(c).map_err(|e| {
-        let why = match lbsweep::net::probe_refused(&a.connect) {
-            Some(ep) => {
-                format!("{ep} answers but refused the session: authentication (user/password) or TLS settings likely failed")
-            }
-            None => "is the coordinator running?".into(),
-        };
-        CliError::Input(format!("cannot reach {}: {e}; {why}", a.connect.join(", ")))
+    // As the worker: refused credentials are the user's input (2), no coordinator is not (1).
+    let s = lbsweep::net::open(c).map_err(|e| match lbsweep::net::probe_refused(&a.connect) {
+        Some(ep) => CliError::Input(format!(
+            "cannot reach {}: {e}; {ep} answers but refused the session: authentication (user/password) or TLS settings likely failed",
+            a.connect.join(", ")
+        )),
+        None => CliError::Internal(format!("cannot reach {}: {e}; is the coordinator running?", a.connect.join(", "))),
     })?;
     let key = lbsweep::protocol::Keys::for_sweep(a.sweep.as_deref().unwrap_or("*")).status;
     let replies = s
@@ -57,7 +56,7 @@ pub fn run(a: StatusArgs) -> Result<(), CliError> {
     }
     let _ = s.close().wait();
     if n == 0 {
-        return Err(CliError::Input(format!("no coordinator answered {key} at {}", a.connect.join(", "))));
+        return Err(CliError::Internal(format!("no coordinator answered {key} at {}", a.connect.join(", "))));
     }
     Ok(())
 }

@@ -40,3 +40,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     result
 }
+
+/// CRC-32C and length of the file at `path`, read a MB at a time.
+pub fn file_crc32c(path: &Path) -> std::io::Result<(u32, u64)> {
+    use std::io::Read;
+    let mut f = File::open(path)?;
+    let mut buf = vec![0u8; 1 << 20];
+    let (mut crc, mut len) = (!0u32, 0u64);
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            return Ok((!crc, len));
+        }
+        crc = lbsweep::record::crc32c_update(crc, &buf[..n]);
+        len += n as u64;
+    }
+}

@@ -7,6 +7,12 @@
 //! - **A manifest** (`OUT/journal/manifest`): every file name lbsweep writes into the folder
 //!   is recorded (and fsynced) *before* the file is created. `--force` removes exactly
 //!   these files and the journal; everything else is left alone and named in a warning.
+//! - **Never a user's file replaced.** A file lbsweep did not write (not in the manifest)
+//!   is never overwritten or removed: a sweep whose output names one of them
+//!   ([`is_sweep_output`]) is refused before anything is computed or removed, naming the
+//!   file, and [`OutputFolder::claim`] refuses at the last moment any name the check could
+//!   not foresee (the per-run figures of a list sweep). In `journal/` only lbsweep's own
+//!   files (segments, manifest, plan stamp, lease key) are ever removed.
 //! - **No mixing.** A folder holding a journal of another plan, lbsweep tables of another
 //!   plan, or lbsweep tables without a journal is refused unless `--force`.
 //!
@@ -19,13 +25,17 @@ use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use crate::output::durable::{sync_dir, write_atomic};
+use crate::output::durable::{file_crc32c, sync_dir, write_atomic};
 use crate::sweep::error::SweepError;
 
 const LOCK: &str = ".lbsweep.lock";
 pub const JOURNAL: &str = "journal";
 const MANIFEST: &str = "manifest";
 const STAMP: &str = "plan";
+/// The secret that signs leases (`journal/lease-key`, [`OutputFolder::lease_key`]).
+pub const LEASE_KEY: &str = "lease-key";
+/// The checksums of the finished tables (`journal/checksums`: `NAME CRC32C BYTES` lines).
+const CHECKSUMS: &str = "checksums";
 
 /// A locked output folder.
 pub struct OutputFolder {
@@ -34,9 +44,30 @@ pub struct OutputFolder {
     manifest: Mutex<BTreeSet<String>>,
 }
 
-/// The plan stamp of a folder's journal, if any.
+/// The plan stamp of a folder's journal, if any: `PLAN MODEL TASKS` (the plan and model
+/// fingerprints, and the plan's task count for `inspect`; older stamps lack the count).
 pub fn journal_stamp(out: &Path) -> Option<String> {
     fs::read_to_string(out.join(JOURNAL).join(STAMP)).ok().map(|s| s.trim().to_string())
+}
+
+/// The stamp's parts: plan, model, task count.
+pub fn stamp_parts(stamp: &str) -> (&str, &str, Option<usize>) {
+    let mut it = stamp.split_whitespace();
+    (it.next().unwrap_or(""), it.next().unwrap_or(""), it.next().and_then(|n| n.parse().ok()))
+}
+
+/// The plan fingerprints the journal's segments say they hold (each segment's first
+/// record header), when its stamp is gone.
+fn segment_plans(out: &Path) -> BTreeSet<String> {
+    journal_files(out)
+        .filter(|p| p.extension().is_some_and(|x| x == "lbj"))
+        .filter_map(|p| {
+            // Rare (a stamp deleted by hand): reading whole segments is fine here.
+            let bytes = fs::read(&p).ok()?;
+            let (h, _, _) = lbsweep::record::parse(&bytes).ok()?;
+            Some(format!("{:016x}", h.plan))
+        })
+        .collect()
 }
 
 /// An lbsweep table found in a folder: its file name and the plan it belongs to.
@@ -80,6 +111,58 @@ fn lbsweep_tables(out: &Path) -> Vec<FoundTable> {
         .collect();
     found.sort_by(|a, b| a.name.cmp(&b.name));
     found
+}
+
+/// The sweep tables, and the figures whose names do not depend on the runs: the names a
+/// user's file may not hold in a sweep's folder (the per-run `phase_*`/`alpha_*` figures
+/// are checked when claimed).
+const SWEEP_TABLES: [&str; 10] =
+    ["runs", "maxima", "poincare", "basins", "events", "trajectories", "attractors", "fractions", "boundary", "uncertainty"];
+const SWEEP_FIGURES: [&str; 6] = ["bifurcation", "poincare", "basins", "samples", "branches", "fractions_mach"];
+
+/// Whether `name` is one a sweep may write into its folder.
+pub fn is_sweep_output(name: &str) -> bool {
+    if let Some(stem) = name.strip_suffix(".parquet") {
+        return SWEEP_TABLES.contains(&stem);
+    }
+    let Some(stem) = name.strip_suffix(".png").or_else(|| name.strip_suffix(".svg")) else { return false };
+    SWEEP_FIGURES.contains(&stem) || stem.starts_with("basins_M") || stem.starts_with("samples_M")
+}
+
+/// The files in `out` a sweep would write over that lbsweep did not write: named like a
+/// sweep's output, not in the manifest, and (for tables) without lbsweep's metadata.
+fn user_files_in_the_way(out: &Path) -> Vec<String> {
+    let manifest = read_manifest(out);
+    let ours: BTreeSet<String> = lbsweep_tables(out).into_iter().map(|t| t.name).collect();
+    let mut found: Vec<String> = fs::read_dir(out)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| is_sweep_output(n) && !manifest.contains(n) && !ours.contains(n))
+        .collect();
+    found.sort();
+    found
+}
+
+/// The refusal for a user's file where lbsweep would write.
+fn in_the_way(out: &Path, names: &[String]) -> SweepError {
+    SweepError::Input(format!(
+        "{} holds {} that lbsweep did not write and would replace ({}); move {} away or choose another --out (nothing was changed)",
+        out.display(),
+        if names.len() == 1 { "a file" } else { "files" },
+        names.join(", "),
+        if names.len() == 1 { "it" } else { "them" },
+    ))
+}
+
+/// Files of lbsweep's own in `journal/`: segments, the manifest, the plan stamp, the lease
+/// key, and the temporary of an atomic write. Anything else there is the user's.
+fn is_journal_file(name: &str) -> bool {
+    let seg =
+        name.strip_prefix("seg-").and_then(|r| r.strip_suffix(".lbj")).is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()));
+    let own = [MANIFEST, STAMP, LEASE_KEY, CHECKSUMS];
+    seg || own.contains(&name) || name.strip_suffix(".tmp").is_some_and(|n| own.contains(&n))
 }
 
 fn read_manifest(out: &Path) -> BTreeSet<String> {
@@ -138,11 +221,23 @@ impl OutputFolder {
     /// Opens `out` for a sweep of plan `fingerprint` computed by the build `model`: locks
     /// it, refuses results of another plan or build unless `force` (which removes exactly
     /// what lbsweep wrote there), and stamps the journal with both. Returns warnings.
-    pub fn for_sweep(out: &Path, fingerprint: &str, model: &str, force: bool) -> Result<(OutputFolder, Vec<String>), SweepError> {
+    pub fn for_sweep(
+        out: &Path,
+        fingerprint: &str,
+        model: &str,
+        tasks: usize,
+        force: bool,
+    ) -> Result<(OutputFolder, Vec<String>), SweepError> {
         create(out)?;
         let lock = open_lock(out)?;
         let mut warnings = Vec::new();
-        let stamp_text = format!("{fingerprint} {model}");
+        let stamp_text = format!("{fingerprint} {model} {tasks}");
+        // Before anything is removed or computed: a user's file where a table or figure
+        // would go stops the sweep here.
+        let theirs = user_files_in_the_way(out);
+        if !theirs.is_empty() {
+            return Err(in_the_way(out, &theirs));
+        }
         if let Some(why) = foreign(out, fingerprint, model) {
             if !force {
                 return Err(SweepError::Input(format!(
@@ -174,6 +269,34 @@ impl OutputFolder {
         self.path.join(JOURNAL)
     }
 
+    /// The secret that signs this folder's leases (`journal/lease-key`, 16 random bytes),
+    /// made on first use: a coordinator restarted on the folder recognises the leases its
+    /// predecessor handed out, and nobody else can forge one.
+    pub fn lease_key(&self) -> Result<[u64; 2], SweepError> {
+        let p = self.journal_dir().join(LEASE_KEY);
+        let bytes = match fs::read(&p) {
+            Ok(b) if b.len() == 16 => b,
+            _ => {
+                let mut b = vec![0u8; 16];
+                let urandom = File::open("/dev/urandom").and_then(|mut f| f.read_exact(&mut b));
+                if urandom.is_err() {
+                    use std::hash::{BuildHasher, Hasher};
+                    for half in b.chunks_mut(8) {
+                        let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+                        h.write_u128(
+                            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos()),
+                        );
+                        half.copy_from_slice(&h.finish().to_le_bytes());
+                    }
+                }
+                write_atomic(&p, &b).map_err(|e| SweepError::io("writing", &p, e))?;
+                b
+            }
+        };
+        let word = |k: usize| u64::from_le_bytes(bytes[8 * k..8 * k + 8].try_into().expect("16 bytes"));
+        Ok([word(0), word(1)])
+    }
+
     /// The path of `name` in the folder, recorded in the manifest (durably) before the
     /// caller creates it, so `--force` knows it is lbsweep's even if the write is cut short.
     pub fn claim(&self, name: &str) -> Result<PathBuf, SweepError> {
@@ -182,12 +305,30 @@ impl OutputFolder {
         }
         let mut m = self.manifest.lock().expect("manifest lock");
         if !m.contains(name) {
+            // A file lbsweep did not write is never replaced, whatever its name.
+            if fs::symlink_metadata(self.path.join(name)).is_ok() {
+                return Err(in_the_way(&self.path, &[name.to_string()]));
+            }
             let p = self.journal_dir().join(MANIFEST);
             let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(|e| SweepError::io("opening", &p, e))?;
             writeln!(f, "{name}").and_then(|_| f.sync_data()).map_err(|e| SweepError::io("writing", &p, e))?;
             m.insert(name.to_string());
         }
         Ok(self.path.join(name))
+    }
+
+    /// Records the checksum of each finished table `names` (file names) in
+    /// `journal/checksums`, so a table read later as input (another sweep's base) is known
+    /// to be the one lbsweep wrote ([`verify_table`]).
+    pub fn record_checksums(&self, names: &[String]) -> Result<(), SweepError> {
+        let mut text = String::new();
+        for n in names {
+            let p = self.path.join(n);
+            let (crc, len) = file_crc32c(&p).map_err(|e| SweepError::io("reading", &p, e))?;
+            text.push_str(&format!("{n} {crc:08x} {len}\n"));
+        }
+        let p = self.journal_dir().join(CHECKSUMS);
+        write_atomic(&p, text.as_bytes()).map_err(|e| SweepError::io("writing", &p, e))
     }
 
     /// Removes the tables lbsweep wrote here earlier that this sweep did not write
@@ -210,7 +351,7 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
     let stamp = journal_stamp(out);
     let tables = lbsweep_tables(out);
     if let Some(s) = &stamp {
-        let (plan, theirs) = s.split_once(' ').unwrap_or((s.as_str(), ""));
+        let (plan, theirs, _) = stamp_parts(s);
         if plan != fingerprint {
             return Some(format!("its journal is of plan {plan}, this sweep is plan {fingerprint}"));
         }
@@ -223,12 +364,19 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
     }
     let other: Vec<&str> = tables.iter().filter(|t| t.plan.as_deref() != Some(fingerprint)).map(|t| t.name.as_str()).collect();
     if stamp.is_none() {
-        if !tables.is_empty() {
+        let plans = segment_plans(out);
+        if !plans.is_empty() {
+            // The stamp was deleted: the records still say whose they are.
+            if plans.iter().any(|p| p != fingerprint) {
+                let list: Vec<&str> = plans.iter().map(String::as_str).collect();
+                return Some(format!(
+                    "its journal has lost its plan stamp (journal/{STAMP}) and holds records of plan {}, this sweep is plan {fingerprint}",
+                    list.join(", ")
+                ));
+            }
+        } else if !tables.is_empty() {
             let names: Vec<&str> = tables.iter().map(|t| t.name.as_str()).collect();
             return Some(format!("lbsweep tables without a journal: {}", names.join(", ")));
-        }
-        if journal_files(out).next().is_some() {
-            return Some("a journal without its plan stamp".into());
         }
     }
     if !other.is_empty() {
@@ -237,8 +385,29 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
     None
 }
 
+/// lbsweep's own files in `out/journal` ([`is_journal_file`]).
 fn journal_files(out: &Path) -> impl Iterator<Item = PathBuf> {
-    fs::read_dir(out.join(JOURNAL)).into_iter().flatten().filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_file())
+    fs::read_dir(out.join(JOURNAL))
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| is_journal_file(&e.file_name().to_string_lossy()))
+        .map(|e| e.path())
+        .filter(|p| p.is_file())
+}
+
+/// Everything else in `out/journal`, as `journal/NAME`.
+fn user_journal_files(out: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(out.join(JOURNAL))
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !is_journal_file(n))
+        .map(|n| format!("{JOURNAL}/{n}"))
+        .collect();
+    v.sort();
+    v
 }
 
 /// Removes what lbsweep wrote in `out` (the manifest's files, lbsweep tables, the journal)
@@ -266,9 +435,34 @@ fn clear(out: &Path) -> Result<Vec<String>, SweepError> {
         .filter(|n| n != LOCK && n != JOURNAL)
         .collect();
     left.sort();
+    left.extend(user_journal_files(out));
     Ok(if left.is_empty() {
         Vec::new()
     } else {
         vec![format!("--force left alone what lbsweep did not write in {}: {}", out.display(), left.join(", "))]
     })
+}
+
+/// Checks table `name` of the sweep folder `out` against the checksum recorded when it was
+/// written. A folder without a record of it (written before checksums were kept, or a
+/// table copied in by hand) passes: there is nothing to check against.
+pub fn verify_table(out: &Path, name: &str) -> Result<(), String> {
+    let Ok(text) = fs::read_to_string(out.join(JOURNAL).join(CHECKSUMS)) else { return Ok(()) };
+    let Some((want_crc, want_len)) = text.lines().find_map(|l| {
+        let mut it = l.split_whitespace();
+        (it.next() == Some(name)).then(|| (it.next().unwrap_or("").to_string(), it.next().unwrap_or("").to_string()))
+    }) else {
+        return Ok(());
+    };
+    let p = out.join(name);
+    let (crc, len) = file_crc32c(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    if format!("{crc:08x}") != want_crc || len.to_string() != want_len {
+        return Err(format!(
+            "{} is not the table lbsweep wrote (CRC-32C {crc:08x}, {len} bytes; recorded {want_crc}, {want_len} bytes in {}): \
+             it was damaged or edited; run that sweep again to rewrite it",
+            p.display(),
+            out.join(JOURNAL).join(CHECKSUMS).display()
+        ));
+    }
+    Ok(())
 }

@@ -8,7 +8,7 @@
 //! τ_v: the run's final vortex clock is taken from the table's `tau_v` column where the
 //! table has one (those of sampled sweeps and of grids through a full-state base do);
 //! other tables do not record it, and the base then starts with no vortex shed
-//! (τ_v = +∞, MODEL.md [D8]) until |x9| next rises through C_N1.
+//! (τ_v = +∞, [D8]) until |x9| next rises through C_N1.
 
 use std::path::Path;
 
@@ -26,6 +26,7 @@ pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
     if !path.exists() {
         return Err(format!("{} does not exist (run that sweep first, or fix the path)", path.display()));
     }
+    crate::output::folder::verify_table(Path::new(&r.sweep), "runs.parquet")?;
     let schema = ReadTable::schema_of(&path)?;
     let has_tau = schema.fields().iter().any(|f| f.name() == "tau_v");
     let states: Vec<String> = (1..=16).map(|k| format!("x{k}")).collect();

@@ -12,9 +12,13 @@
 //! Reading back, every record is checked: a torn last record (a kill or power cut during
 //! the append) is dropped, a damaged record (checksum, header) is reported and skipped by
 //! scanning to the next record's magic, a record of another plan or of a different build
-//! of the model is reported; the tasks concerned are recomputed. A segment found damaged
-//! has its sound records copied into the current segment (fsynced) before it is removed,
-//! so the damage is reported once.
+//! of the model is reported; the tasks concerned are recomputed. A segment found damaged,
+//! holding records that are not this sweep's (a segment copied in from another sweep), or
+//! repeating records of tasks already indexed (a segment duplicated) is compacted: its
+//! first records of this sweep's tasks are copied into the current segment (fsynced), the
+//! records of other sweeps are moved, byte for byte, into `journal/foreign-<segment>`
+//! (which is never read as a segment), and the segment is removed. So each problem is
+//! reported once, and nothing that was in the journal is lost.
 
 use std::collections::BTreeMap;
 use std::fs::{self, File, OpenOptions};
@@ -68,8 +72,22 @@ pub struct Loaded {
     pub index: BTreeMap<u64, Location>,
     /// Damage and foreign records, one line each.
     pub warnings: Vec<String>,
-    /// Segments with damage, and where their sound records are in them.
-    damaged: Vec<(PathBuf, Vec<Location>)>,
+    /// Segments to compact: where their records of this sweep (the first of each task)
+    /// and of other sweeps are in them.
+    damaged: Vec<Compact>,
+}
+
+/// A segment to compact.
+struct Compact {
+    path: PathBuf,
+    keep: Vec<Location>,
+    foreign: Vec<Location>,
+}
+
+/// The file a compacted segment's foreign records are kept in.
+fn foreign_name(segment: &Path) -> PathBuf {
+    let name = segment.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    segment.with_file_name(format!("foreign-{name}"))
 }
 
 /// Checks a record's bytes as a finished task of `plan`: the framing, this plan and this
@@ -138,22 +156,27 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
         };
         let segment = out.segments.len();
         out.segments.push(path.clone());
-        let mut sound = Vec::new();
+        let (mut keep, mut foreign, mut repeated) = (Vec::new(), Vec::new(), 0usize);
+        let mut first_refusal = None;
         let mut damage = false;
         for piece in scan(&bytes) {
             match piece {
-                Piece::Record { at, len } => match check_result(&bytes[at..at + len], plan, fp) {
-                    Ok(r) => {
-                        let loc = Location { segment, offset: at as u64, len };
-                        sound.push(loc);
-                        out.index.entry(r.id).or_insert(loc);
+                Piece::Record { at, len } => {
+                    let loc = Location { segment, offset: at as u64, len };
+                    match check_result(&bytes[at..at + len], plan, fp) {
+                        Ok(r) if out.index.contains_key(&r.id) => repeated += 1,
+                        Ok(r) => {
+                            keep.push(loc);
+                            out.index.insert(r.id, loc);
+                        }
+                        // A sound record that is not this sweep's (another plan, other code):
+                        // kept, byte for byte, in a file of its own by compaction.
+                        Err(e) => {
+                            first_refusal.get_or_insert(format!("at byte {at}: {e}"));
+                            foreign.push(loc);
+                        }
                     }
-                    // A sound record that is not this sweep's (another plan, other code):
-                    // reported, recomputed, but never deleted by compaction.
-                    Err(e) => {
-                        out.warnings.push(format!("{name}: record at byte {at} refused ({e}); its task will be recomputed"))
-                    }
-                },
+                }
                 Piece::Damage { at, error, resumes: Some(next) } => {
                     damage = true;
                     out.warnings.push(format!(
@@ -170,8 +193,18 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
                 }
             }
         }
-        if damage {
-            out.damaged.push((path, sound));
+        if let Some(first) = first_refusal {
+            out.warnings.push(format!(
+                "{name}: {} records are not this sweep's (first {first}); they are moved to {}",
+                foreign.len(),
+                foreign_name(&path).display()
+            ));
+        }
+        if repeated > 0 {
+            out.warnings.push(format!("{name}: {repeated} records repeat tasks already in the journal; dropped"));
+        }
+        if damage || !foreign.is_empty() || repeated > 0 {
+            out.damaged.push(Compact { path, keep, foreign });
         }
     }
     out
@@ -264,16 +297,26 @@ impl Writer {
         Ok((p.clone(), at))
     }
 
-    /// Moves the sound records of damaged segments into the current segment, then removes
-    /// the damaged files (in that order: a crash in between leaves duplicates, which load
-    /// ignores, never a loss).
+    /// Moves the records of this sweep in segments to compact into the current segment and
+    /// the others into their `foreign-` file, then removes the segments (in that order: a
+    /// crash in between leaves duplicates, which the next load compacts, never a loss).
     /// Returns whether anything was compacted (the index is stale then: load again).
     pub fn compact(&mut self, loaded: &mut Loaded) -> Result<bool, SweepError> {
         let damaged = std::mem::take(&mut loaded.damaged);
-        for (path, sound) in &damaged {
-            for at in sound {
+        for Compact { path, keep, foreign } in &damaged {
+            for at in keep {
                 let rec = read_at(path, *at).map_err(|e| SweepError::io("reading", path, e))?;
                 self.append(&rec)?;
+            }
+            if !foreign.is_empty() {
+                let to = foreign_name(path);
+                let mut f =
+                    OpenOptions::new().create(true).append(true).open(&to).map_err(|e| SweepError::io("opening", &to, e))?;
+                for at in foreign {
+                    let rec = read_at(path, *at).map_err(|e| SweepError::io("reading", path, e))?;
+                    f.write_all(&rec).map_err(|e| SweepError::io("writing", &to, e))?;
+                }
+                f.sync_all().map_err(|e| SweepError::io("syncing", &to, e))?;
             }
             fs::remove_file(path).map_err(|e| SweepError::io("removing", path, e))?;
         }
@@ -352,10 +395,27 @@ mod tests {
         bogus.id = 99;
         w.append(&record::encode(RecordKind::TaskResult, p.fingerprint_u64(), model_fingerprint(), &bogus).unwrap()).unwrap();
         w.append(&recs[2]).unwrap();
-        let l = load(&d, &p);
+        // And a record repeating task 2.
+        w.append(&recs[2]).unwrap();
+        let mut l = load(&d, &p);
         assert_eq!(l.index.keys().copied().collect::<Vec<_>>(), vec![2]);
-        assert!(l.warnings[0].contains("another sweep"), "{:?}", l.warnings);
-        assert!(l.warnings[1].contains("not in the plan"), "{:?}", l.warnings);
+        assert_eq!(l.warnings.len(), 2, "one line per cause and segment: {:?}", l.warnings);
+        assert!(
+            l.warnings[0].contains("2 records are not this sweep's") && l.warnings[0].contains("another sweep"),
+            "{:?}",
+            l.warnings
+        );
+        assert!(l.warnings[1].contains("1 records repeat"), "{:?}", l.warnings);
+        // Compaction keeps this sweep's record and the foreign bytes, each once.
+        let seg = segments(&d)[0].1.clone();
+        let mut w = Writer::new(&d);
+        assert!(w.compact(&mut l).unwrap());
+        let again = load(&d, &p);
+        assert!(again.warnings.is_empty(), "reported once: {:?}", again.warnings);
+        assert_eq!(again.index.keys().copied().collect::<Vec<_>>(), vec![2]);
+        let kept = fs::read(foreign_name(&seg)).unwrap();
+        assert_eq!(scan(&kept).len(), 2, "both foreign records are kept");
+        assert!(!seg.exists());
     }
 
     #[test]

@@ -377,7 +377,7 @@ mod tests {
     fn folder_with(name: &str, rows: &[Row]) -> OutputFolder {
         let d = std::env::temp_dir().join(format!("lbsweep-measures-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
-        let (folder, _) = OutputFolder::for_sweep(&d, "plan", "model", false).unwrap();
+        let (folder, _) = OutputFolder::for_sweep(&d, "plan", "model", 1, false).unwrap();
         let ty =
             |c: &str, id: Option<u64>| if id.is_some() { format!("{c}, no crossing") } else { format!("{c}, crosses x10=0.7") };
         Table::new()

@@ -54,6 +54,14 @@ pub const LOCAL_LEASE: Duration = Duration::from_secs(365 * 24 * 3600);
 /// Longest worker id or host name kept from the network.
 const MAX_NAME: usize = 128;
 
+/// The most leases one remote worker holds at once: its declared threads, at most this
+/// (a worker asks for what its threads can run; a client that declares more, or lies,
+/// cannot take a sweep's tasks hostage).
+pub const MAX_LEASES_PER_WORKER: u32 = 256;
+
+/// The most remote workers a coordinator keeps track of; tokens beyond it get no work.
+pub const MAX_WORKERS: usize = 4096;
+
 fn clip(s: &str) -> String {
     s.chars().take(MAX_NAME).collect()
 }
@@ -140,6 +148,9 @@ pub struct Scheduler {
     pub plan: Arc<Plan>,
     pub plan_fp: u64,
     pub lease_time: Duration,
+    /// The secret that signs leases ([`Scheduler::lease_tag`]), kept in the journal folder
+    /// so a restarted coordinator recognises the leases of the one before.
+    lease_key: [u64; 2],
     state: Mutex<State>,
     changed: Condvar,
     journal: Mutex<Journal>,
@@ -158,6 +169,7 @@ impl Scheduler {
         plan: Arc<Plan>,
         journal: Journal,
         lease_time: Duration,
+        lease_key: [u64; 2],
         stop_after: Option<usize>,
     ) -> Result<Scheduler, SweepError> {
         let n = plan.tasks.len();
@@ -189,6 +201,7 @@ impl Scheduler {
             plan_fp: plan.fingerprint_u64(),
             plan,
             lease_time,
+            lease_key,
             state: Mutex::new(st),
             changed: Condvar::new(),
             journal: Mutex::new(journal),
@@ -207,13 +220,23 @@ impl Scheduler {
     pub fn lease(&self, worker: &str) -> Leased {
         let mut st = self.lock();
         self.expire_locked(&mut st);
-        // A coordinator that cannot journal stops; its workers are not told the sweep is
-        // done (they wait for a restarted coordinator instead of exiting).
+        // A coordinator that cannot journal stops. Its own threads end with it (they
+        // must, or the process would wait on them forever); remote workers are not told
+        // the sweep is done (they wait for a restarted coordinator instead of exiting).
         if st.fatal.is_some() {
-            return Leased::Wait;
+            return if is_local(worker) { Leased::Done } else { Leased::Wait };
         }
         if st.finished() {
             return Leased::Done;
+        }
+        if !is_local(worker) {
+            // A remote worker gets work only while its liveliness token is present (so its
+            // leases return the moment it vanishes), and no more than its threads can run.
+            let Some(w) = st.workers.get(worker).filter(|w| w.alive) else { return Leased::Wait };
+            let cap = w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize;
+            if st.leased.values().filter(|l| l.worker == worker).count() >= cap {
+                return Leased::Wait;
+            }
         }
         match st.pending.pop_front() {
             Some(i) => {
@@ -221,11 +244,25 @@ impl Scheduler {
                 // never expire (and are never renewed).
                 let time = if is_local(worker) { LOCAL_LEASE } else { self.lease_time };
                 st.leased.insert(i, Lease { worker: worker.to_string(), deadline: Instant::now() + time });
-                st.workers.entry(worker.to_string()).or_default().alive = true;
+                if is_local(worker) {
+                    st.workers.entry(worker.to_string()).or_default().alive = true;
+                }
                 Leased::Task(i)
             }
             None => Leased::Wait,
         }
+    }
+
+    /// The tag of task `i`'s lease to `worker`: a keyed hash (SipHash-2-4 under the
+    /// journal's secret) that only this coordinator, or one restarted on the same folder,
+    /// can make. A renewal must show it to take back a task that is pending again, so a
+    /// client cannot take tasks it was never leased by naming them.
+    pub fn lease_tag(&self, i: usize, worker: &str) -> u64 {
+        use std::hash::{Hash, Hasher};
+        #[allow(deprecated)] // std's SipHasher is the keyed PRF needed here; only deprecated as a HashMap hasher.
+        let mut h = std::hash::SipHasher::new_with_keys(self.lease_key[0], self.lease_key[1]);
+        (self.plan_fp, i as u64, worker).hash(&mut h);
+        h.finish()
     }
 
     /// Like [`Scheduler::lease`], but waits up to `wait` for a task to become free.
@@ -248,35 +285,32 @@ impl Scheduler {
         }
     }
 
-    /// Registers a worker's details (for the status).
+    /// Registers the details a worker declares (for the status and its lease cap); only a
+    /// worker whose token is known is registered.
     pub fn hello(&self, worker: &str, host: &str, threads: u32) {
         let mut st = self.lock();
-        let w = st.workers.entry(clip(worker)).or_default();
-        w.alive = true;
-        w.host = clip(host);
-        w.threads = threads;
+        if let Some(w) = st.workers.get_mut(worker) {
+            w.host = clip(host);
+            w.threads = threads;
+        }
     }
 
-    /// Is `worker`'s liveliness token present (or has it asked for work since it vanished)?
-    pub fn is_alive(&self, worker: &str) -> bool {
-        self.lock().workers.get(worker).is_some_and(|w| w.alive)
-    }
-
-    /// Extends `worker`'s leases on `tasks`; returns those that are no longer its own. A
-    /// task that is pending again (its lease expired, or this coordinator restarted since)
-    /// is leased back to the worker still computing it rather than computed twice.
-    pub fn renew(&self, worker: &str, tasks: &[u64]) -> Vec<u64> {
+    /// Extends `worker`'s leases on `tasks` (task, tag); returns those that are no longer
+    /// its own. A task that is pending again (its lease expired, or this coordinator
+    /// restarted since) is leased back to the worker still computing it rather than
+    /// computed twice, if the tag shows it was leased to that worker.
+    pub fn renew(&self, worker: &str, tasks: &[(u64, u64)]) -> Vec<u64> {
         let mut st = self.lock();
         // A lease past its deadline is gone, even if nobody has asked for it yet.
         self.expire_locked(&mut st);
         let deadline = Instant::now() + self.lease_time;
         let mut lost = Vec::new();
         let st = &mut *st;
-        for &t in tasks {
+        for &(t, tag) in tasks {
             let i = t as usize;
             match st.leased.get_mut(&i) {
                 Some(l) if l.worker == worker => l.deadline = deadline,
-                None if i < st.done.len() && !st.done[i] && st.pending.contains(&i) => {
+                None if i < st.done.len() && !st.done[i] && tag == self.lease_tag(i, worker) && st.pending.contains(&i) => {
                     st.pending.retain(|p| *p != i);
                     st.leased.insert(i, Lease { worker: worker.to_string(), deadline });
                 }
@@ -468,9 +502,15 @@ impl Scheduler {
         self.changed.notify_all();
     }
 
-    /// A worker's liveliness token appeared.
+    /// A worker's liveliness token appeared (at most [`MAX_WORKERS`] are tracked).
     pub fn worker_alive(&self, worker: &str) {
-        self.lock().workers.entry(worker.to_string()).or_default().alive = true;
+        let mut st = self.lock();
+        let id = clip(worker);
+        if st.workers.len() >= MAX_WORKERS && !st.workers.contains_key(&id) {
+            return;
+        }
+        st.workers.entry(id).or_default().alive = true;
+        self.changed.notify_all();
     }
 
     /// Remote workers whose token is alive.
@@ -499,7 +539,10 @@ impl Scheduler {
         }
         self.bar.finish_and_clear();
         if let Some(e) = &st.fatal {
-            return Err(SweepError::Internal(format!("the journal cannot be written, the sweep stops: {e}")));
+            return Err(SweepError::Internal(format!(
+                "the journal cannot be written, the sweep stops: {e}; every result journaled before is kept: \
+                 free space (or fix the folder) and run the same command again to resume"
+            )));
         }
         if st.done_tasks < st.done.len() {
             return Err(SweepError::Internal(format!(
@@ -550,10 +593,12 @@ impl Snapshot {
     /// The status as JSON (the `status` key; documented in the README).
     pub fn to_json(&self, sweep: &str) -> String {
         let (rate, eta) = self.rate_and_eta();
+        let alive = self.workers.values().filter(|w| w.alive).count();
         let workers: Vec<String> = self
             .workers
             .iter()
             .filter(|(_, w)| w.alive)
+            .take(STATUS_WORKERS)
             .map(|(id, w)| {
                 format!(
                     "{{\"id\":{},\"host\":{},\"threads\":{},\"tasks\":{},\"runs\":{}}}",
@@ -566,7 +611,7 @@ impl Snapshot {
             })
             .collect();
         format!(
-            "{{\"sweep\":{},\"runs_done\":{},\"runs_total\":{},\"tasks_done\":{},\"tasks_total\":{},\"leased\":{},\"rate_runs_per_s\":{:.3},\"eta_s\":{},\"released\":{},\"duplicates\":{},\"rejected\":{},\"failed_tasks\":{},\"workers\":[{}]}}",
+            "{{\"sweep\":{},\"runs_done\":{},\"runs_total\":{},\"tasks_done\":{},\"tasks_total\":{},\"leased\":{},\"rate_runs_per_s\":{:.3},\"eta_s\":{},\"released\":{},\"duplicates\":{},\"rejected\":{},\"failed_tasks\":{},\"workers_alive\":{},\"workers\":[{}]}}",
             json_str(sweep),
             self.done_runs,
             self.total_runs,
@@ -579,10 +624,14 @@ impl Snapshot {
             self.duplicates,
             self.rejected,
             self.failed_tasks,
+            alive,
             workers.join(",")
         )
     }
 }
+
+/// The most workers the status lists (`workers_alive` counts them all).
+pub const STATUS_WORKERS: usize = 100;
 
 /// A JSON string literal.
 fn json_str(s: &str) -> String {
@@ -616,7 +665,13 @@ mod tests {
         std::fs::create_dir_all(&d).unwrap();
         let plan = Arc::new(Plan::new(&spec));
         let journal = Journal { writer: crate::sweep::journal::Writer::new(&d), index: crate::sweep::journal::load(&d, &plan) };
-        (Scheduler::new(plan, journal, lease, None).unwrap(), d)
+        let s = Scheduler::new(plan, journal, lease, [1, 2], None).unwrap();
+        // The workers of these tests, as their liveliness tokens and lease requests make them.
+        for w in ["a", "b", "c", "slow", "gone", "fast", "x", "w", "other"] {
+            s.worker_alive(w);
+            s.hello(w, "host", 8);
+        }
+        (s, d)
     }
 
     fn record_of(s: &Scheduler, i: usize) -> Vec<u8> {
@@ -661,7 +716,11 @@ mod tests {
         }
         std::thread::sleep(Duration::from_millis(800));
         assert_eq!(s.lease("fast"), Leased::Task(0), "the expired lease went back to pending");
-        assert_eq!(s.renew("slow", &[0, 99]), vec![0, 99], "a lease another worker holds now is not renewed");
+        assert_eq!(
+            s.renew("slow", &[(0, s.lease_tag(0, "slow")), (99, 0)]),
+            vec![0, 99],
+            "a lease another worker holds now is not renewed"
+        );
         let rec = record_of(&s, 0);
         assert_eq!(s.complete("fast", &rec), Ack::Accepted);
         assert_eq!(s.complete("slow", &rec), Ack::Duplicate, "the slow worker's late result is dropped");
@@ -676,10 +735,43 @@ mod tests {
         // As after a coordinator restart: every unfinished task is pending, and a worker
         // renews the one it was computing.
         let (s, _d) = scheduler("adopt", Duration::from_secs(60));
-        assert_eq!(s.renew("w", &[1]), Vec::<u64>::new(), "adopted, not lost");
+        assert_eq!(s.renew("x", &[(1, 12345), (2, s.lease_tag(2, "w"))]), vec![1, 2], "no tag of its own, no task");
+        assert_eq!(s.renew("w", &[(1, s.lease_tag(1, "w"))]), Vec::<u64>::new(), "adopted, not lost");
         assert_eq!(s.lease("other"), Leased::Task(0));
         assert_eq!(s.lease("other"), Leased::Task(2), "task 1 is the renewing worker's");
         assert_eq!(s.lease("other"), Leased::Wait);
-        assert_eq!(s.renew("other", &[1]), vec![1], "and no one else's");
+        assert_eq!(s.renew("other", &[(1, s.lease_tag(1, "other"))]), vec![1], "and no one else's");
+    }
+
+    #[test]
+    fn the_status_lists_a_bounded_number_of_workers() {
+        let (s, _d) = scheduler("status", Duration::from_secs(60));
+        for k in 0..(STATUS_WORKERS + 50) {
+            s.worker_alive(&format!("fake-{k}"));
+        }
+        let json = s.snapshot().to_json("t");
+        assert_eq!(json.matches("\"id\":").count(), STATUS_WORKERS, "{json}");
+        assert!(json.contains(&format!("\"workers_alive\":{}", STATUS_WORKERS + 50 + 9)), "{json}");
+        for k in 0..MAX_WORKERS {
+            s.worker_alive(&format!("flood-{k}"));
+        }
+        assert!(s.snapshot().workers.len() <= MAX_WORKERS, "the worker table is bounded");
+    }
+
+    #[test]
+    fn remote_workers_need_a_token_and_hold_no_more_leases_than_threads() {
+        let (s, _d) = scheduler("caps", Duration::from_secs(60));
+        assert_eq!(s.lease("stranger"), Leased::Wait, "a worker without a token gets no work");
+        s.hello("stranger", "h", 64);
+        assert_eq!(s.lease("stranger"), Leased::Wait, "declaring itself is not enough");
+        s.worker_alive("two");
+        s.hello("two", "h", 2);
+        assert_eq!(s.lease("two"), Leased::Task(0));
+        assert_eq!(s.lease("two"), Leased::Task(1));
+        assert_eq!(s.lease("two"), Leased::Wait, "two threads, two leases");
+        assert_eq!(s.lease("local-0"), Leased::Task(2), "local threads need no token");
+        s.worker_gone("two");
+        assert_eq!(s.lease("two"), Leased::Wait, "a vanished worker gets no work");
+        assert_eq!(s.snapshot().leased, 1);
     }
 }

@@ -52,6 +52,7 @@ pub struct Server {
 #[derive(Default)]
 pub struct Log {
     seen: Mutex<BTreeSet<String>>,
+    failures: std::sync::atomic::AtomicUsize,
 }
 
 impl Log {
@@ -68,6 +69,19 @@ impl Log {
     }
 
     const CAUSES: usize = 64;
+
+    /// Prints a failure report, the first [`Log::FAILURES`] of them; then says once that
+    /// the rest are counted only (the failed rows carry every error).
+    fn failure(&self, sched: &Scheduler, line: &str) {
+        let n = self.failures.fetch_add(1, Ordering::SeqCst);
+        if n < Log::FAILURES {
+            sched.println(line);
+        } else if n == Log::FAILURES {
+            sched.println("warning: further failure reports are counted, not printed (runs.parquet keeps each error)");
+        }
+    }
+
+    const FAILURES: usize = 20;
 }
 
 fn worker_of(q: &Query) -> Option<String> {
@@ -251,15 +265,15 @@ fn lease_loop(
     let mut held: VecDeque<(Query, String, Instant)> = VecDeque::new();
     // Answers a lease query if it can be answered now; gives the query back if not.
     let answer = |query: Query, worker: &str, since: Instant| -> Option<Query> {
-        // A query of a worker that vanished meanwhile gets no task (nobody would compute
-        // it): dropping the query sends its final reply.
-        if !sched.is_alive(worker) {
-            return None;
-        }
+        // (A worker without its liveliness token, or at its lease cap, is told to wait:
+        // the scheduler decides.)
         let reply = match sched.lease(worker) {
-            Leased::Task(i) => {
-                LeaseReply::Task { sweep: sweep.to_string(), lease_ms, task: Box::new(sched.leased_task(i).into_owned()) }
-            }
+            Leased::Task(i) => LeaseReply::Task {
+                sweep: sweep.to_string(),
+                lease_ms,
+                tag: sched.lease_tag(i, worker),
+                task: Box::new(sched.leased_task(i).into_owned()),
+            },
             Leased::Done => {
                 told.lock().expect("told").insert(worker.to_string());
                 LeaseReply::Done
@@ -356,7 +370,8 @@ fn fail(q: &Query, sched: &Scheduler, log: &Log) {
     if let Some((worker, f)) =
         accept::<protocol::Failure>(q, RecordKind::Failure, Some(sched.plan_fp), sched, log, "failure report")
     {
-        sched.println(&format!("warning: task {} failed on {worker}: {}", f.task, f.error));
+        let error: String = f.error.chars().take(300).collect();
+        log.failure(sched, &format!("warning: task {} failed on {worker}: {error}", f.task));
         let ack = sched.fail(&worker, f.task, &f.error);
         let bytes = record::encode(RecordKind::Ack, sched.plan_fp, protocol::model_fingerprint(), &ack).expect("acks encode");
         reply_bytes(q, bytes);

@@ -53,7 +53,7 @@ pub fn prepare(
 ) -> Result<Prepared, SweepError> {
     let plan = Plan::new(&spec);
     let model = format!("{:016x}", lbsweep::protocol::model_fingerprint());
-    let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), &model, force)?;
+    let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), &model, plan.tasks.len(), force)?;
     let dir = folder.journal_dir();
     let mut loaded = journal::load(&dir, &plan);
     warnings.append(&mut loaded.warnings);
@@ -64,7 +64,8 @@ pub fn prepare(
     let from_journal = loaded.index.len();
     let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.index.contains_key(&t.id)).map(|t| t.runs.len()).sum();
     let journal = Journal { writer, index: loaded };
-    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, stop_after)?);
+    let key = folder.lease_key()?;
+    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, key, stop_after)?);
     Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
 }
 
@@ -143,7 +144,9 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
         measures::Measures::default()
     };
     written.extend(basins.tables.iter().cloned());
-    p.folder.retire_tables(&written.iter().map(|n| format!("{n}.parquet")).collect::<Vec<_>>())?;
+    let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();
+    p.folder.retire_tables(&files)?;
+    p.folder.record_checksums(&files)?;
     drop(journal);
     let figs = if plots && p.spec.output.plots { figures::draw_all(&p.folder)? } else { Vec::new() };
     Ok(Finished {

@@ -362,7 +362,7 @@ mod tests {
         for (name, cuts) in [("whole", vec![plan.tasks.len()]), ("pieces", vec![1, 3, 4, plan.tasks.len()])] {
             let d = std::env::temp_dir().join(format!("lbsweep-tables-{}-{name}", std::process::id()));
             let _ = std::fs::remove_dir_all(&d);
-            let (folder, _) = OutputFolder::for_sweep(&d, &plan.fingerprint(), "m", false).unwrap();
+            let (folder, _) = OutputFolder::for_sweep(&d, &plan.fingerprint(), "m", plan.tasks.len(), false).unwrap();
             let mut t = Tables::open(&folder, &spec, &plan).unwrap();
             let mut ids = AttractorIds::new(spec.classify.attractor_tolerance);
             let mut start = 0;

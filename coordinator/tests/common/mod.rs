@@ -41,10 +41,11 @@ pub fn stderr(o: &Output) -> String {
 /// A whole Parquet table (test tables fit one batch).
 pub fn read(path: &Path) -> RecordBatch {
     let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let r = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 22).build().unwrap();
-    let mut batches: Vec<RecordBatch> = r.collect::<Result<_, _>>().unwrap();
-    assert_eq!(batches.len(), 1, "test tables fit one batch");
-    batches.pop().unwrap()
+    let b = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().with_batch_size(1 << 22);
+    let schema = b.schema().clone();
+    let mut batches: Vec<RecordBatch> = b.build().unwrap().collect::<Result<_, _>>().unwrap();
+    assert!(batches.len() <= 1, "test tables fit one batch");
+    batches.pop().unwrap_or_else(|| RecordBatch::new_empty(schema))
 }
 
 /// Writes `toml` into `dir/NAME.toml` and runs it into `dir/out-NAME` with extra args.

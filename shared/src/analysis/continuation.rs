@@ -7,7 +7,7 @@
 //! Two attractors at consecutive Mach values of the sweep continue each other when
 //! - they cross the same switching surfaces (x9 = ±C_N1, x10 = 0.7): an orbit that starts
 //!   crossing a surface has met a grazing bifurcation of the nonsmooth system and is
-//!   another branch (the Hopf orbit dies at its tangency with x9 = −C_N1, MODEL.md §8);
+//!   another branch (the Hopf orbit dies at its tangency with x9 = −C_N1, docs/model.md §8);
 //! - both are fixed points, or neither is (a cycle born at the Hopf point is not the
 //!   fixed point's continuation; a period-k cycle and a nonperiodic attractor with the
 //!   same surfaces may continue each other: a periodic window of a chaotic attractor);

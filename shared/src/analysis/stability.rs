@@ -1,6 +1,6 @@
 //! Linear stability of the fixed point: the equilibrium at (M, κ), the Jacobian of the
 //! frozen-mode right-hand side there, its eigenvalues, and the calibration of κ so that
-//! the critical pair crosses the imaginary axis at M_H = 0.3107 (MODEL.md [D3]).
+//! the critical pair crosses the imaginary axis at M_H = 0.3107 ([D3]).
 //!
 //! At the equilibrium α' = ξ' = 0, the aerodynamic states sit at their steady values
 //! (x9 = C_Nα α, x10 = x12 = f(α), x11 = 0), the flow is in the reattachment phase with

@@ -1,4 +1,4 @@
-//! Initial conditions (MODEL.md §9, [D9]): the structural state (α0, α'0, ξ0, ξ'0) and
+//! Initial conditions (docs/model.md §9, [D9]): the structural state (α0, α'0, ξ0, ξ'0) and
 //! the aerodynamic states either at rest or at their quasi-steady values.
 
 use super::kinematics::{Motion, lb_inputs};

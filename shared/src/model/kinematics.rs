@@ -1,7 +1,7 @@
 //! The motion that drives the aerodynamics: free (α, α', ξ, ξ' from the state, x13–x16)
 //! or prescribed as functions of s, and the LB inputs α̂ and q built from it (eqs. 37–38).
 //!
-//! Prescribed motion bypasses the structure equations (MODEL.md §6); it is how the LB
+//! Prescribed motion bypasses the structure equations (docs/model.md §6); it is how the LB
 //! model is validated on forced-pitch hysteresis loops.
 
 /// `mean + amplitude · sin(k s + phase)`, with k the reduced frequency per semichord.
@@ -32,7 +32,7 @@ impl Harmonic {
 /// Where α, ξ and their rates come from.
 #[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
-    /// The aeroelastic system: structure equations of MODEL.md §6.
+    /// The aeroelastic system: structure equations of docs/model.md §6.
     #[default]
     Free,
     /// α(s), ξ(s) given; x13–x16 then integrate the prescribed rates.
@@ -68,10 +68,10 @@ impl Motion {
     }
 }
 
-/// α̂ (eq. 37) and q (eq. 38, accelerations neglected as the paper does, MODEL.md §3).
+/// α̂ (eq. 37) and q (eq. 38, accelerations neglected as the paper does, docs/model.md §3).
 ///
 /// With a_h = −0.5 (the default, the axis at
-/// the quarter chord) the arm 0.5 + a_h is exactly 0 and MODEL.md §3 reduces to
+/// the quarter chord) the arm 0.5 + a_h is exactly 0 and docs/model.md §3 reduces to
 /// α̂ = α + atan ξ', q = 2α', which [`lb_inputs_quarter_chord`] computes without the
 /// atan2; any other a_h takes the general formula [`lb_inputs_general`].
 #[inline]
@@ -79,7 +79,7 @@ pub fn lb_inputs(k: &Kinematics, a_h: f64) -> (f64, f64) {
     if 0.5 + a_h == 0.0 { lb_inputs_quarter_chord(k) } else { lb_inputs_general(k, a_h) }
 }
 
-/// Eqs. 37–38 as MODEL.md §3 prints them, for any a_h:
+/// Eqs. 37–38 as docs/model.md §3 prints them, for any a_h:
 /// α̂ = atan2(sin α + ξ' cos α + α'(a_h + 0.5), cos α − ξ' sin α), q = 2α'N/D.
 #[inline]
 pub fn lb_inputs_general(k: &Kinematics, a_h: f64) -> (f64, f64) {
@@ -94,7 +94,7 @@ pub fn lb_inputs_general(k: &Kinematics, a_h: f64) -> (f64, f64) {
 
 /// Eqs. 37–38 for a_h = −0.5 (arm 0.5 + a_h = 0): α̂ = α + atan ξ' and q = 2α', exactly.
 ///
-/// Proof, from MODEL.md §3 (eq. 37) with the arm term zero:
+/// Proof, from docs/model.md §3 (eq. 37) with the arm term zero:
 /// α̂ = atan2(sin α + ξ' cos α, cos α − ξ' sin α). Put φ = atan ξ' ∈ (−π/2, π/2), so
 /// ξ' = sin φ / cos φ with cos φ > 0. Then
 /// sin α + ξ' cos α = (sin α cos φ + cos α sin φ) / cos φ = sin(α + φ) / cos φ and
@@ -126,7 +126,7 @@ mod tests {
 
     #[test]
     fn default_elastic_axis_reduces_to_alpha_plus_atan_xi_dot() {
-        // MODEL.md §3: with a_h = −0.5, α̂ = α + atan ξ' and q = 2α'.
+        // docs/model.md §3: with a_h = −0.5, α̂ = α + atan ξ' and q = 2α'.
         for &(a, ad, xd) in &[(0.1, 0.02, 0.05), (-0.3, -0.1, 0.2), (0.0, 0.0, -0.4)] {
             let (ah, q) = lb_inputs(&kin(a, ad, xd), -0.5);
             assert!((ah - (a + f64::atan(xd))).abs() < 1e-14, "{ah}");

@@ -1,5 +1,5 @@
 //! The aerodynamic loads and the 16-state right-hand side of the coupled system, in one
-//! pass (MODEL.md §3–6): inputs → attached flow (eqs. 14–18) → separation (eqs. 19–25) →
+//! pass (docs/model.md §3–6): inputs → attached flow (eqs. 14–18) → separation (eqs. 19–25) →
 //! vortex (eqs. 30–34) → totals [D6] → structure (eqs. 1–2).
 //!
 //! This is the hot path. It is written once and used by both switching formulations:
@@ -45,7 +45,7 @@ pub struct Loads {
 pub enum ModeSource<'a> {
     /// Frozen mode and its cached schedule (event-located formulation).
     Frozen(&'a Mode, &'a Schedule),
-    /// Decided from the state at this evaluation (plain formulation, MODEL.md §7).
+    /// Decided from the state at this evaluation (plain formulation, docs/model.md §7).
     FromState,
 }
 
@@ -144,7 +144,7 @@ pub fn evaluate(p: &Params, motion: &Motion, s: f64, y: &[f64; 16], tau_v: f64, 
     let c_m_q = c.cmq * y[6]; // [D4]
     let dx9 = (fr.c_n_c + c_n_i - y[8]) * c.inv_t_p;
 
-    // Discrete state: frozen, or read from the state (MODEL.md §7).
+    // Discrete state: frozen, or read from the state (docs/model.md §7).
     let (sched, window, feed_sides) = match src {
         ModeSource::Frozen(m, sch) => (*sch, m.window, Some(m.feed())),
         ModeSource::FromState => {
@@ -199,7 +199,7 @@ pub fn evaluate(p: &Params, motion: &Motion, s: f64, y: &[f64; 16], tau_v: f64, 
             dy[15] = xa;
         }
         None => {
-            // Structure, MODEL.md §6: (C_L cos α + C_D sin α) of eq. 2 is C_N.
+            // Structure, docs/model.md §6: (C_L cos α + C_D sin α) of eq. 2 is C_N.
             let r1 = c.lift_factor * c_l + c.plunge_damp * k.xi_dot + c.plunge_stiff * k.xi;
             let r2 = c.normal_factor * c_n + c.moment_factor * c_m + c.pitch_damp * k.alpha_dot + c.pitch_stiff * k.alpha;
             dy[15] = c.minv[0][0] * r1 + c.minv[0][1] * r2;

@@ -1,4 +1,4 @@
-//! The Leishman–Beddoes-loaded typical aerofoil section, exactly as MODEL.md states it.
+//! The Leishman–Beddoes-loaded typical aerofoil section, exactly as docs/model.md states it.
 //!
 //! - [`table1`], [`params`]: constants (§2, [D2], [D3], [D4], [D10]).
 //! - [`kinematics`]: α, ξ (free or prescribed) and the LB inputs α̂, q (§3).

@@ -2,13 +2,13 @@
 //! right-hand side assumes, the vortex-clock window, and the schedule of §5 that turns
 //! them into T_f, T_v, α1 and the vortex-feed gate.
 //!
-//! One [`Mode`] serves both formulations (MODEL.md §7): with events it is frozen over a
+//! One [`Mode`] serves both formulations (docs/model.md §7): with events it is frozen over a
 //! step and changed only at located crossings; without events [`Mode::from_state`] is
 //! recomputed at every RHS evaluation.
 
 use super::params::{Params, lb};
 
-/// The guard surfaces of MODEL.md §7, in monitor order. The first six record a side in
+/// The guard surfaces of docs/model.md §7, in monitor order. The first six record a side in
 /// the mode; `Clock` is the τ_v window; the kinks (optional) only cut steps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
@@ -72,7 +72,7 @@ impl Guard {
     }
 }
 
-/// Where the vortex clock τ_v stands (MODEL.md §5 columns, [D8], [D11]).
+/// Where the vortex clock τ_v stands (docs/model.md §5 columns, [D8], [D11]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Window {
     /// No vortex shed yet: τ_v = +∞; the "τ_v > 2T_vl" column applies [D11].
@@ -129,7 +129,7 @@ pub struct Mode {
     pub window: Window,
 }
 
-/// T_f, T_v and α1 as the schedule gives them, plus the gates (MODEL.md §5 table).
+/// T_f, T_v and α1 as the schedule gives them, plus the gates (docs/model.md §5 table).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Schedule {
     pub inv_t_f: f64,
@@ -183,7 +183,7 @@ impl Mode {
         self.side(Guard::Alpha) == self.side(Guard::CvDot) && self.window.vortex_on_chord()
     }
 
-    /// The schedule of MODEL.md §5 (eqs. 26–29, 34).
+    /// The schedule of docs/model.md §5 (eqs. 26–29, 34).
     #[inline]
     pub fn schedule(&self, p: &Params) -> Schedule {
         schedule(p, self.vortex_phase(), self.aa_nonneg(), self.window, self.side(Guard::X10))
@@ -208,7 +208,7 @@ impl Mode {
     }
 }
 
-/// The schedule table of MODEL.md §5 as a pure function of the discrete state.
+/// The schedule table of docs/model.md §5 as a pure function of the discrete state.
 #[inline]
 pub fn schedule(p: &Params, vortex: bool, aa_nonneg: bool, window: Window, x10_high: bool) -> Schedule {
     let t = &p.table;

@@ -8,7 +8,7 @@
 use super::table1::Table1Row;
 use crate::error::ModelError;
 
-/// LB indicial-response constants (MODEL.md §2).
+/// LB indicial-response constants (docs/model.md §2).
 pub mod lb {
     pub const A1: f64 = 0.30;
     pub const A2: f64 = 0.70;
@@ -42,7 +42,7 @@ pub enum ChordForce {
     #[default]
     Printed,
     /// The usual LB convention, suction forward: C_L = C_N cos α + C_C sin α,
-    /// C_D = C_N sin α − C_C cos α. Makes the Hopf subcritical (MODEL.md [D10]).
+    /// C_D = C_N sin α − C_C cos α. Makes the Hopf subcritical ([D10]).
     Forward,
 }
 
@@ -157,7 +157,7 @@ pub(crate) struct Coefficients {
     /// ±1: sign of C_C in C_L [D10].
     pub chord_sign: f64,
     pub pi_over_t_vl: f64,
-    /// Structure (MODEL.md §6): inverse mass matrix and the right-hand side factors.
+    /// Structure (docs/model.md §6): inverse mass matrix and the right-hand side factors.
     pub minv: [[f64; 2]; 2],
     pub lift_factor: f64,
     pub plunge_damp: f64,
@@ -172,6 +172,9 @@ pub(crate) struct Coefficients {
 fn finite(name: &'static str, value: f64) -> Result<f64, ModelError> {
     if value.is_finite() { Ok(value) } else { Err(ModelError::NonFinite { name, value }) }
 }
+
+/// The largest κ accepted (see [`Params::at_mach`]).
+pub const MAX_KAPPA: f64 = 1000.0;
 
 fn positive(name: &'static str, value: f64) -> Result<f64, ModelError> {
     finite(name, value)?;
@@ -192,6 +195,15 @@ impl Params {
         let table = Table1Row::at_mach(mach)?;
         let st = &options.structure;
         let kappa = positive("kappa", options.airspeed.kappa())?;
+        // U* = κ M is the reduced speed (a few units here): κ past 1000 is no aerofoil in
+        // air, and U* that large overflows the structure's forcing into NaN.
+        if kappa > MAX_KAPPA {
+            return Err(ModelError::OutOfDomain {
+                name: "kappa",
+                value: kappa,
+                requirement: "<= 1000 (U* = kappa M, the reduced speed)",
+            });
+        }
         if let Airspeed::Dimensional { sound_speed, semichord, omega_alpha } = options.airspeed {
             positive("sound_speed", sound_speed)?;
             positive("semichord", semichord)?;
@@ -305,6 +317,8 @@ mod tests {
         assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("kappa"));
         let o = ModelOptions::default().with_kappa(-1.0);
         assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("kappa"));
+        let o = ModelOptions::default().with_kappa(1e300);
+        assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("<= 1000"));
         let mut o = ModelOptions::default();
         o.structure.mu = 0.0;
         assert!(Params::at_mach(0.31, &o).unwrap_err().to_string().contains("mu"));

@@ -1,6 +1,6 @@
 //! The aeroelastic system as the integrator sees it: [`Aeroelastic`] implements
 //! [`System`] (the RHS of [`super::loads::evaluate`]) and [`Hybrid`] (the guards of
-//! MODEL.md §7 and the switching rules of [D11]).
+//! docs/model.md §7 and the switching rules of [D11]).
 //!
 //! The vortex clock is kept as the shedding instant `s_shed` rather than as a 17th state:
 //! τ_v = s − s_shed is then exact, τ_v = +∞ before the first shedding falls out of
@@ -13,7 +13,7 @@ use super::mode::{Guard, Mode, Schedule, Window, alpha1};
 use super::params::Params;
 use crate::ode::{Crossing, Direction, Hybrid, System};
 
-/// The two switching formulations of MODEL.md §7.
+/// The two switching formulations of docs/model.md §7.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Switching {
     /// Frozen mode within a step; crossings located on the dense output (default).
@@ -29,7 +29,7 @@ pub struct Aeroelastic {
     pub params: Params,
     pub motion: Motion,
     pub switching: Switching,
-    /// Also locate the kinks x10 = x12, |α_f| = α1, α_f = 0 (optional, MODEL.md §7).
+    /// Also locate the kinks x10 = x12, |α_f| = α1, α_f = 0 (optional, docs/model.md §7).
     pub locate_kinks: bool,
     mode: Mode,
     sched: Schedule,
@@ -301,7 +301,7 @@ impl Hybrid<16> for Aeroelastic {
     }
 
     /// Plain formulation: the vortex clock is reset at the end of the accepted step in
-    /// which |x9| rose through C_N1, and the FSAL stage is then refreshed (MODEL.md §7).
+    /// which |x9| rose through C_N1, and the FSAL stage is then refreshed (docs/model.md §7).
     fn after_step(&mut self, _s_prev: f64, y_prev: &[f64; 16], s: f64, y: &[f64; 16]) -> bool {
         if self.switching != Switching::FromState {
             return false;

@@ -1,5 +1,5 @@
 //! Table 1 of the paper (NACA0012 Leishman–Beddoes constants against Mach number) and
-//! its linear interpolation, MODEL.md §2 [D2].
+//! its linear interpolation, docs/model.md §2 [D2].
 //!
 //! The table is data, kept verbatim; [`Table1Row::at_mach`] is the only way to read it.
 

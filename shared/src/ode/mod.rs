@@ -2,7 +2,7 @@
 //! over a [`System`]; with the event monitor of [`crate::events`] it integrates hybrid
 //! (piecewise) systems.
 //!
-//! Layout follows Hairer's DOPRI5 (see STYLE.md): [`options`] validates once,
+//! Layout follows Hairer's DOPRI5 (see docs/conventions.md): [`options`] validates once,
 //! [`tableau`] holds the constants, [`controller`] is the step-size rule, [`dense`] the
 //! continuous extension of one step, [`driver`] the loop. The module knows nothing of
 //! aerodynamics, output formats or networks.

@@ -20,6 +20,10 @@ pub struct Options<const N: usize> {
     pub event_samples: usize,
 }
 
+/// The most guard samples per step: past a few the monitor only costs (3 is the default,
+/// and a root pair closer than a 64th of a step is below what any tolerance resolves).
+pub const MAX_EVENT_SAMPLES: usize = 64;
+
 /// A rejected option.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("integrator option {name} = {value} is invalid: {why}")]
@@ -75,8 +79,8 @@ impl<const N: usize> Options<N> {
         {
             return bad("h_initial", h, "must be finite and > 0");
         }
-        if self.event_samples == 0 {
-            return bad("event_samples", 0.0, "must be >= 1");
+        if !(1..=MAX_EVENT_SAMPLES).contains(&self.event_samples) {
+            return bad("event_samples", self.event_samples as f64, "must be between 1 and 64");
         }
         Ok(())
     }

@@ -23,7 +23,7 @@ pub enum Direction {
 impl Direction {
     /// Does the guard change from `a` to `b` in this direction? Strict on the side it
     /// leaves: a guard sitting exactly at zero at the start of an interval does not count
-    /// as leaving it, so a restart on a surface does not fire again (MODEL.md [D11]).
+    /// as leaving it, so a restart on a surface does not fire again ([D11]).
     #[inline]
     pub fn crossed(self, a: f64, b: f64) -> bool {
         match self {

@@ -57,6 +57,18 @@ impl<'a> Ctx<'a> {
         Table1Row::at_mach(m).map(|_| m).map_err(|e| self.err(path, index, e.to_string()))
     }
 
+    /// Refuses a Mach number given twice: the tables of every sweep kind are keyed by
+    /// Mach (and basin sets merge), so a repeat (or a range finer than the 12 decimals
+    /// values are rounded to) is a mistake.
+    pub(super) fn distinct_mach(&self, path: &[&str], list: &[f64]) -> Result<(), SpecError> {
+        let mut sorted = list.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        match sorted.windows(2).find(|w| w[0] == w[1]) {
+            Some(w) => Err(self.err(path, None, format!("Mach number {} appears twice (after rounding to 12 decimals)", w[0]))),
+            None => Ok(()),
+        }
+    }
+
     pub(super) fn range(&self, path: &[&str], from: f64, to: f64, points: usize) -> Result<Vec<f64>, SpecError> {
         let from = self.finite(&[path, &["from"]].concat(), from)?;
         let to = self.finite(&[path, &["to"]].concat(), to)?;
@@ -71,6 +83,9 @@ impl<'a> Ctx<'a> {
         }
         if points > 1 && !(to > from) {
             return Err(self.err(path, None, format!("to ({to}) must be greater than from ({from})")));
+        }
+        if !(to - from).is_finite() {
+            return Err(self.err(path, None, format!("the range from {from} to {to} is wider than a number can hold")));
         }
         // Rounded to 12 decimals so that `mach = 0.3208` in a query finds the grid value.
         let at = |i: usize| if points == 1 { from } else { from + (to - from) * i as f64 / (points - 1) as f64 };
@@ -153,8 +168,8 @@ pub(super) fn settings(cx: &Ctx, k: &IntegratorKeys, at: &[&str]) -> Result<Sett
 /// `[run]`; `events`: the events table is written (its rows are kept too).
 pub(super) fn run_config(cx: &Ctx, k: &RunKeys, events: bool) -> Result<RunConfig, SpecError> {
     let transient = k.transient.unwrap_or(2000.0);
-    if !(transient.is_finite() && transient >= 0.0) {
-        return Err(cx.err(&["run", "transient"], None, format!("must be finite and >= 0 (got {transient})")));
+    if let Some(why) = limits::transient_problem(transient) {
+        return Err(cx.err(&["run", "transient"], None, why));
     }
     let record = cx.positive(&["run", "record"], k.record.unwrap_or(1000.0))?;
     if let Some(why) = limits::record_problem(record, events) {
@@ -369,9 +384,11 @@ pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecErr
             ));
         }
     };
+    let key = if b.mach.is_some() { "mach" } else { "mach_values" };
     for m in &mach {
-        cx.mach(&["bifurcation", if b.mach.is_some() { "mach" } else { "mach_values" }], None, *m)?;
+        cx.mach(&["bifurcation", key], None, *m)?;
     }
+    cx.distinct_mach(&["bifurcation", key], &mach)?;
     let seeds = match &b.seeds {
         None => vec![Seed { alpha0: 0.05, ..REST }],
         Some(v) if v.is_empty() => return Err(cx.err(&["bifurcation", "seeds"], None, "the list is empty")),
@@ -435,8 +452,8 @@ pub(super) fn list(
         }
         settings.options().validate().map_err(|e| cx.err(&at(e.name), Some(i), e.to_string()))?;
         let transient = r.transient.unwrap_or(run.transient);
-        if !(transient.is_finite() && transient >= 0.0) {
-            return Err(cx.err(&at("transient"), Some(i), format!("must be finite and >= 0 (got {transient})")));
+        if let Some(why) = limits::transient_problem(transient) {
+            return Err(cx.err(&at("transient"), Some(i), why));
         }
         let record = r.record.unwrap_or(run.record);
         if !(record.is_finite() && record > 0.0) {

@@ -3,7 +3,7 @@
 //! ([`Component`]), and the base state the points are set on. Each failure is a
 //! [`SpecError`] at its key (`basins.base.x10`, `samples.ranges.x13`, `run.aero`).
 //!
-//! A base is `"rest"` (MODEL.md §9), `"steady"` (the fixed point of the coupled system at
+//! A base is `"rest"` (docs/model.md §9), `"steady"` (the fixed point of the coupled system at
 //! each Mach number of the sweep, as `analysis::stability::equilibrium` finds it), the
 //! final state of a run of another sweep's output (read by the caller's
 //! [`BaseResolver`]: the library reads no tables), or explicit values (unlisted states at
@@ -102,14 +102,8 @@ fn mach_list(cx: &Ctx, table: &'static str, mach: &Option<MachKeys>, values: &Op
     for m in &list {
         cx.mach(&[table, key], None, *m)?;
     }
-    // One grid or sample set per Mach value: the tables, measures and figures of a basin
-    // sweep are keyed by Mach, so a repeated value (or a range finer than the 12 decimals
-    // values are rounded to) would merge two sets into one.
-    let mut sorted = list.clone();
-    sorted.sort_by(f64::total_cmp);
-    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
-        return Err(cx.err(&[table, key], None, format!("Mach number {} appears twice (after rounding to 12 decimals)", w[0])));
-    }
+    // One grid or sample set per Mach value.
+    cx.distinct_mach(&[table, key], &list)?;
     Ok(list)
 }
 
@@ -118,6 +112,17 @@ fn number(cx: &Ctx, path: &[&str], v: &Value) -> Result<f64, SpecError> {
         Value::Float(f) => Ok(*f),
         Value::Integer(i) => Ok(*i as f64),
         other => Err(cx.err(path, None, format!("must be a number (got {})", other.type_str()))),
+    }
+}
+
+/// A TOML value as the user wrote it (an integer as `-1`, not `Integer(-1)`).
+fn shown(v: &Value) -> String {
+    match v {
+        Value::Integer(i) => i.to_string(),
+        Value::Float(f) => f.to_string(),
+        Value::Boolean(b) => b.to_string(),
+        Value::String(s) => format!("{s:?}"),
+        other => format!("a {}", other.type_str()),
     }
 }
 
@@ -168,7 +173,7 @@ fn base(
         let run = match (t.get("run_id"), t.get("label")) {
             (Some(Value::Integer(i)), None) if *i >= 0 => RunKey::Id(*i as u64),
             (Some(v), None) => {
-                return Err(cx.err(&key("run_id"), None, format!("must be a run id, an integer >= 0 (got {v:?})")));
+                return Err(cx.err(&key("run_id"), None, format!("must be a run id, an integer >= 0 (got {})", shown(v))));
             }
             (None, Some(l)) => RunKey::Label(text(cx, &key("label"), l)?.to_string()),
             _ => return Err(cx.err(&at, None, "a base from another sweep names its run by exactly one of run_id or label")),
@@ -337,6 +342,9 @@ pub(super) fn samples(
         }
         if !(hi > lo) {
             return Err(cx.err(&path, None, format!("hi ({hi}) must be greater than lo ({lo})")));
+        }
+        if !(hi - lo).is_finite() {
+            return Err(cx.err(&path, None, format!("the range [{lo}, {hi}] is wider than a number can hold")));
         }
         ranges.push((c, lo, hi));
     }

@@ -1,9 +1,9 @@
-//! A component of the 16-state vector an initial condition can set (MODEL.md §1 numbering:
+//! A component of the 16-state vector an initial condition can set (docs/model.md §1 numbering:
 //! x1 … x16, x13 = α, x14 = α', x15 = ξ, x16 = ξ'), named as sweep files and tables name
 //! it, and the values that are physically meaningful for it.
 //!
 //! The four initial-condition names that sweep files have always used (`alpha0`,
-//! `alpha_dot0`, `xi0`, `xi_dot0`, MODEL.md §9) are aliases of x13 … x16 and remain their
+//! `alpha_dot0`, `xi0`, `xi_dot0`, docs/model.md §9) are aliases of x13 … x16 and remain their
 //! names in the tables, so a basin grid over `alpha0` and one over `x13` are the same sweep
 //! (same plan, same columns). "The four initial rates" of the issue are read as these four
 //! initial values; the two rates among them, α'0 and ξ'0, are the states x14 and x16. The
@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct Component(u8);
 
-/// The structural initial values of MODEL.md §9, aliases of x13 … x16.
+/// The structural initial values of docs/model.md §9, aliases of x13 … x16.
 const ALIASES: [&str; 4] = ["alpha0", "alpha_dot0", "xi0", "xi_dot0"];
 
 impl Component {
@@ -35,7 +35,7 @@ impl Component {
         self.0 as usize
     }
 
-    /// A structural state (x13 … x16): one of the four values a seed gives (MODEL.md §9).
+    /// A structural state (x13 … x16): one of the four values a seed gives (docs/model.md §9).
     pub fn is_structural(self) -> bool {
         self.0 >= 12
     }
@@ -59,7 +59,7 @@ impl Component {
         format!("x{}", self.0 + 1)
     }
 
-    /// The column holding the initial value of this component: the MODEL.md §9 names for
+    /// The column holding the initial value of this component: the docs/model.md §9 names for
     /// x13 … x16 (`alpha0`, …, as the tables have always had), `x1_0` … `x12_0` for the
     /// aerodynamic states (the final state has the columns `x1` … `x16`).
     pub fn column(self) -> String {
@@ -72,7 +72,7 @@ impl Component {
     }
 
     /// Why `v` is no initial value of this component, if it is not one: not finite, or a
-    /// separation point x10 = f' or x12 = f'' outside [0, 1] (MODEL.md §5: f is a chord
+    /// separation point x10 = f' or x12 = f'' outside [0, 1] (docs/model.md §5: f is a chord
     /// fraction, and √x10, √x̂ enter the loads).
     pub fn value_problem(self, v: f64) -> Option<String> {
         if !v.is_finite() {
@@ -82,7 +82,28 @@ impl Component {
             let what = if self.0 == 9 { "x10 = f'" } else { "x12 = f''" };
             return Some(format!("{what} is a separation point, a chord fraction in [0, 1] (got {v})"));
         }
+        let (bound, what) = self.bound();
+        if v.abs() > bound {
+            return Some(format!("|{}| must be <= {bound} ({what}; got {v:?})", self.state_name()));
+        }
         None
+    }
+
+    /// The largest magnitude an initial value of this state may have, and why: far past
+    /// anything the section does, so that a start is never refused for being unusual, only
+    /// for being absurd (a run from |α| = 1e300 fails with "step size too small", which
+    /// names no cause). x1 … x9 and x11 are lift and lag states in units of the normal
+    /// force coefficient (|C_N| < 3 on this aerofoil); α is an angle; α' and ξ' are rates
+    /// per unit s (a cycle lasts about 26 s); ξ is the plunge in semichords.
+    pub fn bound(self) -> (f64, &'static str) {
+        match self.0 {
+            9 | 11 => (1.0, "a chord fraction"),
+            12 => (std::f64::consts::PI, "a pitch angle in radians"),
+            13 => (10.0, "a pitch rate in radians per unit s"),
+            14 => (100.0, "a plunge in semichords"),
+            15 => (10.0, "a plunge rate in semichords per unit s"),
+            _ => (100.0, "an aerodynamic state in units of the normal force coefficient"),
+        }
     }
 }
 
@@ -117,5 +138,7 @@ mod tests {
         assert_eq!(x12.value_problem(1.0), None);
         assert_eq!(x9.value_problem(-3.0), None, "x9 = C'_N may be any finite value");
         assert!(Component::ALPHA.value_problem(f64::NAN).is_some());
+        assert!(Component::x(2).unwrap().value_problem(1e300).unwrap().contains("|x2| must be <= 100"));
+        assert!(Component::ALPHA.value_problem(4.0).is_some() && Component::ALPHA.value_problem(-3.0).is_none());
     }
 }

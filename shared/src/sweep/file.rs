@@ -36,7 +36,7 @@ pub struct SweepFile {
     pub list: Option<ListKeys>,
 }
 
-/// `[model]`: overrides of MODEL.md defaults.
+/// `[model]`: overrides of the model's defaults (docs/model.md).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelKeys {
@@ -93,6 +93,7 @@ pub struct OutputKeys {
 /// A Poincaré section: component `x1`..`x16`, level, direction up/down.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { component = \"x14\", level = 0.0, direction = \"down\" }")]
 pub struct SectionKeys {
     pub component: String,
     pub level: Option<f64>,
@@ -133,6 +134,7 @@ pub struct BifurcationKeys {
 /// `{ from = .., to = .., points = .. }`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { from = 0.315, to = 0.325, points = 21 }")]
 pub struct RangeKeys {
     pub from: f64,
     pub to: f64,
@@ -142,6 +144,7 @@ pub struct RangeKeys {
 /// An initial condition (α0, α'0, ξ0, ξ'0).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { alpha0 = 0.1, xi0 = 0.0 }")]
 pub struct SeedKeys {
     pub alpha0: Option<f64>,
     pub alpha_dot0: Option<f64>,
@@ -239,6 +242,7 @@ impl<'de> Deserialize<'de> for BaseKeys {
 /// One grid axis: a state (`x1` … `x16` or an alias) and its range.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { component = \"x13\", from = 0.0, to = 0.4, points = 30 }")]
 pub struct AxisKeys {
     pub component: Option<String>,
     pub from: f64,
@@ -249,6 +253,7 @@ pub struct AxisKeys {
 /// One `[[runs]]` entry.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { mach = 0.325, alpha0 = 0.3, xi0 = 0.1 }")]
 pub struct ListRunKeys {
     pub label: Option<String>,
     pub mach: f64,

@@ -33,6 +33,63 @@ pub const MAX_SAMPLES_PER_RUN: f64 = 1e6;
 /// (each sample is copied into the table and its Arrow and Parquet buffers: ~0.6 GB).
 pub const MAX_TRAJECTORY_SAMPLES: f64 = 1e6;
 
+/// The longest transient a run may integrate, in s: it keeps nothing, so the bound is
+/// one of time, not memory (10^7 s is about 4·10^7 steps at rtol 1e-8, half a minute of
+/// one core per run; the shipped sweeps use 2000).
+pub const MAX_TRANSIENT: f64 = 1e7;
+
+/// Threads per core a process may run: tasks are CPU-bound, so past one per core threads
+/// only share the cores (and thousands of them spend the sweep switching).
+pub const THREADS_PER_CORE: usize = 8;
+
+/// The thread count of `--threads` (`flag`): all cores by default, at most
+/// [`THREADS_PER_CORE`] per core. The one place both binaries decide it.
+pub fn thread_count(requested: Option<usize>, flag: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let max = THREADS_PER_CORE * cores;
+    match requested {
+        None => Ok(cores),
+        Some(n) if (1..=max).contains(&n) => Ok(n),
+        Some(n) => {
+            Err(format!("{flag} must be between 1 and {max} ({THREADS_PER_CORE} per core on this machine's {cores}; got {n})"))
+        }
+    }
+}
+
+/// Why `transient` is refused, if it is.
+pub fn transient_problem(transient: f64) -> Option<String> {
+    (!(transient.is_finite() && (0.0..=MAX_TRANSIENT).contains(&transient)))
+        .then(|| format!("must be between 0 and {MAX_TRANSIENT:e} s (got {transient})"))
+}
+
+/// The most rows one `simulate` keeps (steps, events and uniform samples; each row about
+/// 200 bytes, copied once more into the Parquet writer): about 1 GB at the peak.
+pub const MAX_SIMULATE_ROWS: f64 = 2e6;
+
+/// Accepted steps per unit s at relative tolerance `rtol`, an upper bound for `simulate`:
+/// a fifth-order method's step grows as rtol^(-1/5), 0.15·rtol^(-1/5) bounds what was
+/// measured (4 at 1e-8, 78 at 1e-15), and at loose tolerances the x6 pole's stability
+/// limit (h ≈ 0.3) still asks for about 3.3 per s, so never fewer than 8; never fewer
+/// than `1/h_max` either.
+pub fn steps_per_s_at(rtol: f64, h_max: f64) -> f64 {
+    (0.15 * rtol.powf(-0.2)).max(8.0).max(1.0 / h_max)
+}
+
+/// Why a `simulate` of `span` s keeps too much, if it does: its steps (and events, one
+/// per step at most) and its samples every `sample_every`.
+pub fn simulate_problem(span: f64, rtol: f64, h_max: f64, sample_every: Option<f64>) -> Option<String> {
+    let steps = span * steps_per_s_at(rtol, h_max) * 2.0;
+    let samples = sample_every.map_or(0.0, |ds| span / ds);
+    let rows = steps + samples;
+    (rows > MAX_SIMULATE_ROWS).then(|| {
+        format!(
+            "--span {span} would keep about {rows:.3e} rows in memory (at most {MAX_SIMULATE_ROWS:.0}: at rtol {rtol:e} the span              can be up to {:.0}{}); shorten the span, or run it as a sweep, which keeps only section points",
+            MAX_SIMULATE_ROWS / (steps_per_s_at(rtol, h_max) * 2.0 + sample_every.map_or(0.0, |ds| 1.0 / ds)),
+            if sample_every.is_some() { " with these samples" } else { "" }
+        )
+    })
+}
+
 /// Samples a run keeps per unit s of record: section points, α maxima and minima, and
 /// events if the events table is written.
 pub fn samples_per_s(events: bool) -> f64 {
@@ -65,6 +122,11 @@ mod tests {
     fn shipped_records_fit_and_huge_ones_do_not() {
         assert_eq!(record_problem(3000.0, true), None);
         assert!(record_problem(1e15, false).is_some());
+        assert_eq!(simulate_problem(2000.0, 1e-8, f64::INFINITY, Some(1.0)), None);
+        assert_eq!(simulate_problem(30_000.0, 1e-8, f64::INFINITY, None), None);
+        assert!(simulate_problem(1e12, 1e-8, f64::INFINITY, None).is_some());
+        assert!(simulate_problem(100.0, 1e-8, f64::INFINITY, Some(1e-300)).is_some());
+        assert!(steps_per_s_at(1e-8, f64::INFINITY) >= 4.0 && steps_per_s_at(1e-15, f64::INFINITY) >= 78.0);
         assert!(steps_per_s(f64::INFINITY) == STEPS_PER_S && steps_per_s(1e-3) == 1000.0);
         const { assert!(MAX_RUNS * PLAN_BYTES_PER_RUN < 1 << 29, "a full plan stays well under 1 GB") };
         const { assert!(MAX_RUNS >= 1000 * 1000, "a 1000 x 1000 basin grid is accepted") };

@@ -1,5 +1,5 @@
 //! A checked sweep: [`SweepSpec::parse`] reads the TOML ([`super::file`]), fills the
-//! defaults of MODEL.md and of the integrator, and checks every value ([`super::check`]).
+//! defaults of docs/model.md and of the integrator, and checks every value ([`super::check`]).
 //! A bad file is one [`SpecError`] naming the file, the line and the key (located by the
 //! parser's spans, [`super::locate`]); nothing downstream sees it.
 

@@ -1,5 +1,5 @@
 //! Where a run of a sweep starts: from a seed (α0, α'0, ξ0, ξ'0 with the aerodynamic states
-//! as `[run] aero` says, MODEL.md §9 [D9]), from the previous run's final state
+//! as `[run] aero` says, docs/model.md §9 [D9]), from the previous run's final state
 //! (continuation), or from a point of the 16-dimensional state space: a base state
 //! ([`StartBase`]: at rest, the fixed point, another run's final state, explicit values)
 //! with some components set, on a basin grid (two axes) or drawn from a quasi-random
@@ -38,7 +38,7 @@ pub struct StartBase {
     pub aero: Option<AeroStart>,
 }
 
-/// The rest state of MODEL.md §9: x1 … x9 = 0, x11 = 0, x10 = x12 = 1 (attached flow).
+/// The rest state of docs/model.md §9: x1 … x9 = 0, x11 = 0, x10 = x12 = 1 (attached flow).
 pub fn rest_state() -> [f64; 16] {
     let mut y = [0.0; 16];
     y[9] = 1.0;
