@@ -27,9 +27,9 @@ fn worker_bin() -> PathBuf {
     let p = Path::new(env!("CARGO_BIN_EXE_lbsweep")).with_file_name("lbsweep-worker");
     assert!(p.exists(), "{} is not built: run the workspace's tests (cargo test --release --workspace)", p.display());
     // A worker binary left from other sources would be refused (rightly): say so up front.
-    let o = Command::new(&p).arg("--model-fingerprint").output().unwrap();
+    let o = Command::new(&p).arg("--build-fingerprint").output().unwrap();
     let theirs = String::from_utf8_lossy(&o.stdout).trim().to_string();
-    let ours = format!("{:016x}", lbsweep::protocol::model_fingerprint());
+    let ours = format!("{:016x}", lbsweep::protocol::build_fingerprint());
     assert_eq!(theirs, ours, "{} is stale: build it with the workspace (cargo test --release --workspace)", p.display());
     p
 }
@@ -244,7 +244,7 @@ fn wrong_credentials_other_code_and_other_protocols_are_refused() {
     assert!(journal_records(&out).is_empty() || !out.join("journal").exists(), "no task went to a refused worker");
     // Other code, another protocol version: refused at the first lease, both sides say so.
     let cred = ["--zenoh-config", good.to_str().unwrap()];
-    let mut code = worker(&d, "code", &ep, &[&cred[..], &["--fake-model-fingerprint", "deadbeef"]].concat());
+    let mut code = worker(&d, "code", &ep, &[&cred[..], &["--fake-build-fingerprint", "deadbeef"]].concat());
     expect_exit(&mut code, &d, "code", 2, 60);
     assert!(text(&d, "code.err").contains("different code"), "{}", text(&d, "code.err"));
     let mut proto = worker(&d, "proto", &ep, &[&cred[..], &["--fake-protocol-version", "99"]].concat());
@@ -349,7 +349,7 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     let good = lbsweep::record::encode(
         lbsweep::record::RecordKind::TaskResult,
         plan.fingerprint_u64(),
-        lbsweep::protocol::model_fingerprint(),
+        lbsweep::protocol::build_fingerprint(),
         &lbsweep::sweep::execute(&plan.tasks[0]),
     )
     .unwrap();
@@ -359,7 +359,7 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     let mid = flipped.len() / 2;
     flipped[mid] ^= 1;
     let other_plan =
-        lbsweep::record::encode(lbsweep::record::RecordKind::TaskResult, 7, lbsweep::protocol::model_fingerprint(), &1u8)
+        lbsweep::record::encode(lbsweep::record::RecordKind::TaskResult, 7, lbsweep::protocol::build_fingerprint(), &1u8)
             .unwrap();
     let payloads: Vec<(&str, Vec<u8>)> = vec![
         ("result", b"GET / HTTP/1.1\r\n\r\n".to_vec()),
@@ -433,4 +433,27 @@ fn a_worker_for_another_sweep_and_a_busy_port_are_named() {
     assert!(!second.exists(), "the refused coordinator left {} behind", second.display());
     expect_exit(&mut w, &d, "w", 2, 60);
     assert!(text(&d, "w.err").contains("serves sweep \"tiny\", not \"other\""), "{}", text(&d, "w.err"));
+}
+
+/// A worker whose arithmetic differs (its exp moved by one ulp, as another maths library
+/// would) is refused at its first lease, on both sides, and the sweep finishes on a worker
+/// that computes as this host does, with the tables of local mode.
+#[test]
+fn a_worker_with_other_arithmetic_is_refused_and_the_tables_are_unchanged() {
+    let d = tmp("dist-canary");
+    let f = file(&d, "tiny.toml", TINY);
+    let local = run_local(&d, &f, "local");
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("out");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &[]);
+    let mut odd = worker(&d, "odd", &ep, &["--perturb-exp"]);
+    expect_exit(&mut odd, &d, "odd", 2, 60);
+    assert!(text(&d, "odd.err").contains("different floating-point results"), "{}", text(&d, "odd.err"));
+    assert!(journal_records(&out).is_empty() || !out.join("journal").exists(), "no task went to it");
+    let mut good = worker(&d, "good", &ep, &[]);
+    expect_exit(&mut s, &d, "serve", 0, 120);
+    expect_exit(&mut good, &d, "good", 0, 30);
+    same_tables(&local, &out);
+    assert!(text(&d, "serve.err").contains("different floating-point results"), "{}", text(&d, "serve.err"));
+    assert!(text(&d, "serve.out").contains("refused 1 workers whose floating-point results differ"), "{}", text(&d, "serve.out"));
 }

@@ -1,5 +1,5 @@
-//! The one place where lbsweep values become bytes and back (journal files now, network
-//! messages later): bincode 2.0.1 with its standard configuration and a decode size
+//! The one place where lbsweep values become bytes and back (journal records and network
+//! messages alike): bincode 2.0.1 with its standard configuration and a decode size
 //! limit, so a corrupt or hostile payload is an error, never a huge allocation or a panic.
 //!
 //! bincode is pinned at 2.0.1 (3.0.0 is a tombstone release, RUSTSEC-2025-0141); keeping
@@ -51,14 +51,9 @@ pub fn fingerprint(bytes: &[u8]) -> String {
     h.hex()
 }
 
-/// [`fingerprint`] of `value`'s encoding followed by `suffix`, hashed while it is
-/// encoded: the same string, without holding the bytes (a plan of a million runs encodes
-/// to about 100 MB, and a growing buffer briefly needs twice that).
-pub fn fingerprint_encoded<T: Serialize>(value: &T, suffix: &[u8]) -> Result<String, CodecError> {
-    Ok(format!("{:016x}", hash_encoded(value, suffix)?))
-}
-
-/// [`fingerprint_encoded`] as a number.
+/// The FNV-1a hash of `value`'s encoding followed by `suffix`, hashed as it is encoded:
+/// the same number as hashing the bytes, without holding them (a plan of a million runs
+/// encodes to about 100 MB, and a growing buffer briefly needs twice that).
 pub fn hash_encoded<T: Serialize>(value: &T, suffix: &[u8]) -> Result<u64, CodecError> {
     let mut h = Fnv::default();
     bincode::serde::encode_into_std_write(value, &mut h, config()).map_err(|e| CodecError::Encode(e.to_string()))?;
@@ -128,7 +123,7 @@ mod tests {
     fn streamed_fingerprint_equals_the_fingerprint_of_the_bytes() {
         let v: (u64, Vec<f64>, String) = (7, vec![1.5, -2.0], "x".into());
         let whole = [encode(&v).unwrap().as_slice(), b"0.1.0"].concat();
-        assert_eq!(fingerprint_encoded(&v, b"0.1.0").unwrap(), fingerprint(&whole));
+        assert_eq!(format!("{:016x}", hash_encoded(&v, b"0.1.0").unwrap()), fingerprint(&whole));
         assert_eq!(fingerprint(b""), "cbf29ce484222325");
     }
 }

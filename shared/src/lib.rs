@@ -4,20 +4,24 @@
 //! analysis built on them.
 //!
 //! Data flows one way: [`model`] (pure functions of parameters and state) →
-//! [`ode`] + [`events`] (know nothing of aerodynamics) → [`run`] (one trajectory) →
+//! [`ode`] (with its event location; knows nothing of aerodynamics) → [`run`] (one trajectory) →
 //! [`analysis`] (sections, classification, attractor ids, Lyapunov, stability) →
 //! [`sweep`] (sweep file → plan → pure tasks → results). [`codec`] is the one place where
-//! values become bytes, [`record`] the one framing of those bytes (journal records and
+//! values become bytes, [`math`] the one home of the elementary functions (pure Rust: the
+//! same bits on every host), [`record`] the one framing of those bytes (journal records and
 //! network messages alike), [`protocol`] the coordinator ⇄ worker messages, and `net`
-//! (feature `net`) the Zenoh session both binaries open.
+//! (feature `net`) the Zenoh session both binaries open, `cli` the command-line pieces
+//! they share.
 
 // `!(x > 0.0)` is written on purpose throughout: it is true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
+#[cfg(feature = "net")]
+pub mod cli;
 pub mod codec;
 pub mod error;
-pub mod events;
+pub mod math;
 pub mod model;
 #[cfg(feature = "net")]
 pub mod net;

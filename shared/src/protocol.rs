@@ -1,6 +1,6 @@
 //! The coordinator ⇄ worker protocol: message bodies, key expressions and the identity of
 //! the code. Every message is a [`crate::record`] (header with format version, plan and
-//! model fingerprints, length and CRC-32C), so a message from other code, of another
+//! build fingerprints, length and CRC-32C), so a message from other code, of another
 //! sweep, truncated or damaged is told apart and refused with its reason; no transport
 //! type appears here (the Zenoh session lives in `net`, behind the `net` feature).
 //!
@@ -40,8 +40,14 @@ pub const PROTOCOL_VERSION: u16 = crate::record::FORMAT_VERSION;
 /// Fingerprint of the code that computes results: a hash of the library's source
 /// (build.rs). Two builds agree on it exactly when they integrate and classify the same
 /// way, so results of different builds never mix.
-pub fn model_fingerprint() -> u64 {
+pub fn build_fingerprint() -> u64 {
     u64::from_str_radix(env!("LBSWEEP_SOURCE_HASH"), 16).expect("build.rs writes 16 hex digits")
+}
+
+/// `value` as a record of `kind` for `plan`, computed by this build: the framing of every
+/// journal record and every message the coordinator sends.
+pub fn frame<T: Serialize>(kind: RecordKind, plan: u64, value: &T) -> Result<Vec<u8>, crate::codec::CodecError> {
+    crate::record::encode(kind, plan, build_fingerprint(), value)
 }
 
 /// The prefix of every key.
@@ -82,9 +88,11 @@ pub const WORKER_TOKENS: &str = "lbsweep/workers/*";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LeaseRequest {
     pub worker: String,
-    /// Threads of the worker (for the status).
+    /// Threads of the worker (for the status, and its lease cap).
     pub threads: u32,
     pub host: String,
+    /// The digest of the worker's canary ([`crate::sweep::canary`]): its arithmetic.
+    pub canary: u64,
 }
 
 /// The coordinator's answer to a lease request.
@@ -135,7 +143,7 @@ pub enum Ack {
 /// What a coordinator expects of a worker's message of `kind`: this code, and this plan
 /// once the worker has one (lease requests come before the worker knows the plan).
 pub fn expect_from_worker(kind: RecordKind, plan: Option<u64>) -> Expect {
-    Expect { kind, plan, model: Some(model_fingerprint()) }
+    Expect { kind, plan, model: Some(build_fingerprint()) }
 }
 
 /// What a worker expects of the coordinator's replies: any model (a refusal from other
@@ -157,8 +165,8 @@ mod tests {
     }
 
     #[test]
-    fn the_model_fingerprint_is_the_build_hash() {
-        assert_ne!(model_fingerprint(), 0);
-        assert_eq!(format!("{:016x}", model_fingerprint()), env!("LBSWEEP_SOURCE_HASH"));
+    fn the_build_fingerprint_is_the_source_hash() {
+        assert_ne!(build_fingerprint(), 0);
+        assert_eq!(format!("{:016x}", build_fingerprint()), env!("LBSWEEP_SOURCE_HASH"));
     }
 }

@@ -8,7 +8,7 @@
 //!      4     2  version      FORMAT_VERSION (little-endian, as every field)
 //!      6     2  kind         what the body is (RecordKind)
 //!      8     8  plan         fingerprint of the sweep's plan (0: not bound to a plan yet)
-//!     16     8  model        fingerprint of the code that computes (MODEL_FINGERPRINT)
+//!     16     8  model        fingerprint of the code that computes (protocol::build_fingerprint)
 //!     24     4  length       body bytes
 //!     28     4  checksum     CRC-32C of bytes 0..28 and of the body
 //!     32     …  body

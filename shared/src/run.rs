@@ -56,7 +56,7 @@ pub enum RunError {
 
 /// Where a trajectory starts.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Start {
+pub enum TrajectoryStart {
     /// (α0, α'0, ξ0, ξ'0) with the aero states at rest or steady [D9].
     Condition(InitialCondition),
     /// A full 16-state vector (e.g. the end of a previous run, for continuation); the
@@ -66,25 +66,25 @@ pub enum Start {
 
 /// A trajectory's definition.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Spec {
+pub struct TrajectorySpec {
     pub mach: f64,
     pub model: ModelOptions,
     pub motion: Motion,
-    pub start: Start,
+    pub start: TrajectoryStart,
     /// τ_v at the start (None: no vortex shed yet [D8]).
     pub tau_v0: Option<f64>,
     pub span: f64,
     pub settings: Settings,
 }
 
-impl Spec {
+impl TrajectorySpec {
     /// Free motion from (α0, ξ0) with aero states at rest, default model.
-    pub fn free(mach: f64, alpha0: f64, xi0: f64, span: f64, settings: Settings) -> Spec {
-        Spec {
+    pub fn free(mach: f64, alpha0: f64, xi0: f64, span: f64, settings: Settings) -> TrajectorySpec {
+        TrajectorySpec {
             mach,
             model: ModelOptions::default(),
             motion: Motion::Free,
-            start: Start::Condition(InitialCondition::new(alpha0, xi0)),
+            start: TrajectoryStart::Condition(InitialCondition::new(alpha0, xi0)),
             tau_v0: None,
             span,
             settings,
@@ -95,8 +95,8 @@ impl Spec {
     pub fn build(&self) -> Result<(Aeroelastic, [f64; 16]), RunError> {
         let p = Params::at_mach(self.mach, &self.model)?;
         let y0 = match &self.start {
-            Start::Condition(ic) => ic.state(&p, &self.motion, 0.0)?,
-            Start::State(y) => {
+            TrajectoryStart::Condition(ic) => ic.state(&p, &self.motion, 0.0)?,
+            TrajectoryStart::State(y) => {
                 if let Some(i) = y.iter().position(|v| !v.is_finite()) {
                     return Err(ModelError::NonFiniteState { index: i + 1, value: y[i] }.into());
                 }
@@ -116,7 +116,10 @@ impl Spec {
 
 /// Integrates `spec` over [0, span], reporting to `obs`; returns the end and the system
 /// (in its final mode).
-pub fn trajectory<O: Observer<Aeroelastic, 16>>(spec: &Spec, obs: &mut O) -> Result<(Outcome<16>, Aeroelastic), RunError> {
+pub fn trajectory<O: Observer<Aeroelastic, 16>>(
+    spec: &TrajectorySpec,
+    obs: &mut O,
+) -> Result<(Outcome<16>, Aeroelastic), RunError> {
     let (mut sys, y0) = spec.build()?;
     let out = integrate(&mut sys, 0.0, &y0, spec.span, &spec.settings.options(), obs)?;
     Ok((out, sys))

@@ -6,14 +6,14 @@
 
 use lbsweep::model::{Aeroelastic, Guard, Switching};
 use lbsweep::ode::{Control, Crossing, Observer};
-use lbsweep::run::{Settings, Spec, Start, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, TrajectoryStart, trajectory};
 use lbsweep_tests::{max_diff, settle};
 
 const MACH: f64 = 0.323;
 const SPAN: f64 = 300.0;
 
-fn on_attractor() -> Start {
-    settle(&Spec::free(MACH, 0.05, 0.0, 3000.0, Settings::with(Switching::Events, 1e-12)))
+fn on_attractor() -> TrajectoryStart {
+    settle(&TrajectorySpec::free(MACH, 0.05, 0.0, 3000.0, Settings::with(Switching::Events, 1e-12)))
 }
 
 #[derive(Default)]
@@ -25,8 +25,8 @@ impl Observer<Aeroelastic, 16> for X9Crossings {
     }
 }
 
-fn end(start: &Start, sw: Switching, rtol: f64) -> ([f64; 16], usize) {
-    let mut spec = Spec::free(MACH, 0.0, 0.0, SPAN, Settings::with(sw, rtol));
+fn end(start: &TrajectoryStart, sw: Switching, rtol: f64) -> ([f64; 16], usize) {
+    let mut spec = TrajectorySpec::free(MACH, 0.0, 0.0, SPAN, Settings::with(sw, rtol));
     spec.start = start.clone();
     let mut x9 = X9Crossings::default();
     let (out, _) = trajectory(&spec, &mut x9).unwrap();

@@ -6,13 +6,13 @@
 
 use lbsweep::model::{Aeroelastic, Guard, Switching};
 use lbsweep::ode::{Control, Crossing, Observer};
-use lbsweep::run::{Settings, Spec, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, trajectory};
 use lbsweep_tests::max_diff;
 
 #[test]
 fn frozen_and_from_state_agree_away_from_switching_surfaces() {
     let run = |sw| {
-        let spec = Spec::free(0.309, 0.03, 0.01, 400.0, Settings::with(sw, 1e-11));
+        let spec = TrajectorySpec::free(0.309, 0.03, 0.01, 400.0, Settings::with(sw, 1e-11));
         trajectory(&spec, &mut ()).unwrap().0
     };
     let (a, b) = (run(Switching::Events), run(Switching::FromState));
@@ -60,7 +60,7 @@ impl Observer<Aeroelastic, 16> for ModeCheck {
 
 #[test]
 fn frozen_mode_after_events_matches_the_state() {
-    let spec = Spec::free(0.325, 0.3, 0.1, 600.0, Settings::with(Switching::Events, 1e-10));
+    let spec = TrajectorySpec::free(0.325, 0.3, 0.1, 600.0, Settings::with(Switching::Events, 1e-10));
     let mut chk = ModeCheck { checked: 0, mismatches: Vec::new() };
     let (out, _) = trajectory(&spec, &mut chk).unwrap();
     assert!(out.stats.events > 100);

@@ -4,7 +4,7 @@
 
 use lbsweep::analysis::stability::{calibrate_kappa, hopf_mach, linearise};
 use lbsweep::model::{KAPPA_DEFAULT, MACH_HOPF, ModelOptions, Switching};
-use lbsweep::run::{Settings, Spec};
+use lbsweep::run::{Settings, TrajectorySpec};
 use lbsweep_tests::alpha_maxima;
 
 #[test]
@@ -29,7 +29,7 @@ fn linear_margin_changes_sign_at_the_hopf_point() {
 
 /// Mean α maximum in the first and the last third of the record.
 fn first_and_last(mach: f64) -> (f64, f64, usize) {
-    let spec = Spec::free(mach, 0.02, 0.0, 3000.0, Settings::with(Switching::Events, 1e-9));
+    let spec = TrajectorySpec::free(mach, 0.02, 0.0, 3000.0, Settings::with(Switching::Events, 1e-9));
     let (mx, _) = alpha_maxima(&spec, 200.0);
     let n = mx.len() / 3;
     let mean = |v: &[(f64, f64)]| v.iter().map(|p| p.1).sum::<f64>() / v.len() as f64;

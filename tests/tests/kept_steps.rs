@@ -7,7 +7,7 @@
 use lbsweep::analysis::section::{Section, SectionRecorder};
 use lbsweep::model::Aeroelastic;
 use lbsweep::ode::{Control, Crossing, Dense, Direction, Hybrid, Observer, Outcome, System, integrate};
-use lbsweep::run::{Settings, Spec};
+use lbsweep::run::{Settings, TrajectorySpec};
 use lbsweep_tests::max_diff;
 
 /// The model, restarting at every event.
@@ -54,7 +54,7 @@ impl<S> Observer<S, 16> for Log {
     }
 }
 
-fn run<S: Hybrid<16>>(mut sys: S, y0: &[f64; 16], spec: &Spec) -> (Outcome<16>, Log) {
+fn run<S: Hybrid<16>>(mut sys: S, y0: &[f64; 16], spec: &TrajectorySpec) -> (Outcome<16>, Log) {
     let mut log = Log { events: Vec::new(), maxima: SectionRecorder::new(Section::ALPHA_MAXIMA, 0.0) };
     let out = integrate(&mut sys, 0.0, y0, spec.span, &spec.settings.options(), &mut log).unwrap();
     (out, log)
@@ -79,7 +79,7 @@ fn log_diff(a: &Log, b: &Log, what: &str) -> f64 {
 #[test]
 fn kept_steps_change_the_cost_not_the_physics() {
     // Stall cycles at M = 0.325 cross every surface (phase, x10 = 0.7, α, α', c_v', windows).
-    let spec = |rtol| Spec::free(0.325, 0.3, 0.1, 600.0, Settings::with(lbsweep::model::Switching::Events, rtol));
+    let spec = |rtol| TrajectorySpec::free(0.325, 0.3, 0.1, 600.0, Settings::with(lbsweep::model::Switching::Events, rtol));
     let reference = spec(1e-13);
     let (sys, y0) = reference.build().unwrap();
     let (exact, r) = run(AlwaysRestart(sys), &y0, &reference);
@@ -112,7 +112,7 @@ fn kept_steps_change_the_cost_not_the_physics() {
 fn located_kinks_still_cut_the_step() {
     // A kink crossing changes no mode bit the RHS reads, but the step across it is of low
     // order: kinks are located to cut the step there, so they always restart.
-    let mut spec = Spec::free(0.325, 0.3, 0.1, 300.0, Settings::with(lbsweep::model::Switching::Events, 1e-8));
+    let mut spec = TrajectorySpec::free(0.325, 0.3, 0.1, 300.0, Settings::with(lbsweep::model::Switching::Events, 1e-8));
     spec.settings.locate_kinks = true;
     let (sys, y0) = spec.build().unwrap();
     let (kept, a) = run(sys.clone(), &y0, &spec);

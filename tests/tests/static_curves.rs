@@ -5,10 +5,10 @@
 
 use lbsweep::model::separation::kirchhoff_f;
 use lbsweep::model::{Aeroelastic, Harmonic, Motion, Switching};
-use lbsweep::run::{Settings, Spec, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, trajectory};
 
 fn settled(mach: f64, alpha: f64, switching: Switching) -> (Aeroelastic, [f64; 16]) {
-    let mut spec = Spec::free(mach, alpha, 0.0, 600.0, Settings::with(switching, 1e-10));
+    let mut spec = TrajectorySpec::free(mach, alpha, 0.0, 600.0, Settings::with(switching, 1e-10));
     spec.motion = Motion::Prescribed { alpha: Harmonic::constant(alpha), xi: Harmonic::constant(0.0) };
     let (out, sys) = trajectory(&spec, &mut ()).expect("prescribed run");
     (sys, out.y)

@@ -6,7 +6,7 @@
 use lbsweep::analysis::stability::linearise;
 use lbsweep::model::{ModelOptions, Switching};
 use lbsweep::ode::{Control, Dense, Observer};
-use lbsweep::run::{Settings, Spec, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, trajectory};
 
 fn vacuum() -> ModelOptions {
     let mut o = ModelOptions::default();
@@ -39,7 +39,7 @@ impl<S> Observer<S, 16> for Energy {
 
 #[test]
 fn energy_is_conserved_without_aerodynamic_loads() {
-    let mut spec = Spec::free(0.32, 0.05, 0.02, 500.0, Settings::with(Switching::Events, 1e-11));
+    let mut spec = TrajectorySpec::free(0.32, 0.05, 0.02, 500.0, Settings::with(Switching::Events, 1e-11));
     spec.model = vacuum();
     let (sys, y0) = spec.build().unwrap();
     let p = &sys.params;

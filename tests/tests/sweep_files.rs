@@ -3,7 +3,7 @@
 //! chains in Mach order, run ids dense and stable.
 
 use lbsweep::sweep::spec::Kind;
-use lbsweep::sweep::{Plan, StartSpec, SweepSpec};
+use lbsweep::sweep::{Plan, PlannedStart, SweepSpec};
 
 fn sweeps_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("sweeps")
@@ -41,7 +41,7 @@ fn plans_follow_their_rules() {
     let machs = |t: usize| plan.tasks[t].runs.iter().map(|r| r.mach).collect::<Vec<_>>();
     assert_eq!(machs(0), vec![0.31, 0.3125, 0.315, 0.3175, 0.32]);
     assert_eq!(machs(2), vec![0.32, 0.3175, 0.315, 0.3125, 0.31]);
-    assert!(plan.tasks.iter().all(|t| t.runs.iter().all(|r| matches!(r.start, StartSpec::Continue(_)))));
+    assert!(plan.tasks.iter().all(|t| t.runs.iter().all(|r| matches!(r.start, PlannedStart::Continue(_)))));
     assert_eq!(plan.tasks[1].runs[0].meta.seed, Some(1));
     assert_eq!(plan.tasks[2].runs[0].meta.direction.as_deref(), Some("down"));
     // Run ids are 0..n in plan order, and the plan is the same every time.
@@ -67,7 +67,7 @@ fn plans_follow_their_rules() {
     assert_eq!(p.tasks.iter().map(|t| t.runs.len()).collect::<Vec<_>>(), vec![4, 2]);
     let grid: Vec<(u32, u32)> = p.tasks.iter().flat_map(|t| t.runs.iter().map(|r| r.meta.grid.unwrap())).collect();
     assert_eq!(grid, vec![(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]);
-    let StartSpec::Seed(s) = p.tasks[1].runs[1].start else { panic!() };
+    let PlannedStart::Seed(s) = p.tasks[1].runs[1].start else { panic!() };
     assert!((s.alpha0 - 0.3).abs() < 1e-12 && (s.xi0 - 0.1).abs() < 1e-12);
     assert!(matches!(basins.kind, Kind::Basins { .. }));
 }

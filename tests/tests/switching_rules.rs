@@ -5,7 +5,7 @@
 
 use lbsweep::model::{Aeroelastic, Guard, Switching, Window};
 use lbsweep::ode::{Control, Crossing, Observer};
-use lbsweep::run::{Settings, Spec, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, trajectory};
 
 #[derive(Default)]
 struct Log(Vec<(f64, Guard, bool, f64, Window)>);
@@ -19,7 +19,7 @@ impl Observer<Aeroelastic, 16> for Log {
     }
 }
 
-fn events(spec: &Spec) -> (Vec<(f64, Guard, bool, f64, Window)>, u64) {
+fn events(spec: &TrajectorySpec) -> (Vec<(f64, Guard, bool, f64, Window)>, u64) {
     let mut log = Log::default();
     let (out, _) = trajectory(spec, &mut log).unwrap();
     (log.0, out.stats.events)
@@ -27,7 +27,7 @@ fn events(spec: &Spec) -> (Vec<(f64, Guard, bool, f64, Window)>, u64) {
 
 #[test]
 fn vortex_clock_resets_at_upward_crossings_and_windows_follow_exactly() {
-    let spec = Spec::free(0.325, 0.3, 0.1, 800.0, Settings::with(Switching::Events, 1e-10));
+    let spec = TrajectorySpec::free(0.325, 0.3, 0.1, 800.0, Settings::with(Switching::Events, 1e-10));
     let t_vl = spec.build().unwrap().0.params.table.t_vl;
     let (log, _) = events(&spec);
     let mut sheds = 0;
@@ -64,7 +64,7 @@ fn a_start_exactly_on_a_window_edge_enters_the_next_window() {
     // Held in the vortex phase (α = 0.3 > α10 prescribed-free: a fixed attached start with
     // τ_v0 = T_vl exactly) the clock guard reads 0 at s = 0; it must neither fire at once
     // nor stick: the next edge is 2T_vl, reached at s = T_vl.
-    let mut spec = Spec::free(0.31, 0.01, 0.0, 20.0, Settings::with(Switching::Events, 1e-10));
+    let mut spec = TrajectorySpec::free(0.31, 0.01, 0.0, 20.0, Settings::with(Switching::Events, 1e-10));
     let (sys, _) = spec.build().unwrap();
     let t_vl = sys.params.table.t_vl;
     spec.tau_v0 = Some(t_vl);
@@ -80,7 +80,7 @@ fn a_start_exactly_on_a_window_edge_enters_the_next_window() {
 fn guards_at_zero_at_rest_take_their_side_from_the_flow() {
     // At rest α' = 0 and c_v' = 0 exactly. The first located events must be genuine
     // crossings, not artefacts at s = 0.
-    let spec = Spec::free(0.315, 0.1, 0.0, 50.0, Settings::with(Switching::Events, 1e-10));
+    let spec = TrajectorySpec::free(0.315, 0.1, 0.0, 50.0, Settings::with(Switching::Events, 1e-10));
     let (sys, y0) = spec.build().unwrap();
     // α0 > 0 released from rest: the spring pulls α down, so α' < 0 immediately.
     assert!(!sys.mode_at(0.0, &y0).side(Guard::AlphaDot), "α' side from the flow");
@@ -94,7 +94,7 @@ fn guards_at_zero_at_rest_take_their_side_from_the_flow() {
 fn a_start_at_zero_pitch_and_rate_reads_alpha_from_the_flow() {
     // α0 = α'0 = 0 with C_M0 < 0: α'' < 0, so both α and α' start on the negative side
     // and αα' ≥ 0 (regression: α once took a placeholder side before α' was read).
-    let spec = Spec::free(0.315, 0.0, 0.0, 10.0, Settings::with(Switching::Events, 1e-10));
+    let spec = TrajectorySpec::free(0.315, 0.0, 0.0, 10.0, Settings::with(Switching::Events, 1e-10));
     let (sys, y0) = spec.build().unwrap();
     let m = sys.mode_at(0.0, &y0);
     assert!(!m.side(Guard::AlphaDot) && !m.side(Guard::Alpha), "{}", m.label());

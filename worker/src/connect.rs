@@ -20,14 +20,19 @@ pub fn open(a: &Args, served: bool, done: &dyn Fn() -> String) -> Result<Session
     let mut refused = 0;
     let mut said = false;
     loop {
-        let c = net::client_config(&a.connect, a.zenoh_config.as_deref(), Duration::from_secs(2), secs(a.transport_lease_secs))
-            .map_err(|e| End::BadInput(e.to_string()))?;
+        let c = net::client_config(
+            &a.net.connect,
+            a.net.zenoh_config.as_deref(),
+            Duration::from_secs(2),
+            secs(a.transport_lease_secs),
+        )
+        .map_err(|e| End::BadInput(e.to_string()))?;
         let err = match net::open(c) {
             Ok(s) => return Ok(s),
             Err(e) => e,
         };
         // A listener that takes TCP connections but not our session: credentials or TLS.
-        if let Some(ep) = net::probe_refused(&a.connect) {
+        if let Some(ep) = net::probe_refused(&a.net.connect) {
             refused += 1;
             // A few consecutive refusals: a coordinator that is merely busy accepts soon.
             if refused >= 4 {
@@ -38,13 +43,13 @@ pub fn open(a: &Args, served: bool, done: &dyn Fn() -> String) -> Result<Session
             }
         } else {
             refused = 0;
-            if served && net::nothing_listens(&a.connect) {
+            if served && net::nothing_listens(&a.net.connect) {
                 let since = *ended_since.get_or_insert_with(Instant::now);
                 if since.elapsed() >= secs(a.restart_secs) {
                     return Err(End::Gone(format!(
                         "the coordinator at {} has ended and nothing has listened there for {:.0} s: its sweep is done or it \
                          was stopped; {}",
-                        a.connect.join(", "),
+                        a.net.connect.join(", "),
                         a.restart_secs,
                         done()
                     )));
@@ -54,10 +59,14 @@ pub fn open(a: &Args, served: bool, done: &dyn Fn() -> String) -> Result<Session
             }
         }
         if started.elapsed() >= secs(a.wait_secs) {
-            return Err(End::Unreachable(format!("no coordinator at {} for {:.0} s ({err})", a.connect.join(", "), a.wait_secs)));
+            return Err(End::Unreachable(format!(
+                "no coordinator at {} for {:.0} s ({err})",
+                a.net.connect.join(", "),
+                a.wait_secs
+            )));
         }
         if !said {
-            eprintln!("waiting for the coordinator at {} ({err}); retrying with back-off", a.connect.join(", "));
+            eprintln!("waiting for the coordinator at {} ({err}); retrying with back-off", a.net.connect.join(", "));
             said = true;
         }
         std::thread::sleep(delay);

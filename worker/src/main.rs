@@ -10,7 +10,6 @@
 mod connect;
 mod work;
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -30,15 +29,11 @@ use clap::Parser;
                   the sweep is done, 2 refused (credentials, other code), 1 unreachable or internal failure."
 )]
 pub struct Args {
-    /// The coordinator's endpoint (tcp/HOST:PORT or tls/HOST:PORT), repeatable.
-    #[arg(long, value_name = "ENDPOINT")]
-    pub connect: Vec<String>,
+    #[command(flatten)]
+    pub net: lbsweep::cli::Connect,
     /// Threads computing tasks (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// A Zenoh JSON5 config (TLS, user/password authentication).
-    #[arg(long, value_name = "FILE")]
-    pub zenoh_config: Option<PathBuf>,
     /// Only work for the sweep of this name (default: whichever sweep is served there).
     #[arg(long, value_name = "NAME")]
     pub sweep: Option<String>,
@@ -53,15 +48,18 @@ pub struct Args {
     /// coordinator drops it and hands its tasks to others.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
     pub transport_lease_secs: f64,
-    /// Print the model fingerprint of this build (a hash of the library's source) and exit.
+    /// Print the build fingerprint of this build (a hash of the library's source) and exit.
     #[arg(long, hide = true)]
-    pub model_fingerprint: bool,
+    pub build_fingerprint: bool,
+    /// Test hook: move every exp by one ulp, as a host with another maths library would.
+    #[arg(long, hide = true)]
+    pub perturb_exp: bool,
     /// Test hook: speak another protocol version.
     #[arg(long, hide = true, value_name = "V")]
     pub fake_protocol_version: Option<u16>,
-    /// Test hook: claim another model fingerprint (hex).
+    /// Test hook: claim another build fingerprint (hex).
     #[arg(long, hide = true, value_name = "HEX")]
-    pub fake_model_fingerprint: Option<String>,
+    pub fake_build_fingerprint: Option<String>,
 }
 
 /// How a worker's run ends.
@@ -80,21 +78,12 @@ pub enum End {
 }
 
 fn main() -> ExitCode {
-    let args = match Args::try_parse() {
+    let args: Args = match lbsweep::cli::parse_args() {
         Ok(a) => a,
-        Err(e) if !e.use_stderr() => {
-            let _ = e.print();
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("bad arguments").trim().to_string();
-            eprintln!("{first} (see --help)");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
-    if args.model_fingerprint {
-        println!("{:016x}", lbsweep::protocol::model_fingerprint());
+    if args.build_fingerprint {
+        println!("{:016x}", lbsweep::protocol::build_fingerprint());
         return ExitCode::SUCCESS;
     }
     lbsweep::net::init_logging();

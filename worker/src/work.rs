@@ -33,6 +33,8 @@ struct Shared {
     threads: u32,
     version: u16,
     model: u64,
+    /// This host's canary digest (its arithmetic), sent with every lease request.
+    canary: u64,
     /// Running tasks: id → (sweep, plan, the lease's tag).
     held: Mutex<HashMap<u64, (String, u64, u64)>>,
     /// Results that could not be delivered yet: (sweep, task, record).
@@ -63,12 +65,7 @@ impl Shared {
 }
 
 fn check_args(a: &Args) -> Result<(u32, u64), End> {
-    if a.connect.is_empty() && a.zenoh_config.is_none() {
-        return Err(End::BadInput("give the coordinator's endpoint: --connect tcp/HOST:PORT".into()));
-    }
-    for e in &a.connect {
-        net::check_endpoint(e).map_err(|e| End::BadInput(e.to_string()))?;
-    }
+    a.net.check().map_err(End::BadInput)?;
     for (name, v, max) in [
         ("--wait-secs", a.wait_secs, 1e7),
         ("--restart-secs", a.restart_secs, 1e7),
@@ -79,9 +76,9 @@ fn check_args(a: &Args) -> Result<(u32, u64), End> {
         }
     }
     let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(End::BadInput)?;
-    let model = match &a.fake_model_fingerprint {
-        Some(h) => u64::from_str_radix(h, 16).map_err(|_| End::BadInput(format!("--fake-model-fingerprint {h} is not hex")))?,
-        None => protocol::model_fingerprint(),
+    let model = match &a.fake_build_fingerprint {
+        Some(h) => u64::from_str_radix(h, 16).map_err(|_| End::BadInput(format!("--fake-build-fingerprint {h} is not hex")))?,
+        None => protocol::build_fingerprint(),
     };
     Ok((threads as u32, model))
 }
@@ -101,6 +98,11 @@ pub fn run(a: &Args) -> End {
         Ok(v) => v,
         Err(e) => return e,
     };
+    if a.perturb_exp {
+        lbsweep::math::set_perturbed(true);
+    }
+    // The arithmetic check the coordinator makes before it hands out work (a few ms).
+    let canary = lbsweep::sweep::canary::digest();
     let host = hostname();
     // Host and PID, and a nonce: containers share host names and PIDs.
     let nonce = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.subsec_nanos()).unwrap_or(0)
@@ -111,6 +113,7 @@ pub fn run(a: &Args) -> End {
         threads,
         version: a.fake_protocol_version.unwrap_or(protocol::PROTOCOL_VERSION),
         model,
+        canary,
         held: Mutex::new(HashMap::new()),
         unsent: Mutex::new(Vec::new()),
         lease_ms: AtomicU64::new(30_000),
@@ -141,7 +144,7 @@ pub fn run(a: &Args) -> End {
             Err(e) => return e,
         };
         let token = session.liveliness().declare_token(protocol::worker_token(&sh.id)).wait();
-        eprintln!("worker {} connected to {} ({threads} threads)", sh.id, a.connect.join(", "));
+        eprintln!("worker {} connected to {} ({threads} threads)", sh.id, a.net.connect.join(", "));
         flush_unsent(&session, &sh);
         let stop_renew = Arc::new(AtomicBool::new(false));
         let renewer = {
@@ -163,7 +166,7 @@ pub fn run(a: &Args) -> End {
                 let _ = session.close().wait();
                 return End::BadInput(format!(
                     "the coordinator at {} serves sweep {}, not {want:?} (--sweep); leave --sweep out to work for it",
-                    a.connect.join(", "),
+                    a.net.connect.join(", "),
                     there.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ")
                 ));
             }
@@ -210,7 +213,7 @@ fn served_sweeps(session: &Session) -> Vec<String> {
 /// One pool thread: lease, compute, return, until done, refused or lost.
 fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
     let mut misses = 0u32;
-    let request = LeaseRequest { worker: sh.id.clone(), threads: sh.threads, host: sh.host.clone() };
+    let request = LeaseRequest { worker: sh.id.clone(), threads: sh.threads, host: sh.host.clone(), canary: sh.canary };
     loop {
         if sh.done.load(Ordering::SeqCst) {
             return Outcome::Done;
@@ -287,11 +290,7 @@ fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, tas
             }
         }
         Err(p) => {
-            let error = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "panic".into());
+            let error = lbsweep::sweep::task::panic_text(p.as_ref());
             report_failure(session, sh, &keys.fail, plan, task.id, error);
             None
         }

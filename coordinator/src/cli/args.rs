@@ -5,7 +5,7 @@ use clap::{Args, ValueEnum};
 use lbsweep::model::{Airspeed, ChordForce, KAPPA_DEFAULT, ModelOptions, Switching};
 use lbsweep::run::Settings;
 
-use super::CliError;
+use super::Error;
 
 /// Model options (decisions of docs/model.md in brackets).
 #[derive(Debug, Clone, Args)]
@@ -63,10 +63,10 @@ pub enum ChordArg {
 }
 
 impl ModelArgs {
-    pub fn options(&self) -> Result<ModelOptions, CliError> {
+    pub fn options(&self) -> Result<ModelOptions, Error> {
         let airspeed = match (self.kappa, self.sound_speed, self.semichord, self.omega_alpha) {
             (Some(_), Some(_), _, _) => {
-                return Err(CliError::input(lbsweep::ModelError::KappaTwice));
+                return Err(Error::input(lbsweep::ModelError::KappaTwice));
             }
             (Some(k), None, _, _) => Airspeed::Kappa(k),
             (None, Some(a), Some(b), Some(w)) => Airspeed::Dimensional { sound_speed: a, semichord: b, omega_alpha: w },

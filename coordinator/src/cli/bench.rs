@@ -16,9 +16,9 @@ use clap::Args;
 use lbsweep::analysis::classify::distance;
 use lbsweep::model::{Aeroelastic, Switching};
 use lbsweep::ode::{Control, Dense, Observer, Stats, System};
-use lbsweep::run::{Settings, Spec, trajectory};
+use lbsweep::run::{Settings, TrajectorySpec, trajectory};
 
-use super::CliError;
+use super::Error;
 use super::simulate::run_error;
 
 #[derive(Debug, Args)]
@@ -44,12 +44,12 @@ impl Observer<Aeroelastic, 16> for States {
     }
 }
 
-fn reference(span: f64, switching: Switching, rtol: f64) -> Spec {
-    Spec::free(0.325, 0.3, 0.1, span, Settings::with(switching, rtol))
+fn reference(span: f64, switching: Switching, rtol: f64) -> TrajectorySpec {
+    TrajectorySpec::free(0.325, 0.3, 0.1, span, Settings::with(switching, rtol))
 }
 
 /// Best wall time of `repeat` runs, with the stats and end state of the last.
-fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError> {
+fn timed(spec: &TrajectorySpec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), Error> {
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..repeat {
@@ -67,20 +67,20 @@ fn timed(spec: &Spec, repeat: usize) -> Result<(f64, Stats, [f64; 16]), CliError
 const MAX_SPAN: f64 = 1e5;
 
 /// Refuses options that would measure nothing or never finish.
-fn check(a: &BenchArgs) -> Result<(), CliError> {
+fn check(a: &BenchArgs) -> Result<(), Error> {
     if !(a.span.is_finite() && a.span > 0.0 && a.span <= MAX_SPAN) {
-        return Err(CliError::Input(format!("--span must be > 0 and <= {MAX_SPAN:e} s (got {})", a.span)));
+        return Err(Error::Input(format!("--span must be > 0 and <= {MAX_SPAN:e} s (got {})", a.span)));
     }
     if !(1..=100).contains(&a.repeat) {
-        return Err(CliError::Input(format!("--repeat must be between 1 and 100 (got {})", a.repeat)));
+        return Err(Error::Input(format!("--repeat must be between 1 and 100 (got {})", a.repeat)));
     }
     if !(1_000..=10_000_000_000).contains(&a.rhs_evals) {
-        return Err(CliError::Input(format!("--rhs-evals must be between 1000 and 1e10 (got {})", a.rhs_evals)));
+        return Err(Error::Input(format!("--rhs-evals must be between 1000 and 1e10 (got {})", a.rhs_evals)));
     }
     Ok(())
 }
 
-pub fn run(a: BenchArgs) -> Result<(), CliError> {
+pub fn run(a: BenchArgs) -> Result<(), Error> {
     check(&a)?;
     // 1. RHS throughput.
     let spec = reference(a.span, Switching::Events, 1e-8);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::CliError;
+use super::Error;
 use crate::output::read::ReadTable;
 
 #[derive(Debug, Args)]
@@ -17,19 +17,19 @@ pub struct InspectArgs {
     pub toml: bool,
 }
 
-pub fn run(a: InspectArgs) -> Result<(), CliError> {
-    let rd = std::fs::read_dir(&a.out).map_err(|e| CliError::Input(format!("{}: {e}", a.out.display())))?;
+pub fn run(a: InspectArgs) -> Result<(), Error> {
+    let rd = std::fs::read_dir(&a.out).map_err(|e| Error::Input(format!("{}: {e}", a.out.display())))?;
     let mut files: Vec<PathBuf> =
         rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "parquet")).collect();
     files.sort();
     let journal = a.out.join(crate::output::folder::JOURNAL);
-    let segments = crate::sweep::journal::segments(&journal);
+    let segments = crate::engine::journal::segments(&journal);
     if files.is_empty() && segments.is_empty() {
-        return Err(CliError::Input(format!("{} holds no .parquet tables and no journal", a.out.display())));
+        return Err(Error::Input(format!("{} holds no .parquet tables and no journal", a.out.display())));
     }
     let mut toml = None;
     for f in &files {
-        let crate::output::read::Footer { schema, metadata, rows } = ReadTable::footer(f).map_err(CliError::Input)?;
+        let crate::output::read::Footer { schema, metadata, rows } = ReadTable::footer(f).map_err(Error::Input)?;
         crate::outln!("{} ({rows} rows)", f.file_name().unwrap_or_default().to_string_lossy());
         for field in schema.fields() {
             crate::outln!("  {:<26} {}{}", field.name(), field.data_type(), if field.is_nullable() { " (nullable)" } else { "" });
@@ -58,15 +58,15 @@ pub fn run(a: InspectArgs) -> Result<(), CliError> {
 
 /// The journal's state: the finished tasks of the sweep its stamp names (each task once,
 /// whatever copies of its record the segments hold), and what else is there.
-fn journal_progress(journal: &std::path::Path, segments: &[(u64, PathBuf)]) -> Result<(), CliError> {
-    use crate::sweep::journal::{Piece, scan};
+fn journal_progress(journal: &std::path::Path, segments: &[(u64, PathBuf)]) -> Result<(), Error> {
+    use crate::engine::journal::{Piece, scan};
     let out = journal.parent().unwrap_or(journal);
     let stamp = crate::output::folder::journal_stamp(out);
     let (plan, model, total) = stamp.as_deref().map(crate::output::folder::stamp_parts).unwrap_or(("", "", None));
     let mut tasks = std::collections::BTreeSet::new();
     let (mut bytes, mut damaged, mut foreign, mut repeated) = (0u64, 0usize, 0usize, 0usize);
     for (_, p) in segments {
-        let b = std::fs::read(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+        let b = std::fs::read(p).map_err(|e| Error::Input(format!("{}: {e}", p.display())))?;
         bytes += b.len() as u64;
         for piece in scan(&b) {
             let Piece::Record { at, len } = piece else {

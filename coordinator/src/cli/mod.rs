@@ -60,56 +60,22 @@ pub enum Command {
     Bench(bench::BenchArgs),
 }
 
-/// A failure, classified for the exit code.
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// The user's input is wrong (exit code 2).
-    #[error("{0}")]
-    Input(String),
-    /// Something failed that should not have (exit code 1).
-    #[error("{0}")]
-    Internal(String),
-}
-
-impl From<crate::sweep::error::SweepError> for CliError {
-    fn from(e: crate::sweep::error::SweepError) -> Self {
-        match e {
-            crate::sweep::error::SweepError::Input(m) => CliError::Input(m),
-            crate::sweep::error::SweepError::Internal(m) => CliError::Internal(m),
-        }
-    }
-}
-
-impl CliError {
-    pub fn input(e: impl std::fmt::Display) -> Self {
-        CliError::Input(e.to_string())
-    }
-    pub fn internal(e: impl std::fmt::Display) -> Self {
-        CliError::Internal(e.to_string())
-    }
-}
+/// Every command fails with the one error type of the crate: input (exit 2) or internal (exit 1).
+pub use crate::error::Error;
 
 /// Runs lbsweep with the process arguments.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli: Cli = match lbsweep::cli::parse_args() {
         Ok(c) => c,
-        Err(e) if !e.use_stderr() => {
-            // --help, --version.
-            let _ = e.print();
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            eprintln!("{}", one_line(&e.render().to_string()));
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(CliError::Input(m)) => {
+        Err(Error::Input(m)) => {
             eprintln!("error: {m}");
             ExitCode::from(2)
         }
-        Err(CliError::Internal(m)) => {
+        Err(Error::Internal(m)) => {
             eprintln!("internal error: {m}");
             ExitCode::from(1)
         }
@@ -134,15 +100,8 @@ macro_rules! outln {
     ($($t:tt)*) => { $crate::cli::emit(format_args!($($t)*)) };
 }
 
-/// Clap's message folded onto one line: everything before its usage block, joined.
-fn one_line(rendered: &str) -> String {
-    let body: Vec<&str> =
-        rendered.lines().take_while(|l| !l.starts_with("Usage:")).map(str::trim).filter(|l| !l.is_empty()).collect();
-    format!("{} (see --help)", body.join(" "))
-}
-
 /// Dispatches a parsed command line.
-pub fn run(cli: Cli) -> Result<(), CliError> {
+pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Run(a) => run::run(a),
         Command::Serve(a) => serve::run(a),

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::CliError;
+use super::Error;
+use crate::figures;
 use crate::output::folder::OutputFolder;
-use crate::sweep::figures;
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
@@ -14,7 +14,7 @@ pub struct PlotArgs {
     pub out: PathBuf,
 }
 
-pub fn run(a: PlotArgs) -> Result<(), CliError> {
+pub fn run(a: PlotArgs) -> Result<(), Error> {
     let folder = OutputFolder::existing(&a.out)?;
     let drawn = figures::draw_all(&folder)?;
     crate::outln!("drew {} in {}", drawn.join(", "), a.out.display());

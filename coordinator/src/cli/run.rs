@@ -6,10 +6,10 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::CliError;
+use super::Error;
 use super::args::SweepTarget;
-use crate::sweep::scheduler::LOCAL_LEASE;
-use crate::sweep::{local, session};
+use crate::engine::scheduler::LOCAL_LEASE;
+use crate::engine::{local, session};
 
 #[derive(Debug, Args)]
 #[command(after_help = "Sweep files are documented in sweeps/README.md. Example: lbsweep run sweeps/quick.toml. \
@@ -26,10 +26,10 @@ pub struct RunArgs {
     pub stop_after: Option<usize>,
 }
 
-pub fn run(a: RunArgs) -> Result<(), CliError> {
+pub fn run(a: RunArgs) -> Result<(), Error> {
     let t = &a.target;
     let spec = session::read_spec(&t.sweep)?;
-    let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(CliError::Input)?;
+    let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(Error::Input)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
     // Only local threads compute here, and their leases never expire.
     let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
@@ -47,7 +47,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
 
 /// The line naming what was written; failed runs make the command fail (after the tables
 /// that show them are written).
-pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), CliError> {
+pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), Error> {
     crate::outln!(
         "wrote {}: {}.parquet{}",
         out.display(),
@@ -55,7 +55,7 @@ pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), CliEr
         if f.figures.is_empty() { String::new() } else { format!("; figures {}", f.figures.join(", ")) }
     );
     if f.failed_runs > 0 {
-        return Err(CliError::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
+        return Err(Error::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
     }
     Ok(())
 }

@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 
 use clap::Args;
 
-use super::CliError;
+use super::Error;
 use super::args::SweepTarget;
 use super::run::{announce, summary, written};
-use crate::sweep::{local, serve, session};
+use crate::engine::{local, serve, session};
 
 #[derive(Debug, Args)]
 #[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
@@ -41,13 +41,13 @@ pub struct ServeArgs {
 /// Workers named one by one in the summary.
 const SUMMARY_WORKERS: usize = 32;
 
-pub fn run(a: ServeArgs) -> Result<(), CliError> {
+pub fn run(a: ServeArgs) -> Result<(), Error> {
     lbsweep::net::init_logging();
     if !(a.lease_secs.is_finite() && (0.3..=86_400.0).contains(&a.lease_secs)) {
-        return Err(CliError::Input(format!("--lease-secs must be between 0.3 and 86400 (got {})", a.lease_secs)));
+        return Err(Error::Input(format!("--lease-secs must be between 0.3 and 86400 (got {})", a.lease_secs)));
     }
     if a.threads > 0 {
-        lbsweep::sweep::limits::thread_count(Some(a.threads), "--threads").map_err(CliError::Input)?;
+        lbsweep::sweep::limits::thread_count(Some(a.threads), "--threads").map_err(Error::Input)?;
     }
     let t = &a.target;
     let spec = session::read_spec(&t.sweep)?;
@@ -108,5 +108,11 @@ pub fn run(a: ServeArgs) -> Result<(), CliError> {
         snap.rejected,
         snap.failed_tasks
     );
+    if snap.arithmetic_refused > 0 {
+        crate::outln!(
+            "refused {} workers whose floating-point results differ from this host's (canary)",
+            snap.arithmetic_refused
+        );
+    }
     written(&out, &f)
 }

@@ -7,12 +7,12 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use lbsweep::model::{AeroStart, Harmonic, InitialCondition, Motion, Params, Switching};
-use lbsweep::run::{RunError, Spec, Start, trajectory};
+use lbsweep::run::{RunError, TrajectorySpec, TrajectoryStart, trajectory};
 
-use super::CliError;
+use super::Error;
 use super::args::{IntegratorArgs, ModelArgs};
+use crate::figures::plot::{Figure, PALETTE, Series};
 use crate::output::trajectory::Recorder;
-use crate::plot::{Figure, PALETTE, Series};
 use crate::progress::Progress;
 
 #[derive(Debug, Args)]
@@ -83,7 +83,7 @@ fn parse_harmonic(s: &str) -> Result<Harmonic, String> {
 }
 
 impl SimulateArgs {
-    fn span(&self) -> Result<f64, CliError> {
+    fn span(&self) -> Result<f64, Error> {
         let span = match (self.span, self.span_seconds) {
             (Some(s), _) => s,
             (None, Some(t)) => {
@@ -91,7 +91,7 @@ impl SimulateArgs {
                 // Named here: a bad divisor would otherwise surface as an infinite span.
                 for (flag, v) in [("--sound-speed", a), ("--semichord", b), ("--span-seconds", t)] {
                     if !(v.is_finite() && v > 0.0) {
-                        return Err(CliError::Input(format!("{flag} must be finite and > 0 (got {v})")));
+                        return Err(Error::Input(format!("{flag} must be finite and > 0 (got {v})")));
                     }
                 }
                 self.mach * a * t / b
@@ -99,12 +99,12 @@ impl SimulateArgs {
             (None, None) => unreachable!("clap requires one of --span, --span-seconds"),
         };
         if !(span.is_finite() && span > 0.0) {
-            return Err(CliError::Input(format!("the span must be finite and > 0 (got {span})")));
+            return Err(Error::Input(format!("the span must be finite and > 0 (got {span})")));
         }
         Ok(span)
     }
 
-    fn spec(&self) -> Result<Spec, CliError> {
+    fn spec(&self) -> Result<TrajectorySpec, Error> {
         let motion = match (self.forced_pitch, self.forced_plunge) {
             (None, None) => Motion::Free,
             (a, x) => Motion::Prescribed {
@@ -115,18 +115,18 @@ impl SimulateArgs {
         if let Some(ds) = self.sample_every
             && !(ds.is_finite() && ds > 0.0)
         {
-            return Err(CliError::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
+            return Err(Error::Input(format!("--sample-every must be finite and > 0 (got {ds})")));
         }
         let settings = self.integrator.settings();
         let span = self.span()?;
         if let Some(why) = lbsweep::sweep::limits::simulate_problem(span, settings.rtol, settings.h_max, self.sample_every) {
-            return Err(CliError::Input(why));
+            return Err(Error::Input(why));
         }
-        Ok(Spec {
+        Ok(TrajectorySpec {
             mach: self.mach,
             model: self.model.options()?,
             motion,
-            start: Start::Condition(InitialCondition {
+            start: TrajectoryStart::Condition(InitialCondition {
                 alpha: self.alpha0,
                 alpha_dot: self.alpha_dot0,
                 xi: self.xi0,
@@ -146,19 +146,19 @@ impl SimulateArgs {
 /// Maps a run failure to exit code 2: bad parameters are the user's, and an integration
 /// failure (e.g. a diverging solution) is a property of the requested run, reported with its
 /// cause. (I/O failures are mapped where they happen, as internal.)
-pub fn run_error(e: RunError) -> CliError {
-    CliError::input(e)
+pub fn run_error(e: RunError) -> Error {
+    Error::input(e)
 }
 
-pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+pub fn run(a: SimulateArgs) -> Result<(), Error> {
     // Every input is checked before the output folder is created: bad input writes nothing.
     let spec = a.spec()?;
-    spec.settings.options().validate().map_err(CliError::input)?;
+    spec.settings.options().validate().map_err(Error::input)?;
     let (sys0, y0) = spec.build().map_err(run_error)?;
     if a.out.exists() && !a.out.is_dir() {
-        return Err(CliError::Input(format!("--out {} is a file; the output must be a folder", a.out.display())));
+        return Err(Error::Input(format!("--out {} is a file; the output must be a folder", a.out.display())));
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| CliError::Input(format!("cannot create {}: {e}", a.out.display())))?;
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::Input(format!("cannot create {}: {e}", a.out.display())))?;
 
     let progress = Progress::span(spec.span, "simulate");
     let mut rec = Recorder::new(a.sample_every, Some(progress));
@@ -172,12 +172,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     write_tables(&a, &rec, params, &spec)?;
     // One line on stderr: the cause, and where the partial trajectory is.
     let (out, sys) = result.map_err(|e| {
-        CliError::Input(format!(
-            "{} (the {} rows recorded before the failure are in {})",
-            run_error(e),
-            rec.rows(),
-            a.out.display()
-        ))
+        Error::Input(format!("{} (the {} rows recorded before the failure are in {})", run_error(e), rec.rows(), a.out.display()))
     })?;
     if !a.no_plots {
         draw(&a, &rec, params)?;
@@ -206,20 +201,20 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_tables(a: &SimulateArgs, rec: &Recorder, p: &Params, spec: &Spec) -> Result<(), CliError> {
+fn write_tables(a: &SimulateArgs, rec: &Recorder, p: &Params, spec: &TrajectorySpec) -> Result<(), Error> {
     let cmd: Vec<String> = std::env::args().collect();
     let meta = |t: crate::output::table::Table| {
         t.meta("lbsweep_version", env!("CARGO_PKG_VERSION"))
-            .meta("model_fingerprint", p.fingerprint())
+            .meta("model_fingerprint", p.parameters_fingerprint())
             .meta("command", cmd.join(" "))
             .meta("spec", format!("{spec:?}"))
     };
-    meta(rec.trajectory_table()).write(&a.out.join("trajectory.parquet")).map_err(CliError::internal)?;
-    meta(rec.events_table()).write(&a.out.join("events.parquet")).map_err(CliError::internal)?;
+    meta(rec.trajectory_table()).write(&a.out.join("trajectory.parquet")).map_err(Error::internal)?;
+    meta(rec.events_table()).write(&a.out.join("events.parquet")).map_err(Error::internal)?;
     Ok(())
 }
 
-fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
+fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), Error> {
     let cn1 = p.table.c_n1;
     let title = format!("M = {}", p.mach);
     Figure {
@@ -230,7 +225,7 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
         ..Figure::default()
     }
     .save(&a.out.join("alpha"))
-    .map_err(CliError::internal)?;
+    .map_err(Error::internal)?;
     Figure {
         title: format!("x9-x10 phase plane, {title}"),
         x_label: "x9 = C'_N".into(),
@@ -242,6 +237,6 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), CliError> {
         bands: Vec::new(),
     }
     .save(&a.out.join("phase_x9_x10"))
-    .map_err(CliError::internal)?;
+    .map_err(Error::internal)?;
     Ok(())
 }

@@ -5,7 +5,7 @@ use clap::Args;
 use lbsweep::analysis::stability::{calibrate_kappa_at, hopf_mach, linearise};
 use lbsweep::model::{MACH_HOPF, ModelOptions};
 
-use super::CliError;
+use super::Error;
 use super::args::ModelArgs;
 
 #[derive(Debug, Args)]
@@ -26,9 +26,9 @@ pub struct CalibrateArgs {
     pub model: ModelArgs,
 }
 
-pub fn run_stability(a: StabilityArgs) -> Result<(), CliError> {
+pub fn run_stability(a: StabilityArgs) -> Result<(), Error> {
     let opts = a.model.options()?;
-    let lin = linearise(a.mach, &opts).map_err(CliError::input)?;
+    let lin = linearise(a.mach, &opts).map_err(Error::input)?;
     crate::outln!("M = {}  kappa = {}  U* = {}", lin.mach, lin.kappa, lin.kappa * lin.mach);
     crate::outln!("equilibrium: alpha = {:.6e} rad, xi = {:.6e}", lin.equilibrium[12], lin.equilibrium[14]);
     crate::outln!("eigenvalues of the frozen-mode Jacobian (per unit s), by decreasing real part:");
@@ -41,16 +41,16 @@ pub fn run_stability(a: StabilityArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-pub fn run_calibrate(a: CalibrateArgs) -> Result<(), CliError> {
+pub fn run_calibrate(a: CalibrateArgs) -> Result<(), Error> {
     let mut opts: ModelOptions = a.model.options()?;
-    let kappa = calibrate_kappa_at(a.mach, &opts).map_err(CliError::input)?;
+    let kappa = calibrate_kappa_at(a.mach, &opts).map_err(Error::input)?;
     opts = opts.with_kappa(kappa);
-    let lin = linearise(a.mach, &opts).map_err(CliError::input)?;
+    let lin = linearise(a.mach, &opts).map_err(Error::input)?;
     let crit = lin.eigenvalues[0];
     crate::outln!("target Hopf Mach number: {}", a.mach);
     crate::outln!("critical pair at the target: {:+.3e} ± {:.6}i (frequency per unit s)", crit.0, crit.1.abs());
     crate::outln!("reduced speed U* = kappa M = {}", kappa * a.mach);
-    if let Some(mh) = hopf_mach(&opts, (a.mach - 0.005).max(0.3), (a.mach + 0.005).min(0.8)).map_err(CliError::input)? {
+    if let Some(mh) = hopf_mach(&opts, (a.mach - 0.005).max(0.3), (a.mach + 0.005).min(0.8)).map_err(Error::input)? {
         crate::outln!("check: margin changes sign at M = {mh:.8}");
     }
     crate::outln!("kappa = {kappa:.17}");

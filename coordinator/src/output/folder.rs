@@ -25,8 +25,8 @@ use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use crate::error::Error;
 use crate::output::durable::{file_crc32c, sync_dir, write_atomic};
-use crate::sweep::error::SweepError;
 
 const LOCK: &str = ".lbsweep.lock";
 pub const JOURNAL: &str = "journal";
@@ -146,8 +146,8 @@ fn user_files_in_the_way(out: &Path) -> Vec<String> {
 }
 
 /// The refusal for a user's file where lbsweep would write.
-fn in_the_way(out: &Path, names: &[String]) -> SweepError {
-    SweepError::Input(format!(
+fn in_the_way(out: &Path, names: &[String]) -> Error {
+    Error::Input(format!(
         "{} holds {} that lbsweep did not write and would replace ({}); move {} away or choose another --out (nothing was changed)",
         out.display(),
         if names.len() == 1 { "a file" } else { "files" },
@@ -177,7 +177,7 @@ fn is_plain_name(n: &str) -> bool {
     !n.is_empty() && n != "." && n != ".." && !n.contains(['/', '\\']) && n != LOCK && n != JOURNAL
 }
 
-fn open_lock(out: &Path) -> Result<File, SweepError> {
+fn open_lock(out: &Path) -> Result<File, Error> {
     let p = out.join(LOCK);
     let mut f = OpenOptions::new()
         .read(true)
@@ -185,7 +185,7 @@ fn open_lock(out: &Path) -> Result<File, SweepError> {
         .create(true)
         .truncate(false)
         .open(&p)
-        .map_err(|e| SweepError::Input(format!("cannot write to the output folder {}: {e}", out.display())))?;
+        .map_err(|e| Error::Input(format!("cannot write to the output folder {}: {e}", out.display())))?;
     match f.try_lock() {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => {
@@ -193,28 +193,28 @@ fn open_lock(out: &Path) -> Result<File, SweepError> {
             let _ = f.read_to_string(&mut pid);
             let pid = pid.trim();
             let who = if pid.is_empty() { "another lbsweep".to_string() } else { format!("another lbsweep (pid {pid})") };
-            return Err(SweepError::Input(format!(
+            return Err(Error::Input(format!(
                 "{} is in use by {who}; wait for it to finish or choose another --out",
                 out.display()
             )));
         }
-        Err(TryLockError::Error(e)) => return Err(SweepError::io("locking", &p, e)),
+        Err(TryLockError::Error(e)) => return Err(Error::io("locking", &p, e)),
     }
     f.set_len(0)
         .and_then(|_| f.rewind())
         .and_then(|_| writeln!(f, "{}", std::process::id()))
-        .map_err(|e| SweepError::io("writing", &p, e))?;
+        .map_err(|e| Error::io("writing", &p, e))?;
     Ok(f)
 }
 
 /// Creates `out` (and its journal folder) if needed; a path that is a file, or a folder
 /// the user cannot write, is bad input named in one line.
-fn create(out: &Path) -> Result<(), SweepError> {
+fn create(out: &Path) -> Result<(), Error> {
     if out.exists() && !out.is_dir() {
-        return Err(SweepError::Input(format!("--out {} is a file; the output must be a folder", out.display())));
+        return Err(Error::Input(format!("--out {} is a file; the output must be a folder", out.display())));
     }
     let j = out.join(JOURNAL);
-    fs::create_dir_all(&j).map_err(|e| SweepError::Input(format!("cannot write to the output folder {}: {e}", out.display())))
+    fs::create_dir_all(&j).map_err(|e| Error::Input(format!("cannot write to the output folder {}: {e}", out.display())))
 }
 
 impl OutputFolder {
@@ -227,7 +227,7 @@ impl OutputFolder {
         model: &str,
         tasks: usize,
         force: bool,
-    ) -> Result<(OutputFolder, Vec<String>), SweepError> {
+    ) -> Result<(OutputFolder, Vec<String>), Error> {
         create(out)?;
         let lock = open_lock(out)?;
         let mut warnings = Vec::new();
@@ -240,7 +240,7 @@ impl OutputFolder {
         }
         if let Some(why) = foreign(out, fingerprint, model) {
             if !force {
-                return Err(SweepError::Input(format!(
+                return Err(Error::Input(format!(
                     "{} holds results of a different sweep ({why}); use --force to replace them, or choose another --out",
                     out.display()
                 )));
@@ -249,16 +249,16 @@ impl OutputFolder {
         }
         let stamp = out.join(JOURNAL).join(STAMP);
         if journal_stamp(out).as_deref() != Some(stamp_text.as_str()) {
-            write_atomic(&stamp, format!("{stamp_text}\n").as_bytes()).map_err(|e| SweepError::io("writing", &stamp, e))?;
+            write_atomic(&stamp, format!("{stamp_text}\n").as_bytes()).map_err(|e| Error::io("writing", &stamp, e))?;
         }
         let manifest = Mutex::new(read_manifest(out));
         Ok((OutputFolder { path: out.to_path_buf(), _lock: lock, manifest }, warnings))
     }
 
     /// Opens an existing sweep folder to redraw its figures (`lbsweep plot`).
-    pub fn existing(out: &Path) -> Result<OutputFolder, SweepError> {
+    pub fn existing(out: &Path) -> Result<OutputFolder, Error> {
         if !out.is_dir() {
-            return Err(SweepError::Input(format!("{} is not a folder", out.display())));
+            return Err(Error::Input(format!("{} is not a folder", out.display())));
         }
         create(out)?;
         let lock = open_lock(out)?;
@@ -272,7 +272,7 @@ impl OutputFolder {
     /// The secret that signs this folder's leases (`journal/lease-key`, 16 random bytes),
     /// made on first use: a coordinator restarted on the folder recognises the leases its
     /// predecessor handed out, and nobody else can forge one.
-    pub fn lease_key(&self) -> Result<[u64; 2], SweepError> {
+    pub fn lease_key(&self) -> Result<[u64; 2], Error> {
         let p = self.journal_dir().join(LEASE_KEY);
         let bytes = match fs::read(&p) {
             Ok(b) if b.len() == 16 => b,
@@ -289,7 +289,7 @@ impl OutputFolder {
                         half.copy_from_slice(&h.finish().to_le_bytes());
                     }
                 }
-                write_atomic(&p, &b).map_err(|e| SweepError::io("writing", &p, e))?;
+                write_atomic(&p, &b).map_err(|e| Error::io("writing", &p, e))?;
                 b
             }
         };
@@ -299,9 +299,9 @@ impl OutputFolder {
 
     /// The path of `name` in the folder, recorded in the manifest (durably) before the
     /// caller creates it, so `--force` knows it is lbsweep's even if the write is cut short.
-    pub fn claim(&self, name: &str) -> Result<PathBuf, SweepError> {
+    pub fn claim(&self, name: &str) -> Result<PathBuf, Error> {
         if !is_plain_name(name) {
-            return Err(SweepError::Internal(format!("{name:?} is not a file name")));
+            return Err(Error::Internal(format!("{name:?} is not a file name")));
         }
         let mut m = self.manifest.lock().expect("manifest lock");
         if !m.contains(name) {
@@ -310,8 +310,8 @@ impl OutputFolder {
                 return Err(in_the_way(&self.path, &[name.to_string()]));
             }
             let p = self.journal_dir().join(MANIFEST);
-            let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(|e| SweepError::io("opening", &p, e))?;
-            writeln!(f, "{name}").and_then(|_| f.sync_data()).map_err(|e| SweepError::io("writing", &p, e))?;
+            let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(|e| Error::io("opening", &p, e))?;
+            writeln!(f, "{name}").and_then(|_| f.sync_data()).map_err(|e| Error::io("writing", &p, e))?;
             m.insert(name.to_string());
         }
         Ok(self.path.join(name))
@@ -320,25 +320,25 @@ impl OutputFolder {
     /// Records the checksum of each finished table `names` (file names) in
     /// `journal/checksums`, so a table read later as input (another sweep's base) is known
     /// to be the one lbsweep wrote ([`verify_table`]).
-    pub fn record_checksums(&self, names: &[String]) -> Result<(), SweepError> {
+    pub fn record_checksums(&self, names: &[String]) -> Result<(), Error> {
         let mut text = String::new();
         for n in names {
             let p = self.path.join(n);
-            let (crc, len) = file_crc32c(&p).map_err(|e| SweepError::io("reading", &p, e))?;
+            let (crc, len) = file_crc32c(&p).map_err(|e| Error::io("reading", &p, e))?;
             text.push_str(&format!("{n} {crc:08x} {len}\n"));
         }
         let p = self.journal_dir().join(CHECKSUMS);
-        write_atomic(&p, text.as_bytes()).map_err(|e| SweepError::io("writing", &p, e))
+        write_atomic(&p, text.as_bytes()).map_err(|e| Error::io("writing", &p, e))
     }
 
     /// Removes the tables lbsweep wrote here earlier that this sweep did not write
     /// (`written`: file names), so no table of an earlier sweep survives beside new ones.
-    pub fn retire_tables(&self, written: &[String]) -> Result<(), SweepError> {
+    pub fn retire_tables(&self, written: &[String]) -> Result<(), Error> {
         let m = self.manifest.lock().expect("manifest lock");
         for name in m.iter().filter(|n| n.ends_with(".parquet") && !written.contains(n)) {
             let p = self.path.join(name);
             if p.exists() {
-                fs::remove_file(&p).map_err(|e| SweepError::io("removing", &p, e))?;
+                fs::remove_file(&p).map_err(|e| Error::io("removing", &p, e))?;
             }
         }
         Ok(())
@@ -357,7 +357,7 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
         }
         if theirs != model {
             return Some(format!(
-                "its journal was computed by another build of lbsweep (model fingerprint {theirs}, this build {model}); \
+                "its journal was computed by another build of lbsweep (build fingerprint {theirs}, this build {model}); \
                  resume it with that build, or start over with --force"
             ));
         }
@@ -412,7 +412,7 @@ fn user_journal_files(out: &Path) -> Vec<String> {
 
 /// Removes what lbsweep wrote in `out` (the manifest's files, lbsweep tables, the journal)
 /// and returns a warning naming every other file, which is left alone.
-fn clear(out: &Path) -> Result<Vec<String>, SweepError> {
+fn clear(out: &Path) -> Result<Vec<String>, Error> {
     let mut ours = read_manifest(out);
     ours.extend(lbsweep_tables(out).into_iter().map(|t| t.name));
     for name in &ours {
@@ -420,11 +420,11 @@ fn clear(out: &Path) -> Result<Vec<String>, SweepError> {
         match fs::remove_file(&p) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(SweepError::io("removing", &p, e)),
+            Err(e) => return Err(Error::io("removing", &p, e)),
         }
     }
     for p in journal_files(out) {
-        fs::remove_file(&p).map_err(|e| SweepError::io("removing", &p, e))?;
+        fs::remove_file(&p).map_err(|e| Error::io("removing", &p, e))?;
     }
     let _ = sync_dir(out);
     let mut left: Vec<String> = fs::read_dir(out)

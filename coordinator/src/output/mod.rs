@@ -1,5 +1,7 @@
-//! Output tables: a small column builder written to Parquet ([`table`]) and the
-//! recorders that fill tables from a running integration ([`trajectory`]).
+//! Files: the output folder shared with its user ([`folder`]: lock, manifest, checksums),
+//! durable writes ([`durable`]), a small column builder written to Parquet ([`table`]),
+//! the Parquet reader the figures and `inspect` use ([`read`]), and the recorder that fills
+//! `simulate`'s tables from a running integration ([`trajectory`]).
 
 pub mod durable;
 pub mod folder;

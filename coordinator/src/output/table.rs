@@ -3,7 +3,7 @@
 //! reader never sees half a file and an interrupted write (or a full disk) leaves the
 //! previous results intact.
 //!
-//! Provenance (lbsweep version, model fingerprint, the command) goes into the Parquet
+//! Provenance (lbsweep version, the parameters' fingerprint `model_fingerprint`, the command) goes into the Parquet
 //! key–value metadata and on the Arrow schema's metadata, readable by DuckDB
 //! (`parquet_kv_metadata`), pyarrow (`read_table(..).schema.metadata`) and Polars.
 

@@ -13,7 +13,7 @@
 //! Diverged, unconverged and failed runs get no id.
 
 use super::classify::{Class, distance};
-use crate::sweep::task::RunResult;
+use super::outcome::RunResult;
 
 /// Does the attractor cross x9 = ±C_N1 / x10 = 0.7? (A run stopped early on a known
 /// attractor: that attractor's signature.)
@@ -143,18 +143,10 @@ impl AttractorIds {
     }
 }
 
-/// Ids for `runs` (in run-id order) with Mach numbers `mach`: deterministic, numbered
-/// from 0 in order of first appearance.
-pub fn assign_ids(runs: &[&RunResult], mach: &[f64], tol: f64) -> Vec<Option<u64>> {
-    let mut ids = AttractorIds::new(tol);
-    runs.iter().zip(mach).map(|(r, m)| ids.assign(r, *m)).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ode::Stats;
-    use crate::sweep::task::RunStatus;
+    use crate::analysis::outcome::RunStatus;
 
     fn run(id: u64, class: Class, alpha: &[f64], x9_crossings: u64) -> RunResult {
         let state = |a: f64| {
@@ -163,28 +155,13 @@ mod tests {
             y
         };
         RunResult {
-            run_id: id,
-            continued: false,
-            status: RunStatus::Ok,
-            class,
-            period_s: None,
             alpha_min: 0.0,
             alpha_max: 0.0,
             maxima: alpha.iter().enumerate().map(|(i, a)| (i as f64, *a)).collect(),
             section: alpha.iter().enumerate().map(|(i, a)| (i as f64, state(*a))).collect(),
             x9_crossings,
-            x10_crossings: 0,
-            lyapunov: None,
-            lyapunov_rhs_evals: 0,
-            linear_margin: None,
-            stats: Stats::default(),
-            wall_s: 0.0,
-            s_end: 0.0,
             final_state: state(alpha.last().copied().unwrap_or(0.0)),
-            final_tau_v: None,
-            events: vec![],
-            trajectory: vec![],
-            early: None,
+            ..RunResult::empty(id, RunStatus::Ok, class)
         }
     }
 
@@ -200,9 +177,9 @@ mod tests {
             run(6, Class::Unconverged, &[0.1, 0.2], 0),
             run(7, Class::Periodic(2), &[0.3, 0.2, 0.3, 0.2], 0), // same cycle, other Mach
         ];
-        let refs: Vec<&RunResult> = runs.iter().collect();
         let mach = [0.32, 0.32, 0.32, 0.32, 0.32, 0.32, 0.32, 0.33];
-        let ids = assign_ids(&refs, &mach, 1e-6);
+        let mut tracker = AttractorIds::new(1e-6);
+        let ids: Vec<Option<u64>> = runs.iter().zip(mach).map(|(r, m)| tracker.assign(r, m)).collect();
         assert_eq!(ids, vec![Some(0), Some(0), Some(1), Some(2), Some(3), Some(3), None, Some(4)]);
         assert_eq!(attractor_type(&runs[2]), "period_2, crosses x9=±CN1");
     }

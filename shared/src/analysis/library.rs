@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use super::attractors::{AttractorIds, attractor_points, signature};
 use super::classify::{Class, distance};
-use crate::sweep::task::RunResult;
+use super::outcome::{EarlyStop, RunResult};
 
 /// Radius of a nonperiodic attractor's recurrence ball, in units of the attractor's extent
 /// in each component (max-norm).
@@ -184,17 +184,6 @@ impl Library {
     pub fn at(&self, mach: f64) -> Vec<&Known> {
         self.attractors.iter().filter(|k| k.mach.to_bits() == mach.to_bits()).collect()
     }
-}
-
-/// Where a run stopped early, and on what.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct EarlyStop {
-    /// The s at which the run stopped.
-    pub s: f64,
-    /// The library attractor's id, and its crossing signature (x9, x10).
-    pub attractor: u64,
-    pub x9: bool,
-    pub x10: bool,
 }
 
 /// Watches one run's section points (from s = 0) against the attractors of its Mach: one
@@ -368,15 +357,9 @@ mod tests {
 
     #[test]
     fn a_cloud_leaves_out_the_sectioned_state_and_floors_its_scales() {
-        use crate::sweep::task::RunStatus;
-        use crate::sweep::{Plan, SweepSpec, failed_result};
-        let spec =
-            SweepSpec::parse("[bifurcation]\nmach_values = [0.32]\nseeds = [{ alpha0 = 0.1 }, { alpha0 = 0.2 }]\n", "t.toml");
-        let plan = Plan::new(&spec.unwrap());
-        let mut runs = failed_result(&plan.tasks[0], "").runs;
+        use crate::analysis::outcome::{RunResult, RunStatus};
+        let mut runs: Vec<RunResult> = (0..2).map(|k| RunResult::empty(k, RunStatus::Ok, Class::Nonperiodic)).collect();
         for (k, r) in runs.iter_mut().enumerate() {
-            r.status = RunStatus::Ok;
-            r.class = Class::Nonperiodic;
             r.x9_crossings = 3;
             r.x10_crossings = 2;
             r.alpha_min = -0.3;

@@ -42,7 +42,7 @@ pub fn largest_lyapunov(
         *stats += b.stats;
         y = a.y;
         let d = norm(&b.y, &y).max(1e-300);
-        sum += (d / d0).ln();
+        sum += crate::math::ln(d / d0);
         for i in 0..16 {
             yp[i] = y[i] + (b.y[i] - y[i]) * (d0 / d);
         }

@@ -4,7 +4,9 @@
 //! Lyapunov exponent ([`lyapunov`]), linear stability, the Hopf point and the κ
 //! calibration ([`stability`]), basin fractions of sampled sweeps and their standard
 //! errors ([`sampling`]), and basin fractions and boundary measures of grids
-//! ([`basin_measures`]).
+//! ([`basin_measures`]); [`outcome`] is what a finished run is (its class, record and
+//! cost), read by the library and the attractor ids. Nothing here imports the sweep
+//! layer above.
 
 pub mod attractors;
 pub mod basin_measures;
@@ -12,6 +14,7 @@ pub mod classify;
 pub mod continuation;
 pub mod library;
 pub mod lyapunov;
+pub mod outcome;
 pub mod sampling;
 pub mod section;
 pub mod stability;

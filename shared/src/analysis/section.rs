@@ -3,8 +3,8 @@
 //! The local maxima of α are the section x14 = 0 crossed downward (the paper's
 //! bifurcation diagrams plot them).
 
-use crate::events::monitor::root_tol;
-use crate::events::root::illinois;
+use crate::ode::events::monitor::root_tol;
+use crate::ode::events::root::illinois;
 use crate::ode::{Control, Crossing, Dense, Observer};
 
 /// A section: component `index` (0-based) crossing `level`, rising or falling.

@@ -128,7 +128,7 @@ pub fn calibrate_kappa_at(mach: f64, base: &ModelOptions) -> Result<f64, Stabili
     let n = 200;
     let mut prev = (lo, margin(mach, lo, base)?);
     for i in 1..=n {
-        let k = lo * (hi / lo).powf(i as f64 / n as f64);
+        let k = lo * crate::math::powf(hi / lo, i as f64 / n as f64);
         let m = margin(mach, k, base)?;
         if prev.1 < 0.0 && m >= 0.0 {
             let (mut a, mut b) = (prev.0, k);

@@ -24,7 +24,7 @@ impl Harmonic {
         if self.amplitude == 0.0 {
             return (self.mean, 0.0, 0.0);
         }
-        let (sn, cs) = (self.k * s + self.phase).sin_cos();
+        let (sn, cs) = crate::math::sin_cos(self.k * s + self.phase);
         (self.mean + self.amplitude * sn, self.amplitude * self.k * cs, -self.amplitude * self.k * self.k * sn)
     }
 }
@@ -63,7 +63,7 @@ impl Motion {
                 (a, ad, x, xd, Some((add, xdd)))
             }
         };
-        let (sin_a, cos_a) = alpha.sin_cos();
+        let (sin_a, cos_a) = crate::math::sin_cos(alpha);
         Kinematics { alpha, alpha_dot, xi, xi_dot, sin_a, cos_a, prescribed_accel: acc }
     }
 }
@@ -85,7 +85,7 @@ pub fn lb_inputs(k: &Kinematics, a_h: f64) -> (f64, f64) {
 pub fn lb_inputs_general(k: &Kinematics, a_h: f64) -> (f64, f64) {
     let arm = 0.5 + a_h;
     let num = k.sin_a + k.xi_dot * k.cos_a;
-    let alpha_hat = (num + k.alpha_dot * arm).atan2(k.cos_a - k.xi_dot * k.sin_a);
+    let alpha_hat = crate::math::atan2(num + k.alpha_dot * arm, k.cos_a - k.xi_dot * k.sin_a);
     let w = k.alpha_dot * arm;
     let base = 1.0 + k.xi_dot * k.xi_dot;
     let q = 2.0 * k.alpha_dot * (base + w * num) / (base + 2.0 * w * num + w * w);
@@ -106,7 +106,7 @@ pub fn lb_inputs_general(k: &Kinematics, a_h: f64) -> (f64, f64) {
 #[inline]
 pub fn lb_inputs_quarter_chord(k: &Kinematics) -> (f64, f64) {
     use std::f64::consts::{PI, TAU};
-    let mut alpha_hat = k.alpha + k.xi_dot.atan();
+    let mut alpha_hat = k.alpha + crate::math::atan(k.xi_dot);
     if alpha_hat > PI {
         alpha_hat -= TAU;
     } else if alpha_hat <= -PI {

@@ -168,10 +168,11 @@ pub fn evaluate(p: &Params, motion: &Motion, s: f64, y: &[f64; 16], tau_v: f64, 
     let xh = y[9].max(y[11]);
     let hh = 0.5 * (1.0 + xh.sqrt());
     let t = &p.table;
-    let c_m_f = (t.k0 + t.k1 * (1.0 - xh) + t.k2 * (std::f64::consts::PI * xh.powi(lb::M_EXP)).sin()) * fr.c_n_c * hh * hh;
+    let c_m_f =
+        (t.k0 + t.k1 * (1.0 - xh) + t.k2 * crate::math::sin(std::f64::consts::PI * xh.powi(lb::M_EXP))) * fr.c_n_c * hh * hh;
     let c_c = c.cc_factor * fr.c_n_c * fr.c_n_c * sq10;
     let c_n_v = y[10];
-    let c_m_v = if window.vortex_on_chord() { -0.25 * (1.0 - (c.pi_over_t_vl * tau_v).cos()) * y[10] } else { 0.0 };
+    let c_m_v = if window.vortex_on_chord() { -0.25 * (1.0 - crate::math::cos(c.pi_over_t_vl * tau_v)) * y[10] } else { 0.0 };
     let c_n = c_n_i + c_n_f + c_n_v;
     let c_m = p.options.c_m0 + c_m_i + c_m_q + c_m_f + c_m_v;
     let k = &fr.kin;

@@ -280,10 +280,12 @@ impl Params {
         Ok(Params { mach, table, options: *options, beta, k_alpha, k_q, k_alpha_m, k_q_m, u_star, c })
     }
 
-    /// A short fingerprint of the model (Table 1 and every option; not the Mach number):
-    /// results of different models never share one.
-    pub fn fingerprint(&self) -> String {
-        model_fingerprint(&self.options)
+    /// A short fingerprint of the parameters (Table 1 and every option; not the Mach
+    /// number): results of different parameters never share one. The tables carry it as
+    /// `model_fingerprint`; the code that computed them is the build fingerprint
+    /// (`protocol::build_fingerprint`).
+    pub fn parameters_fingerprint(&self) -> String {
+        parameters_fingerprint(&self.options)
     }
 
     /// κ = U*/M in force [D3].
@@ -292,8 +294,8 @@ impl Params {
     }
 }
 
-/// The fingerprint of a model (Table 1 and `options`), FNV-1a over their debug form.
-pub fn model_fingerprint(options: &ModelOptions) -> String {
+/// The fingerprint of the parameters (Table 1 and `options`), FNV-1a over their debug form.
+pub fn parameters_fingerprint(options: &ModelOptions) -> String {
     crate::codec::fingerprint(format!("{:?}|{:?}", super::table1::TABLE1, options).as_bytes())
 }
 

@@ -5,7 +5,7 @@
 #[inline]
 pub fn kirchhoff_f(z: f64, alpha1: f64, inv_s1: f64, inv_s2: f64) -> f64 {
     let d = z.abs() - alpha1;
-    if d <= 0.0 { 1.0 - 0.3 * (d * inv_s1).exp() } else { 0.04 + 0.66 * (-d * inv_s2).exp() }
+    if d <= 0.0 { 1.0 - 0.3 * crate::math::exp(d * inv_s1) } else { 0.04 + 0.66 * crate::math::exp(-d * inv_s2) }
 }
 
 #[cfg(test)]

@@ -37,9 +37,9 @@ impl Controller {
             return Verdict::Reject { h_next: h * FAC_MIN };
         }
         let expo = 0.2 - BETA * 0.75;
-        let fac11 = err.powf(expo);
+        let fac11 = crate::math::powf(err, expo);
         if err <= 1.0 {
-            let fac = (fac11 / self.err_prev.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = (fac11 / crate::math::powf(self.err_prev, BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_next = h / fac;
             if self.rejected_last {
                 h_next = h_next.min(h);

@@ -10,7 +10,7 @@ use super::options::{Options, OptionsError};
 use super::stats::Stats;
 use super::system::{Control, Hybrid, Observer};
 use super::tableau::*;
-use crate::events::monitor::Monitor;
+use crate::ode::events::monitor::Monitor;
 
 /// Why an integration stopped early. Each carries where it happened (the state is that of
 /// the last accepted point, reported in the error).
@@ -264,7 +264,7 @@ fn initial_step<S: Hybrid<N>, const N: usize>(
     }
     let der2 = der2.sqrt() / h;
     let der12 = der2.max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { crate::math::powf(0.01 / der12, 0.2) };
     let h = (100.0 * h).min(h1).min(opts.h_max);
     if h.is_finite() && h > 0.0 { h } else { 1e-6 }
 }

@@ -1,15 +1,18 @@
 //! Dormand–Prince 5(4) with FSAL, PI step control and 4th-order dense output, generic
-//! over a [`System`]; with the event monitor of [`crate::events`] it integrates hybrid
+//! over a [`System`]; with the event monitor of [`events`] it integrates hybrid
 //! (piecewise) systems.
 //!
 //! Layout follows Hairer's DOPRI5 (see docs/conventions.md): [`options`] validates once,
 //! [`tableau`] holds the constants, [`controller`] is the step-size rule, [`dense`] the
-//! continuous extension of one step, [`driver`] the loop. The module knows nothing of
-//! aerodynamics, output formats or networks.
+//! continuous extension of one step, [`driver`] the loop, [`events`] the location of the
+//! switches on a step's dense output. Inside, dependencies run one way: `driver` →
+//! `events` → `system`, `dense`. The module knows nothing of aerodynamics, output formats
+//! or networks.
 
 pub mod controller;
 pub mod dense;
 pub mod driver;
+pub mod events;
 pub mod options;
 pub mod stats;
 pub mod system;

@@ -14,72 +14,38 @@
 
 use toml::Value;
 
+use super::base_ref::{BaseResolver, RunKey, RunRef};
 use super::check::Ctx;
 use super::component::{COMPONENT_NAMES, Component};
 use super::file::{AxisKeys, BaseKeys, BasinsKeys, MachKeys, SamplesKeys};
 use super::limits::MAX_RUNS;
 use super::sequence::Sequence;
-use super::spec::{Axis, Base, Kind, Seed, SpecError};
-use super::start::{StartBase, rest_state};
+use super::spec::{Axis, GridBase, Kind, Seed, SpecError};
+use super::start::{BaseState, rest_state};
 use crate::analysis::stability::equilibrium;
 use crate::model::{AeroStart, ModelOptions, Params};
-
-/// A run of another sweep's output, named by a `base` table.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunRef {
-    /// The output folder, as the sweep file writes it (`out/NAME`).
-    pub sweep: String,
-    pub run: RunKey,
-}
-
-/// Which run of that output.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RunKey {
-    Id(u64),
-    Label(String),
-}
-
-/// What the caller found for a [`RunRef`]: the run's final state x1 … x16, its final τ_v
-/// if the table has one, and a description of the source (recorded in the plan).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunFinal {
-    pub state: [f64; 16],
-    pub tau_v: Option<f64>,
-    pub source: String,
-}
-
-/// Reads the final state of a run of another sweep's output.
-pub type BaseResolver<'a> = &'a dyn Fn(&RunRef) -> Result<RunFinal, String>;
-
-/// The resolver of [`super::spec::SweepSpec::parse`]: the library reads no tables.
-pub fn no_outputs(r: &RunRef) -> Result<RunFinal, String> {
-    Err(format!(
-        "a base from another sweep's output ({}) is read from that folder's runs.parquet by the lbsweep command, not by the library",
-        r.sweep
-    ))
-}
 
 const REST: Seed = Seed { alpha0: 0.0, alpha_dot0: 0.0, xi0: 0.0, xi_dot0: 0.0 };
 
 /// What a `base` key says, before the axes or ranges are known.
-enum BaseChoice {
+enum BaseGiven {
     /// Nothing, `"rest"` or only x13 … x16: a seed.
     Seed { seed: Seed, source: &'static str },
     /// A full state for each Mach value.
-    States(Vec<StartBase>),
+    States(Vec<BaseState>),
 }
 
-impl BaseChoice {
+impl BaseGiven {
     /// The full state of each Mach value (`n` of them), a seed-like base at rest elsewhere;
-    /// `aero` as [`StartBase::aero`].
-    fn states(self, n: usize, aero: Option<AeroStart>) -> Vec<StartBase> {
+    /// `aero` as [`BaseState::aero`].
+    fn states(self, n: usize, aero: Option<AeroStart>) -> Vec<BaseState> {
         match self {
-            BaseChoice::Seed { seed, source } => {
+            BaseGiven::Seed { seed, source } => {
                 let mut state = rest_state();
                 state[12..].copy_from_slice(&[seed.alpha0, seed.alpha_dot0, seed.xi0, seed.xi_dot0]);
-                vec![StartBase { source: source.to_string(), state, tau_v0: None, aero }; n]
+                vec![BaseState { source: source.to_string(), state, tau_v0: None, aero }; n]
             }
-            BaseChoice::States(v) => v,
+            BaseGiven::States(v) => v,
         }
     }
 }
@@ -138,19 +104,19 @@ fn base(
     mach: &[f64],
     model: &ModelOptions,
     resolve: BaseResolver,
-) -> Result<BaseChoice, SpecError> {
+) -> Result<BaseGiven, SpecError> {
     let at = [table, "base"];
     let t = match keys {
-        None => return Ok(BaseChoice::Seed { seed: REST, source: "rest" }),
-        Some(BaseKeys::Named(n)) if n == "rest" => return Ok(BaseChoice::Seed { seed: REST, source: "rest" }),
+        None => return Ok(BaseGiven::Seed { seed: REST, source: "rest" }),
+        Some(BaseKeys::Named(n)) if n == "rest" => return Ok(BaseGiven::Seed { seed: REST, source: "rest" }),
         Some(BaseKeys::Named(n)) if n == "steady" => {
             let mut v = Vec::with_capacity(mach.len());
             for m in mach {
                 let p = Params::at_mach(*m, model).map_err(|e| cx.err(&at, None, e.to_string()))?;
                 let (_, y) = equilibrium(&p).map_err(|e| cx.err(&at, None, format!("no steady state at M = {m}: {e}")))?;
-                v.push(StartBase { source: "steady".into(), state: y, tau_v0: None, aero: None });
+                v.push(BaseState { source: "steady".into(), state: y, tau_v0: None, aero: None });
             }
-            return Ok(BaseChoice::States(v));
+            return Ok(BaseGiven::States(v));
         }
         Some(BaseKeys::Named(n)) => {
             return Err(cx.err(
@@ -184,8 +150,8 @@ fn base(
                 return Err(cx.err(&at, None, format!("{}: the final {}: {why}", f.source, c.state_name())));
             }
         }
-        let b = StartBase { source: f.source, state: f.state, tau_v0: f.tau_v, aero: None };
-        return Ok(BaseChoice::States(vec![b; mach.len()]));
+        let b = BaseState { source: f.source, state: f.state, tau_v0: f.tau_v, aero: None };
+        return Ok(BaseGiven::States(vec![b; mach.len()]));
     }
     // Explicit values: unlisted states at rest.
     let mut state = rest_state();
@@ -223,10 +189,10 @@ fn base(
     }
     if !aero_states && tau_v0.is_none() {
         let seed = Seed { alpha0: state[12], alpha_dot0: state[13], xi0: state[14], xi_dot0: state[15] };
-        return Ok(BaseChoice::Seed { seed, source: "explicit" });
+        return Ok(BaseGiven::Seed { seed, source: "explicit" });
     }
-    let b = StartBase { source: "explicit".into(), state, tau_v0, aero: None };
-    Ok(BaseChoice::States(vec![b; mach.len()]))
+    let b = BaseState { source: "explicit".into(), state, tau_v0, aero: None };
+    Ok(BaseGiven::States(vec![b; mach.len()]))
 }
 
 /// `[run] aero = "steady"` sets the aerodynamic states from each point's α̂ and q; a point
@@ -280,16 +246,16 @@ pub(super) fn basins(
     }
     let structural = x.component.is_structural() && y.component.is_structural();
     let base = match base(cx, "basins", &b.base, &mach, model, resolve)? {
-        BaseChoice::Seed { seed, .. } if structural => Base::Seed(seed),
+        BaseGiven::Seed { seed, .. } if structural => GridBase::Seed(seed),
         choice => {
             match &choice {
-                BaseChoice::Seed { .. } => {
+                BaseGiven::Seed { .. } => {
                     let on = if x.component.is_structural() { &y } else { &x };
                     no_steady_aero(cx, aero, &format!("the axis over {} sets one of them", on.component.state_name()))?
                 }
-                BaseChoice::States(_) => no_steady_aero(cx, aero, "the base state gives them")?,
+                BaseGiven::States(_) => no_steady_aero(cx, aero, "the base state gives them")?,
             }
-            Base::States(choice.states(mach.len(), None))
+            GridBase::States(choice.states(mach.len(), None))
         }
     };
     Ok(Kind::Basins { mach, x, y, base, block: block(cx, "basins", b.block)? })
@@ -352,8 +318,8 @@ pub(super) fn samples(
     let structural = ranges.iter().all(|r| r.0.is_structural());
     let given = aero_given.then_some(aero);
     let bases = match base(cx, "samples", &s.base, &mach, model, resolve)? {
-        choice @ BaseChoice::Seed { .. } if structural => choice.states(mach.len(), Some(aero)),
-        choice @ BaseChoice::Seed { .. } => {
+        choice @ BaseGiven::Seed { .. } if structural => choice.states(mach.len(), Some(aero)),
+        choice @ BaseGiven::Seed { .. } => {
             let aero_range = ranges.iter().find(|r| !r.0.is_structural()).map(|r| r.0.state_name()).unwrap_or_default();
             no_steady_aero(cx, given, &format!("the range of {aero_range} sets one of them"))?;
             choice.states(mach.len(), None)
@@ -377,10 +343,11 @@ pub(super) fn samples(
 
 #[cfg(test)]
 mod tests {
-    use super::super::plan::{Plan, StartSpec};
+    use super::super::plan::Plan;
     use super::super::spec::SweepSpec;
+    use super::super::start::PlannedStart;
     use super::*;
-    use crate::run::Start;
+    use crate::run::TrajectoryStart;
 
     fn err(text: &str) -> SpecError {
         SweepSpec::parse(text, "f.toml").unwrap_err()
@@ -435,21 +402,21 @@ mod tests {
         let old = "[basins]\nmach = 0.32\nx = { component = \"alpha0\", from = 0.1, to = 0.4, points = 3 }\ny = { component = \"xi0\", from = 0.0, to = 0.1, points = 2 }\nbase = { alpha_dot0 = 0.01 }\n";
         let new = "[basins]\nmach = 0.32\nx = { component = \"x13\", from = 0.1, to = 0.4, points = 3 }\ny = { component = \"x15\", from = 0.0, to = 0.1, points = 2 }\nbase = { x14 = 0.01 }\n";
         assert_eq!(plan(old).fingerprint(), plan(new).fingerprint(), "x13 is alpha0: the same plan");
-        assert!(matches!(plan(old).tasks[0].runs[0].start, StartSpec::Seed(_)));
+        assert!(matches!(plan(old).tasks[0].runs[0].start, PlannedStart::Seed(_)));
         // An aerodynamic state in the base makes every point a full state, rest elsewhere.
         let p = plan(&format!("[basins]\nmach_values = [0.32, 0.322]\nbase = {{ x9 = 0.5, tau_v0 = 3.0 }}\n{AXES}"));
         assert_eq!(p.runs, 12, "a grid per Mach value");
         let runs: Vec<_> = p.tasks.iter().flat_map(|t| &t.runs).collect();
         assert_eq!((runs[0].mach, runs[11].mach), (0.32, 0.322));
         let (start, tau, _) = super::super::start::run_start(&runs[5].start, AeroStart::Rest, None);
-        let Start::State(y) = start else { panic!("{start:?}") };
+        let TrajectoryStart::State(y) = start else { panic!("{start:?}") };
         assert_eq!((y[8], y[9], y[11], y[12], y[14], tau), (0.5, 1.0, 1.0, 0.4, 0.1, Some(3.0)));
         assert_eq!(y.iter().filter(|v| **v == 0.0).count(), 16 - 5, "the rest at rest");
         // The steady base is the fixed point at each Mach value (alpha_eq near -1e-3).
         let p = plan(&format!("[basins]\nmach_values = [0.305, 0.32]\nbase = \"steady\"\n{AXES}"));
         let eq = |m: f64| crate::analysis::stability::linearise(m, &ModelOptions::default()).unwrap().equilibrium;
         for r in p.tasks.iter().flat_map(|t| &t.runs) {
-            let StartSpec::Point { base, .. } = &r.start else { panic!("{:?}", r.start) };
+            let PlannedStart::Point { base, .. } = &r.start else { panic!("{:?}", r.start) };
             assert_eq!(base.state, eq(r.mach), "M = {}", r.mach);
             assert_eq!(base.source, "steady");
         }
@@ -466,11 +433,11 @@ mod tests {
         let runs: Vec<_> = p.tasks.iter().flat_map(|t| &t.runs).collect();
         let mut seen = std::collections::BTreeSet::new();
         for (k, r) in runs.iter().enumerate() {
-            let StartSpec::Sample { design, index } = &r.start else { panic!() };
+            let PlannedStart::Sample { design, index } = &r.start else { panic!() };
             assert_eq!((*index as usize, design.replicate as usize), (k % 40, (k / 40) % 3));
             assert_eq!(r.mach, if k < 120 { 0.32 } else { 0.322 });
             // x10 ranges: every point a full state; in range, the rest at the base.
-            let (Start::State(y), None, false) = super::super::start::run_start(&r.start, AeroStart::Rest, None) else {
+            let (TrajectoryStart::State(y), None, false) = super::super::start::run_start(&r.start, AeroStart::Rest, None) else {
                 panic!()
             };
             assert!((0.6..1.0).contains(&y[9]) && (0.1..0.4).contains(&y[12]) && (0.05..0.15).contains(&y[14]));

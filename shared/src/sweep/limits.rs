@@ -72,7 +72,7 @@ pub const MAX_SIMULATE_ROWS: f64 = 2e6;
 /// limit (h ≈ 0.3) still asks for about 3.3 per s, so never fewer than 8; never fewer
 /// than `1/h_max` either.
 pub fn steps_per_s_at(rtol: f64, h_max: f64) -> f64 {
-    (0.15 * rtol.powf(-0.2)).max(8.0).max(1.0 / h_max)
+    (0.15 * crate::math::powf(rtol, -0.2)).max(8.0).max(1.0 / h_max)
 }
 
 /// Why a `simulate` of `span` s keeps too much, if it does: its steps (and events, one

@@ -1,11 +1,16 @@
 //! Sweeps: the sweep file ([`read`] from disk, [`file`] its raw TOML keys), the checked
-//! spec ([`spec`], checked table by table in [`check`] and, for the initial-condition
-//! points of basin grids and sampled sweeps, [`check_points`]; errors located by
-//! [`locate`], bounded by [`limits`]), the plan that splits it into deterministic tasks
-//! ([`plan`]) with their starts ([`start`]: states named by [`component`], samples drawn
-//! from [`sequence`]), and the pure execution of a task ([`task`]). Data flows one way: file → spec → plan →
-//! tasks → results. [`filename`] turns run labels into file names.
+//! spec ([`spec`]: types only; `parse` reads a file into it, checking table by table in
+//! [`check`] and, for the initial-condition points of basin grids and sampled sweeps,
+//! [`check_points`]; errors located by [`locate`], bounded by [`limits`]; a base from
+//! another sweep's output named by [`base_ref`]), the plan that splits it into
+//! deterministic tasks ([`plan`]) with their starts ([`start`]: states named by
+//! [`component`], samples drawn from [`sequence`]), and the pure execution of a task
+//! ([`task`]; what a finished run is lives below, in `analysis::outcome`). Data flows one
+//! way: file → spec → plan → tasks → results. [`filename`] turns run labels into file
+//! names.
 
+pub mod base_ref;
+pub mod canary;
 mod check;
 mod check_points;
 pub mod component;
@@ -14,6 +19,7 @@ pub mod file;
 pub mod filename;
 pub mod limits;
 mod locate;
+mod parse;
 pub mod plan;
 pub mod read;
 pub mod sequence;
@@ -22,7 +28,8 @@ pub mod start;
 pub mod task;
 
 pub use failed::failed_result;
-pub use plan::{Plan, RunMeta, RunSpec, StartSpec, Task};
+pub use plan::{Plan, PlannedRun, RunMeta, Task};
 pub use read::read_sweep_file;
 pub use spec::{Continuation, Kind, SpecError, SweepSpec};
+pub use start::PlannedStart;
 pub use task::{Class, RunResult, RunStatus, TaskResult, execute};

@@ -26,9 +26,8 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::component::Component;
-use super::spec::{Base, ClassifyConfig, Continuation, Kind, RunConfig, Seed, SweepSpec};
-use super::start::{SampleDesign, StartBase};
+use super::spec::{ClassifyConfig, Continuation, GridBase, Kind, RunConfig, Seed, SweepSpec};
+use super::start::{BaseState, PlannedStart, SampleDesign};
 use crate::analysis::library::Library;
 use crate::analysis::section::Section;
 use crate::model::ModelOptions;
@@ -45,36 +44,12 @@ pub struct RunMeta {
     pub label: Option<String>,
 }
 
-/// Where a run starts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum StartSpec {
-    /// From an initial condition.
-    Seed(Seed),
-    /// From the final state of the previous run of the same task (continuation); the seed
-    /// is used if there is none.
-    Continue(Seed),
-    /// A basin-grid point through a full-state base: `base` with the axes' components set
-    /// to `values` ([`super::start`]).
-    Point {
-        #[serde(with = "super::start::arc")]
-        base: Arc<StartBase>,
-        axes: [Component; 2],
-        values: [f64; 2],
-    },
-    /// Sample `index` of a replicate of a sampled sweep: the design's point `index`.
-    Sample {
-        #[serde(with = "super::start::arc")]
-        design: Arc<SampleDesign>,
-        index: u32,
-    },
-}
-
 /// One run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunSpec {
+pub struct PlannedRun {
     pub run_id: u64,
     pub mach: f64,
-    pub start: StartSpec,
+    pub start: PlannedStart,
     pub settings: Settings,
     pub transient: f64,
     pub record: f64,
@@ -92,7 +67,7 @@ pub struct Task {
     pub classify: ClassifyConfig,
     pub section: Section,
     pub record_events: bool,
-    pub runs: Vec<RunSpec>,
+    pub runs: Vec<PlannedRun>,
     /// The attractors of the discovery pass, given to the other tasks of a sweep with the
     /// early exit when they are leased (None in the plan, and for discovery tasks: their
     /// runs are integrated in full).
@@ -136,7 +111,7 @@ impl Plan {
                             let runs: Vec<_> = block
                                 .iter()
                                 .flat_map(|m| seeds.iter().map(move |(k, s)| (*m, *k, *s)))
-                                .map(|(m, k, s)| (m, StartSpec::Seed(s), bif_meta(k, "fresh")))
+                                .map(|(m, k, s)| (m, PlannedStart::Seed(s), bif_meta(k, "fresh")))
                                 .collect();
                             b.task(runs);
                         }
@@ -157,7 +132,7 @@ impl Plan {
                     for (dir, order) in dirs {
                         for (k, s) in seeds.iter().enumerate() {
                             for piece in order.chunks(chunk.unwrap_or(order.len())) {
-                                b.task(piece.iter().map(|m| (*m, StartSpec::Continue(*s), bif_meta(k, dir))).collect());
+                                b.task(piece.iter().map(|m| (*m, PlannedStart::Continue(*s), bif_meta(k, dir))).collect());
                             }
                         }
                     }
@@ -170,27 +145,27 @@ impl Plan {
                 let nx = x.values.len();
                 let ny = y.values.len();
                 let total = nx * ny;
-                let shared: Vec<Option<Arc<StartBase>>> = (0..mach.len())
+                let shared: Vec<Option<Arc<BaseState>>> = (0..mach.len())
                     .map(|k| match base {
-                        Base::States(v) => Some(Arc::new(v[k].clone())),
-                        Base::Seed(_) => None,
+                        GridBase::States(v) => Some(Arc::new(v[k].clone())),
+                        GridBase::Seed(_) => None,
                     })
                     .collect();
                 let point = |k: usize, n: usize| {
                     let (i, j) = (n % nx, n / nx);
                     let start = match (&shared[k], base) {
-                        (Some(b), _) => StartSpec::Point {
+                        (Some(b), _) => PlannedStart::Point {
                             base: b.clone(),
                             axes: [x.component, y.component],
                             values: [x.values[i], y.values[j]],
                         },
-                        (None, Base::Seed(seed)) => {
+                        (None, GridBase::Seed(seed)) => {
                             let mut s = *seed;
                             s.set(x.component, x.values[i]);
                             s.set(y.component, y.values[j]);
-                            StartSpec::Seed(s)
+                            PlannedStart::Seed(s)
                         }
-                        (None, Base::States(_)) => unreachable!("a full-state base is shared above"),
+                        (None, GridBase::States(_)) => unreachable!("a full-state base is shared above"),
                     };
                     (mach[k], start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
                 };
@@ -240,7 +215,7 @@ impl Plan {
                 let d = spec.classify.early_exit.map_or(0, |e| e.discovery).min(n);
                 let d = if d == n && *replicates == 1 { 0 } else { d };
                 let sample = |k: usize, r: usize, i: usize| {
-                    (mach[k], StartSpec::Sample { design: designs[k][r].clone(), index: i as u32 }, RunMeta::default())
+                    (mach[k], PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 }, RunMeta::default())
                 };
                 let first: Vec<usize> = (0..d).collect();
                 for k in 0..mach.len() {
@@ -267,10 +242,10 @@ impl Plan {
                     let meta = RunMeta { label: Some(r.label.clone()), ..RunMeta::default() };
                     let id = b.next_run;
                     b.next_run += 1;
-                    let run = RunSpec {
+                    let run = PlannedRun {
                         run_id: id,
                         mach: r.mach,
-                        start: StartSpec::Seed(r.seed),
+                        start: PlannedStart::Seed(r.seed),
                         settings: r.settings.clone(),
                         transient: r.transient,
                         record: r.record,
@@ -351,14 +326,14 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn task(&mut self, runs: Vec<(f64, StartSpec, RunMeta)>) {
+    fn task(&mut self, runs: Vec<(f64, PlannedStart, RunMeta)>) {
         let sp = self.spec;
         let runs = runs
             .into_iter()
             .map(|(mach, start, meta)| {
                 let id = self.next_run;
                 self.next_run += 1;
-                RunSpec {
+                PlannedRun {
                     run_id: id,
                     mach,
                     start,
@@ -373,7 +348,7 @@ impl Builder<'_> {
         self.push(runs);
     }
 
-    fn push(&mut self, runs: Vec<RunSpec>) {
+    fn push(&mut self, runs: Vec<PlannedRun>) {
         let sp = self.spec;
         self.tasks.push(Task {
             id: self.tasks.len() as u64,

@@ -413,4 +413,43 @@ mod tests {
             assert!((var - 1.0 / 12.0).abs() < 0.01, "{seq:?} variance {var}");
         }
     }
+
+    // The basin fractions of sampled sweeps ([`crate::analysis::sampling`]) from these
+    // sequences: their replicate errors must be honest.
+    use crate::analysis::sampling::basin_fraction;
+
+    /// Fraction of the quarter disc x² + y² < 1 among `n` points of each of `reps`
+    /// replicates: (hits, n) per replicate.
+    fn quarter_disc(seq: Sequence, n: u64, reps: u32, seed: u64) -> Vec<(u64, u64)> {
+        (0..reps)
+            .map(|r| {
+                let g = Scrambled::new(seq, 2, seed, r);
+                let mut p = [0.0; 2];
+                let hits = (0..n)
+                    .filter(|i| {
+                        g.point(*i, &mut p);
+                        p[0] * p[0] + p[1] * p[1] < 1.0
+                    })
+                    .count() as u64;
+                (hits, n)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn replicate_errors_cover_the_true_fraction_and_shrink_with_n() {
+        let truth = std::f64::consts::FRAC_PI_4;
+        for seq in [Sequence::Halton, Sequence::Sobol] {
+            let (small, big) = (basin_fraction(&quarter_disc(seq, 256, 16, 1)), basin_fraction(&quarter_disc(seq, 1024, 16, 2)));
+            for f in [small, big] {
+                assert!((f.fraction - truth).abs() < 4.0 * f.std_error, "{seq:?}: {f:?} against pi/4");
+                let binomial = (truth * (1.0 - truth) / f.samples as f64).sqrt();
+                assert!(f.std_error < 0.5 * binomial, "{seq:?}: quasi-random beats independent draws: {f:?}, {binomial}");
+            }
+            // Four times the points: at least the 1/2 of independent draws (quasi-random
+            // points on a smooth boundary do better, about N^-3/4).
+            let ratio = big.std_error / small.std_error;
+            assert!(ratio < 0.7, "{seq:?}: error ratio {ratio} for 4x the points");
+        }
+    }
 }

@@ -5,14 +5,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::check::{self, Ctx};
-use super::check_points;
-pub use super::check_points::{BaseResolver, RunFinal, RunKey, RunRef, no_outputs};
+pub use super::base_ref::{BaseResolver, RunFinal, RunKey, RunRef, no_outputs};
 pub use super::component::Component;
-use super::file::*;
 pub use super::limits::MAX_RUNS;
 use super::sequence::Sequence;
-use super::start::StartBase;
+use super::start::BaseState;
+pub use super::start::Seed;
 use crate::analysis::section::Section;
 use crate::model::{AeroStart, ModelOptions};
 use crate::run::Settings;
@@ -45,28 +43,6 @@ pub enum Continuation {
     Both,
 }
 
-/// An initial condition of the structure; the aero states start as `[run] aero` says.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Seed {
-    pub alpha0: f64,
-    pub alpha_dot0: f64,
-    pub xi0: f64,
-    pub xi_dot0: f64,
-}
-
-impl Seed {
-    /// Sets structural component `c` (x13 … x16; the others are not part of a seed).
-    pub fn set(&mut self, c: Component, v: f64) {
-        match c {
-            Component::ALPHA => self.alpha0 = v,
-            Component::ALPHA_DOT => self.alpha_dot0 = v,
-            Component::XI => self.xi0 = v,
-            Component::XI_DOT => self.xi_dot0 = v,
-            other => panic!("{} is not part of a seed", other.state_name()),
-        }
-    }
-}
-
 /// One basin axis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
@@ -88,12 +64,12 @@ pub struct ListRun {
 
 /// The state a basin grid sets its two axes on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum Base {
+pub enum GridBase {
     /// A seed (x13 … x16, the aerodynamic states as `[run] aero` says [D9]): the grid's
     /// points are seeds, as basin grids have always been.
     Seed(Seed),
     /// A full 16-state base for each Mach value of the sweep (in `mach` order).
-    States(Vec<StartBase>),
+    States(Vec<BaseState>),
 }
 
 /// What the sweep varies. A basin grid's `block` is the file's (None: the plan sizes the
@@ -111,7 +87,7 @@ pub enum Kind {
         mach: Vec<f64>,
         x: Axis,
         y: Axis,
-        base: Base,
+        base: GridBase,
         block: Option<usize>,
     },
     /// `n` samples × `replicates` randomizations per Mach value, drawn from `sequence`
@@ -123,7 +99,7 @@ pub enum Kind {
         sequence: Sequence,
         seed: u64,
         ranges: Vec<(Component, f64, f64)>,
-        bases: Vec<StartBase>,
+        bases: Vec<BaseState>,
         block: Option<usize>,
     },
     List {
@@ -223,87 +199,13 @@ pub struct SweepSpec {
 }
 
 impl SweepSpec {
-    /// Parses and checks a sweep file. `file` names it in errors. A base taken from another
-    /// sweep's output is an error here (the library reads no tables): see [`Self::parse_with`].
-    pub fn parse(text: &str, file: &str) -> Result<SweepSpec, SpecError> {
-        SweepSpec::parse_with(text, file, &no_outputs)
-    }
-
-    /// [`Self::parse`], with `resolve` reading the final state of a run of another sweep's
-    /// output that a `base` names (the coordinator reads it from that folder's
-    /// `runs.parquet`); its error is reported at the `base` key.
-    pub fn parse_with(text: &str, file: &str, resolve: BaseResolver) -> Result<SweepSpec, SpecError> {
-        let cx = Ctx::new(file, text);
-        let raw: SweepFile = toml::from_str(text).map_err(|e| cx.toml_error(&e))?;
-        let model = check::model_options(&cx, &raw.model)?;
-        let settings = check::settings(&cx, &raw.integrator, &["integrator"])?;
-        let run = check::run_config(&cx, &raw.run, raw.output.tables.as_ref().is_some_and(|t| t.iter().any(|n| n == "events")))?;
-        let basin_like = raw.basins.is_some() || raw.samples.is_some();
-        let output = check::output_config(&cx, &raw.output, basin_like)?;
-        let classify = check::classify_config(&cx, &raw.classify, basin_like)?;
-        let kinds = [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some()]
-            .iter()
-            .filter(|b| **b)
-            .count();
-        if kinds != 1 {
-            return Err(SpecError {
-                file: file.to_string(),
-                line: None,
-                key: String::new(),
-                message: format!(
-                    "a sweep has exactly one of [bifurcation], [basins], [samples] or [[runs]] (found {kinds}); see sweeps/README.md"
-                ),
-            });
-        }
-        if raw.list.is_some() && raw.runs.is_none() {
-            return Err(cx.err(&["list"], None, "[list] options need [[runs]]"));
-        }
-        let kind = if let Some(b) = &raw.bifurcation {
-            check::bifurcation(&cx, b)?
-        } else if let Some(b) = &raw.basins {
-            check_points::basins(&cx, b, &model, raw.run.aero.is_some().then_some(run.aero), resolve)?
-        } else if let Some(b) = &raw.samples {
-            check_points::samples(&cx, b, &model, run.aero, raw.run.aero.is_some(), resolve)?
-        } else {
-            check::list(&cx, raw.runs.as_deref().unwrap_or(&[]), raw.list.as_ref(), &settings, &run, output.tables.events)?
-        };
-        check::early_exit_applies(&cx, &classify, &kind)?;
-        let output = OutputConfig { entropy_box: check::entropy_box(&cx, &raw.output, &kind)?, ..output };
-        let runs = kind_run_count(&kind);
-        if runs > MAX_RUNS {
-            return Err(cx.err(
-                &[kind.table()],
-                None,
-                format!("{runs} runs is more than lbsweep plans at once in memory ({MAX_RUNS}); split the sweep"),
-            ));
-        }
-        check::structure_at_every_mach(&cx, &model, &kind)?;
-        let name = raw.name.clone().unwrap_or_else(|| {
-            std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into())
-        });
-        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
-            return Err(cx.err(&["name"], None, "must be a plain folder name (not empty, not . or .., no / or \\)"));
-        }
-        Ok(SweepSpec {
-            name,
-            description: raw.description.clone().unwrap_or_default(),
-            source: text.to_string(),
-            model,
-            settings,
-            run,
-            output,
-            classify,
-            kind,
-        })
-    }
-
     /// Number of runs the sweep makes.
     pub fn run_count(&self) -> usize {
         kind_run_count(&self.kind)
     }
 }
 
-fn kind_run_count(kind: &Kind) -> usize {
+pub(super) fn kind_run_count(kind: &Kind) -> usize {
     match kind {
         Kind::Bifurcation { mach, seeds, continuation, .. } => {
             mach.len() * seeds.len() * if *continuation == Continuation::Both { 2 } else { 1 }

@@ -1,7 +1,7 @@
 //! Where a run of a sweep starts: from a seed (α0, α'0, ξ0, ξ'0 with the aerodynamic states
 //! as `[run] aero` says, docs/model.md §9 [D9]), from the previous run's final state
 //! (continuation), or from a point of the 16-dimensional state space: a base state
-//! ([`StartBase`]: at rest, the fixed point, another run's final state, explicit values)
+//! ([`BaseState`]: at rest, the fixed point, another run's final state, explicit values)
 //! with some components set, on a basin grid (two axes) or drawn from a quasi-random
 //! sequence ([`SampleDesign`]).
 //!
@@ -16,15 +16,60 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::component::Component;
-use super::plan::StartSpec;
 use super::sequence::{Scrambled, Sequence};
 use crate::error::ModelError;
 use crate::model::{AeroStart, InitialCondition, ModelOptions, Motion, Params};
-use crate::run::Start;
+use crate::run::TrajectoryStart;
+
+/// An initial condition of the structure; the aero states start as `[run] aero` says.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Seed {
+    pub alpha0: f64,
+    pub alpha_dot0: f64,
+    pub xi0: f64,
+    pub xi_dot0: f64,
+}
+
+impl Seed {
+    /// Sets structural component `c` (x13 … x16; the others are not part of a seed).
+    pub fn set(&mut self, c: Component, v: f64) {
+        match c {
+            Component::ALPHA => self.alpha0 = v,
+            Component::ALPHA_DOT => self.alpha_dot0 = v,
+            Component::XI => self.xi0 = v,
+            Component::XI_DOT => self.xi_dot0 = v,
+            other => panic!("{} is not part of a seed", other.state_name()),
+        }
+    }
+}
+
+/// Where a run starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum PlannedStart {
+    /// From an initial condition.
+    Seed(Seed),
+    /// From the final state of the previous run of the same task (continuation); the seed
+    /// is used if there is none.
+    Continue(Seed),
+    /// A basin-grid point through a full-state base: `base` with the axes' components set
+    /// to `values` ([`run_start`]).
+    Point {
+        #[serde(with = "arc")]
+        base: Arc<BaseState>,
+        axes: [Component; 2],
+        values: [f64; 2],
+    },
+    /// Sample `index` of a replicate of a sampled sweep: the design's point `index`.
+    Sample {
+        #[serde(with = "arc")]
+        design: Arc<SampleDesign>,
+        index: u32,
+    },
+}
 
 /// A full initial state that points are set on, and where it comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StartBase {
+pub struct BaseState {
     /// Where the base comes from (the `base` column of `runs.parquet`): `rest`, `steady`,
     /// `explicit`, or the run of another sweep's output it is the final state of.
     pub source: String,
@@ -46,16 +91,18 @@ pub fn rest_state() -> [f64; 16] {
     y
 }
 
-impl StartBase {
+impl BaseState {
     /// The base with `set` written over it, as the run layer starts it, and τ_v0.
-    pub fn start(&self, set: &[(Component, f64)]) -> (Start, Option<f64>) {
+    pub fn start(&self, set: &[(Component, f64)]) -> (TrajectoryStart, Option<f64>) {
         let mut y = self.state;
         for (c, v) in set {
             y[c.index()] = *v;
         }
         let start = match self.aero {
-            Some(aero) => Start::Condition(InitialCondition { alpha: y[12], alpha_dot: y[13], xi: y[14], xi_dot: y[15], aero }),
-            None => Start::State(y),
+            Some(aero) => {
+                TrajectoryStart::Condition(InitialCondition { alpha: y[12], alpha_dot: y[13], xi: y[14], xi_dot: y[15], aero })
+            }
+            None => TrajectoryStart::State(y),
         };
         (start, self.tau_v0)
     }
@@ -65,7 +112,7 @@ impl StartBase {
 /// and the ranges it maps the sequence's unit box onto.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampleDesign {
-    pub base: StartBase,
+    pub base: BaseState,
     pub sequence: Sequence,
     pub seed: u64,
     /// Which independent randomization of the sequence (0 …).
@@ -91,18 +138,22 @@ impl SampleDesign {
 
 /// Where a run starts ([`Start`]), its τ_v0, and whether it continues the previous run:
 /// `prev` is that run's final state and τ_v when it ended well. `aero` is `[run] aero`.
-pub fn run_start(start: &StartSpec, aero: AeroStart, prev: Option<([f64; 16], Option<f64>)>) -> (Start, Option<f64>, bool) {
+pub fn run_start(
+    start: &PlannedStart,
+    aero: AeroStart,
+    prev: Option<([f64; 16], Option<f64>)>,
+) -> (TrajectoryStart, Option<f64>, bool) {
     match (start, prev) {
-        (StartSpec::Continue(_), Some((y, tau))) => (Start::State(y), tau, true),
-        (StartSpec::Seed(s) | StartSpec::Continue(s), _) => {
+        (PlannedStart::Continue(_), Some((y, tau))) => (TrajectoryStart::State(y), tau, true),
+        (PlannedStart::Seed(s) | PlannedStart::Continue(s), _) => {
             let ic = InitialCondition { alpha: s.alpha0, alpha_dot: s.alpha_dot0, xi: s.xi0, xi_dot: s.xi_dot0, aero };
-            (Start::Condition(ic), None, false)
+            (TrajectoryStart::Condition(ic), None, false)
         }
-        (StartSpec::Point { base, axes, values }, _) => {
+        (PlannedStart::Point { base, axes, values }, _) => {
             let (s, tau) = base.start(&[(axes[0], values[0]), (axes[1], values[1])]);
             (s, tau, false)
         }
-        (StartSpec::Sample { design, index }, _) => {
+        (PlannedStart::Sample { design, index }, _) => {
             let (s, tau) = design.base.start(&design.values(&design.generator(), *index));
             (s, tau, false)
         }
@@ -111,10 +162,10 @@ pub fn run_start(start: &StartSpec, aero: AeroStart, prev: Option<([f64; 16], Op
 
 /// The 16-state vector a (non-continued) run starts from at `mach`: what [`run_start`]
 /// gives, with the aerodynamic states of a seed computed as the run computes them.
-pub fn initial_state(start: &Start, mach: f64, model: &ModelOptions) -> Result<[f64; 16], ModelError> {
+pub fn initial_state(start: &TrajectoryStart, mach: f64, model: &ModelOptions) -> Result<[f64; 16], ModelError> {
     match start {
-        Start::State(y) => Ok(*y),
-        Start::Condition(ic) => ic.state(&Params::at_mach(mach, model)?, &Motion::Free, 0.0),
+        TrajectoryStart::State(y) => Ok(*y),
+        TrajectoryStart::Condition(ic) => ic.state(&Params::at_mach(mach, model)?, &Motion::Free, 0.0),
     }
 }
 

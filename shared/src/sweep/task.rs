@@ -5,93 +5,19 @@
 
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 pub use crate::analysis::classify::Class;
 use crate::analysis::classify::{classify, envelope_shrinking};
-pub use crate::analysis::library::EarlyStop;
 use crate::analysis::library::Matcher;
 use crate::analysis::lyapunov::largest_lyapunov;
+pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
 use crate::model::{Aeroelastic, Guard, Motion, Switching};
 use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Stats};
-use crate::run::{RunError, Spec, trajectory};
+use crate::run::{RunError, TrajectorySpec, trajectory};
 
-use super::plan::{RunSpec, Task};
+use super::plan::{PlannedRun, Task};
 use super::start::run_start;
-
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum RunStatus {
-    Ok,
-    /// Stopped as diverged (the reason).
-    Diverged(String),
-    /// Failed (the error); what was recorded before is kept.
-    Failed(String),
-}
-
-impl RunStatus {
-    pub fn text(&self) -> String {
-        match self {
-            RunStatus::Ok => "ok".into(),
-            RunStatus::Diverged(m) => format!("diverged: {m}"),
-            RunStatus::Failed(m) => format!("failed: {m}"),
-        }
-    }
-}
-
-/// Everything a run reports.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunResult {
-    pub run_id: u64,
-    /// Started from the previous run's final state (continuation).
-    pub continued: bool,
-    pub status: RunStatus,
-    pub class: Class,
-    pub period_s: Option<f64>,
-    /// Range of α over the record (rad).
-    pub alpha_min: f64,
-    pub alpha_max: f64,
-    /// Local maxima of α after the transient: (s, α rad).
-    pub maxima: Vec<(f64, f64)>,
-    /// Poincaré points of the configured section after the transient.
-    pub section: Vec<(f64, [f64; 16])>,
-    /// Crossings of x9 = ±C_N1 and of x10 = 0.7 during the record.
-    pub x9_crossings: u64,
-    pub x10_crossings: u64,
-    pub lyapunov: Option<f64>,
-    /// RHS evaluations spent on the Lyapunov pair (kept out of `stats`, the run's own cost).
-    pub lyapunov_rhs_evals: u64,
-    /// Largest real part of the linearisation at the fixed point of this Mach number.
-    pub linear_margin: Option<f64>,
-    pub stats: Stats,
-    pub wall_s: f64,
-    pub s_end: f64,
-    pub final_state: [f64; 16],
-    pub final_tau_v: Option<f64>,
-    /// Located events during the record: (s, guard index, rising).
-    pub events: Vec<(f64, u8, bool)>,
-    /// The recorded trajectory at step ends, when asked for.
-    pub trajectory: Vec<(f64, [f64; 16])>,
-    /// The run stopped early on a known attractor ([`crate::analysis::library`]): its
-    /// class, period and α range are the attractor's, its record what it saw until then.
-    pub early: Option<EarlyStop>,
-}
-
-impl RunResult {
-    /// Cycles in the record: local maxima of α.
-    pub fn cycles(&self) -> usize {
-        self.maxima.len()
-    }
-}
-
-/// The results of a task, in run order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TaskResult {
-    pub id: u64,
-    pub runs: Vec<RunResult>,
-}
 
 /// Watches one run after its transient (and, with the early exit, from its start).
 struct RunObserver<'a> {
@@ -249,6 +175,15 @@ fn collapse_status(last: Option<&[f64; 16]>, h: f64, s: f64) -> RunStatus {
     }
 }
 
+/// The text of a caught panic of [`execute`] (a bug in the model code: results are never
+/// partial), for the failure report of a local thread or a worker.
+pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic".into())
+}
+
 /// Executes every run of `task` in order.
 pub fn execute(task: &Task) -> TaskResult {
     let mut runs: Vec<RunResult> = Vec::with_capacity(task.runs.len());
@@ -259,10 +194,10 @@ pub fn execute(task: &Task) -> TaskResult {
     TaskResult { id: task.id, runs }
 }
 
-fn execute_run(task: &Task, r: &RunSpec, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {
+fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {
     let t0 = Instant::now();
     let (start, tau_v0, continued) = run_start(&r.start, task.run.aero, prev);
-    let spec = Spec {
+    let spec = TrajectorySpec {
         mach: r.mach,
         model: task.model,
         motion: Motion::Free,

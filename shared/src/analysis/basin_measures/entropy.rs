@@ -48,7 +48,7 @@ fn gibbs_entropy(labels: &mut [u32]) -> f64 {
     let mut s = 0.0;
     for run in labels.chunk_by(|a, b| a == b) {
         let p = run.len() as f64 / n;
-        s -= p * p.ln();
+        s -= p * crate::math::ln(p);
     }
     // A box of one label gives −1 · ln 1 = −0.0; report it as 0.
     s.max(0.0)

@@ -87,7 +87,8 @@ fn uncertain_cells(grid: &LabelGrid, k: usize, along_x: bool) -> usize {
 
 /// Least-squares slope of ln f against ln k over the points with f > 0; None below 3.
 pub fn fit_power_law(points: &[(usize, f64)]) -> Option<PowerLaw> {
-    let xy: Vec<(f64, f64)> = points.iter().filter(|(_, f)| *f > 0.0).map(|(k, f)| ((*k as f64).ln(), f.ln())).collect();
+    let xy: Vec<(f64, f64)> =
+        points.iter().filter(|(_, f)| *f > 0.0).map(|(k, f)| (crate::math::ln(*k as f64), crate::math::ln(*f))).collect();
     let n = xy.len();
     if n < 3 {
         return None;

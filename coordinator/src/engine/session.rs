@@ -12,11 +12,14 @@ use std::time::Duration;
 use lbsweep::analysis::attractors::AttractorIds;
 use lbsweep::sweep::{Plan, RunStatus, SweepSpec};
 
-use super::error::SweepError;
 use super::journal::{self, Journal, Writer};
 use super::scheduler::Scheduler;
-use super::{branches, figures, measures, tables};
+use crate::error::Error;
+use crate::figures;
 use crate::output::folder::OutputFolder;
+use crate::tables::assembled::{assemble, piece_runs};
+use crate::tables::runs::{Tables, metadata};
+use crate::tables::{branches, measures};
 
 /// A sweep ready to compute.
 pub struct Prepared {
@@ -36,10 +39,10 @@ pub fn default_out(spec: &SweepSpec) -> PathBuf {
 }
 
 /// Reads and checks a sweep file.
-pub fn read_spec(path: &Path) -> Result<SweepSpec, SweepError> {
+pub fn read_spec(path: &Path) -> Result<SweepSpec, Error> {
     let file = path.display().to_string();
-    let text = lbsweep::sweep::read_sweep_file(path).map_err(SweepError::input)?;
-    SweepSpec::parse_with(&text, &file, &super::base_run::resolve).map_err(SweepError::input)
+    let text = lbsweep::sweep::read_sweep_file(path).map_err(Error::input)?;
+    SweepSpec::parse_with(&text, &file, &crate::tables::base::resolve).map_err(Error::input)
 }
 
 /// Plans `spec`, opens `out` (locked; another plan's results refused unless `force`) and
@@ -50,9 +53,9 @@ pub fn prepare(
     force: bool,
     lease_time: Duration,
     stop_after: Option<usize>,
-) -> Result<Prepared, SweepError> {
+) -> Result<Prepared, Error> {
     let plan = Plan::new(&spec);
-    let model = format!("{:016x}", lbsweep::protocol::model_fingerprint());
+    let model = format!("{:016x}", lbsweep::protocol::build_fingerprint());
     let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), &model, plan.tasks.len(), force)?;
     let dir = folder.journal_dir();
     let mut loaded = journal::load(&dir, &plan);
@@ -61,11 +64,12 @@ pub fn prepare(
     if writer.compact(&mut loaded)? {
         loaded = journal::load(&dir, &plan);
     }
-    let from_journal = loaded.index.len();
-    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.index.contains_key(&t.id)).map(|t| t.runs.len()).sum();
+    let from_journal = loaded.tasks.len();
+    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.tasks.contains_key(&t.id)).map(|t| t.runs.len()).sum();
     let journal = Journal { writer, index: loaded };
     let key = folder.lease_key()?;
-    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, key, stop_after)?);
+    let bar = Box::new(crate::progress::SweepBar::new());
+    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, key, stop_after, bar)?);
     Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
 }
 
@@ -88,25 +92,25 @@ pub struct Finished {
 /// (memory holds one piece), writes the tables, the basin measures computed from the
 /// basins table, and (if `plots`) the figures. Each record is found through the index
 /// kept while the journal was written, and checked as it is read.
-pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
+pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
     let plan = &p.scheduler.plan;
     let journal = p.scheduler.journal();
     let loaded = &journal.index;
-    if loaded.index.len() != plan.tasks.len() {
-        return Err(SweepError::Internal(format!(
+    if loaded.tasks.len() != plan.tasks.len() {
+        return Err(Error::Internal(format!(
             "the journal holds {} of {} tasks after the sweep: {}",
-            loaded.index.len(),
+            loaded.tasks.len(),
             plan.tasks.len(),
             loaded.warnings.join("; ")
         )));
     }
-    let mut out = tables::Tables::open(&p.folder, &p.spec, plan)?;
+    let mut out = Tables::open(&p.folder, &p.spec, plan)?;
     let mut ids = AttractorIds::new(p.spec.classify.attractor_tolerance);
     let mut classes: BTreeMap<String, usize> = BTreeMap::new();
     let (mut rhs_evals, mut failed_runs) = (0u64, 0usize);
     let (mut stopped, mut stop_s) = (0usize, 0.0f64);
     let mut runs_of: HashMap<u64, u64> = HashMap::new();
-    let per_piece = tables::piece_runs(&p.spec);
+    let per_piece = piece_runs(&p.spec);
     let mut start = 0;
     while start < plan.tasks.len() {
         let mut end = start;
@@ -117,7 +121,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
         }
         let tasks = &plan.tasks[start..end];
         let results = tasks.iter().map(|t| loaded.read(t.id, plan)).collect::<Result<Vec<_>, _>>()?;
-        let a = tables::assemble(tasks, &results, &mut ids);
+        let a = assemble(tasks, &results, &mut ids);
         for id in a.ids.iter().flatten() {
             *runs_of.entry(*id).or_default() += 1;
         }
@@ -134,7 +138,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, SweepError> {
         start = end;
     }
     let mut written = out.finish()?;
-    let meta = tables::metadata(&p.spec, plan);
+    let meta = metadata(&p.spec, plan);
     let branch_of = branches::write(&p.folder, &meta, &ids, &runs_of, p.spec.classify.continuation_tolerance)?;
     written.push("attractors".into());
     // Measures describe the basins table this sweep wrote, never one left by an earlier run.

@@ -24,7 +24,7 @@ use lbsweep::analysis::basin_measures::entropy::{BasinEntropy, basin_entropy};
 use lbsweep::analysis::basin_measures::fractions::{Fraction, fractions};
 use lbsweep::analysis::basin_measures::uncertainty::{Uncertainty, default_max_separation, uncertainty_exponent};
 
-use super::error::SweepError;
+use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::read::{column, for_each_batch};
 use crate::output::table::{Column, Table, TableWriter};
@@ -89,12 +89,12 @@ pub struct Measures {
     pub at_mach: Vec<AtMach>,
 }
 
-fn internal(path: &Path) -> impl Fn(String) -> SweepError + '_ {
-    move |e| SweepError::Internal(format!("{}: {e}", path.display()))
+fn internal(path: &Path) -> impl Fn(String) -> Error + '_ {
+    move |e| Error::Internal(format!("{}: {e}", path.display()))
 }
 
 /// Reads `basins.parquet` into labels per Mach number (in the table's order of Mach).
-fn read_rows(path: &Path) -> Result<Vec<(f64, Rows)>, SweepError> {
+fn read_rows(path: &Path) -> Result<Vec<(f64, Rows)>, Error> {
     let mut machs: Vec<(f64, Rows)> = Vec::new();
     let mut at: HashMap<u64, usize> = HashMap::new();
     let schema = crate::output::read::ReadTable::schema_of(path).map_err(internal(path))?;
@@ -159,7 +159,7 @@ fn read_rows(path: &Path) -> Result<Vec<(f64, Rows)>, SweepError> {
 
 /// The label raster of rows that form a whole grid (every cell of 0..nx × 0..ny once);
 /// None for sampled rows. A grid with holes or repeats is a broken table.
-fn raster(rows: &Rows, mach: f64, path: &Path) -> Result<Option<LabelGrid>, SweepError> {
+fn raster(rows: &Rows, mach: f64, path: &Path) -> Result<Option<LabelGrid>, Error> {
     if rows.samples > 0 || rows.cells.is_empty() {
         return Ok(None);
     }
@@ -181,7 +181,7 @@ fn raster(rows: &Rows, mach: f64, path: &Path) -> Result<Option<LabelGrid>, Swee
     Ok(Some(LabelGrid::new(nx, ny, labels)))
 }
 
-fn measure(mach: f64, rows: Rows, entropy_box: usize, path: &Path) -> Result<AtMach, SweepError> {
+fn measure(mach: f64, rows: Rows, entropy_box: usize, path: &Path) -> Result<AtMach, Error> {
     let grid = raster(&rows, mach, path)?;
     let boundary = grid.map(|g| {
         let max_separation = default_max_separation(&g);
@@ -226,7 +226,7 @@ pub fn write(
     metadata: &[(String, String)],
     entropy_box: usize,
     branch_of: &super::branches::BranchOf,
-) -> Result<Measures, SweepError> {
+) -> Result<Measures, Error> {
     let path = folder.path.join("basins.parquet");
     if !path.exists() {
         return Ok(Measures::default());
@@ -242,8 +242,8 @@ pub fn write(
     let mut written = Vec::new();
     for (name, t) in tables {
         let mut w = TableWriter::create(&folder.claim(&format!("{name}.parquet"))?, metadata.to_vec());
-        w.append(&t).map_err(SweepError::internal)?;
-        w.finish().map_err(SweepError::internal)?;
+        w.append(&t).map_err(Error::internal)?;
+        w.finish().map_err(Error::internal)?;
         written.push(name.to_string());
     }
     Ok(Measures { tables: written, at_mach })

@@ -8,11 +8,13 @@
 //!   do not spin. Once the sweep is complete every lease query gets `Done`.
 //! - result: checked as a journal record (framing, plan, model, task) and journaled
 //!   unchanged; the reply is the acknowledgement.
-//! - renew, fail, status: short callbacks.
+//! - renew and status: answered on Zenoh's callback (no disk, no wait); fail: on a
+//!   thread of ours (a failure may be journaled, which fsyncs).
 //! - worker tokens: a worker whose liveliness token disappears (killed, or frozen past
 //!   its transport lease) has its leases returned to pending at once.
 //!
-//! Refusals (another protocol version, other code, another sweep) and rejections
+//! Refusals (another protocol version, other code, another sweep, other arithmetic: a
+//! worker's canary digest, sent with each lease request, must equal the coordinator's) and rejections
 //! (malformed, truncated, oversize) are error replies whose payload is plain text
 //! starting `refused:` or `rejected:`, readable by a worker of any version; each is counted
 //! and logged once per cause, and none disturbs the sweep.
@@ -29,8 +31,8 @@ use zenoh::query::Query;
 use zenoh::sample::SampleKind;
 use zenoh::{Session, Wait};
 
-use super::error::SweepError;
 use super::scheduler::{Leased, Scheduler};
+use crate::error::Error;
 
 /// How long a lease query is held when no task is free.
 pub const HOLD: Duration = Duration::from_millis(1000);
@@ -45,7 +47,6 @@ pub struct Server {
     sched: Arc<Scheduler>,
     _subscriber: zenoh::pubsub::Subscriber<()>,
     _queryables: Vec<zenoh::query::Queryable<()>>,
-    log: Arc<Log>,
 }
 
 /// Rejection messages, each cause printed once (a flood of garbage must not flood stderr).
@@ -104,7 +105,7 @@ fn refusal(e: &RecordError) -> String {
             protocol::PROTOCOL_VERSION
         ),
         RecordError::Model { expected, found } => format!(
-            "refused: worker built from different code (model fingerprint {found:016x}, coordinator {expected:016x}); build the worker from the same lbsweep sources"
+            "refused: worker built from different code (build fingerprint {found:016x}, coordinator {expected:016x}); build the worker from the same lbsweep sources"
         ),
         RecordError::Plan { expected, found } => {
             format!("refused: message for plan {found:016x}, this coordinator serves plan {expected:016x} (another sweep)")
@@ -115,19 +116,21 @@ fn refusal(e: &RecordError) -> String {
 
 impl Server {
     /// Serves `sched` as sweep `sweep` on `session` (opened in router mode).
-    pub fn start(session: Session, sched: Arc<Scheduler>, sweep: &str) -> Result<Server, SweepError> {
+    pub fn start(session: Session, sched: Arc<Scheduler>, sweep: &str) -> Result<Server, Error> {
         let keys = Keys::for_sweep(sweep);
         let stop = Arc::new(AtomicBool::new(false));
         let told_done = Arc::new(Mutex::new(BTreeSet::new()));
         let log = Arc::new(Log::default());
-        let z = |e: zenoh::Error| SweepError::Internal(format!("zenoh: {e}"));
+        let z = |e: zenoh::Error| Error::Internal(format!("zenoh: {e}"));
         let mut threads = Vec::new();
 
+        // This host's arithmetic, which every worker's must match (a few ms, once).
+        let canary = lbsweep::sweep::canary::digest();
         let lease_q = session.declare_queryable(&keys.lease).complete(true).wait().map_err(z)?;
         {
             let (sched, stop, told, log, sweep) =
                 (sched.clone(), stop.clone(), told_done.clone(), log.clone(), sweep.to_string());
-            threads.push(std::thread::spawn(move || lease_loop(lease_q, &sched, &stop, &told, &log, &sweep)));
+            threads.push(std::thread::spawn(move || lease_loop(lease_q, &sched, &stop, &told, &log, &sweep, canary)));
         }
         // A few results queue at most (each may be large): senders wait, memory does not grow.
         let result_q = session
@@ -191,7 +194,7 @@ impl Server {
             })
             .wait()
             .map_err(z)?;
-        Ok(Server { session, stop, threads, told_done, sched, _subscriber: subscriber, _queryables: queryables, log })
+        Ok(Server { session, stop, threads, told_done, sched, _subscriber: subscriber, _queryables: queryables })
     }
 
     /// After the sweep is done: waits up to `linger` for every live remote worker to be told
@@ -210,9 +213,27 @@ impl Server {
         for t in self.threads.drain(..) {
             let _ = t.join();
         }
-        let _ = self.log;
         let _ = self.session.close().wait();
     }
+}
+
+/// The worker id and payload of a worker's query; without them the query is rejected
+/// (replied to, counted, logged once per cause) and None returned.
+fn sender_and_payload(q: &Query, sched: &Scheduler, log: &Log, what: &str) -> Option<(String, Vec<u8>)> {
+    let reject = |worker: &str, why: &str, reply: &str| {
+        sched.count_rejected();
+        log.note(sched, what, worker, why);
+        reply_text(q, reply);
+    };
+    let Some(worker) = worker_of(q) else {
+        reject("a client", "without ?worker=ID was rejected", "rejected: the selector needs ?worker=ID");
+        return None;
+    };
+    let Some(payload) = q.payload() else {
+        reject(&worker, "without a payload was rejected", "rejected: no payload");
+        return None;
+    };
+    Some((worker, payload.to_bytes().into_owned()))
 }
 
 /// Checks a worker's message and decodes its body; on failure the error reply is sent,
@@ -225,22 +246,7 @@ fn accept<T: serde::de::DeserializeOwned>(
     log: &Log,
     what: &str,
 ) -> Option<(String, T)> {
-    let worker = match worker_of(q) {
-        Some(w) => w,
-        None => {
-            sched.count_rejected();
-            log.note(sched, what, "a client", "without ?worker=ID was rejected");
-            reply_text(q, "rejected: the selector needs ?worker=ID");
-            return None;
-        }
-    };
-    let Some(payload) = q.payload() else {
-        sched.count_rejected();
-        log.note(sched, what, &worker, "without a payload was rejected");
-        reply_text(q, "rejected: no payload");
-        return None;
-    };
-    let bytes = payload.to_bytes();
+    let (worker, bytes) = sender_and_payload(q, sched, log, what)?;
     match record::decode_one::<T>(&bytes, &protocol::expect_from_worker(kind, plan)) {
         Ok((_, v)) => Some((worker, v)),
         Err(e) => {
@@ -260,6 +266,7 @@ fn lease_loop(
     told: &Mutex<BTreeSet<String>>,
     log: &Log,
     sweep: &str,
+    canary: u64,
 ) {
     let lease_ms = sched.lease_time.as_millis() as u64;
     let mut held: VecDeque<(Query, String, Instant)> = VecDeque::new();
@@ -281,8 +288,7 @@ fn lease_loop(
             Leased::Wait if since.elapsed() < HOLD => return Some(query),
             Leased::Wait => LeaseReply::Wait { retry_ms: 100 },
         };
-        let bytes =
-            record::encode(RecordKind::LeaseReply, sched.plan_fp, protocol::model_fingerprint(), &reply).expect("replies encode");
+        let bytes = protocol::frame(RecordKind::LeaseReply, sched.plan_fp, &reply).expect("replies encode");
         reply_bytes(&query, bytes);
         None
     };
@@ -294,6 +300,16 @@ fn lease_loop(
                 if let Some((worker, req)) =
                     accept::<LeaseRequest>(&query, RecordKind::LeaseRequest, None, sched, log, "lease request")
                 {
+                    if req.canary != canary {
+                        let text = format!(
+                            "refused: this host computes different floating-point results (canary digest {:016x}, coordinator {canary:016x}): its build or platform differs; build the worker with the same toolchain and lbsweep sources, on a platform whose results match",
+                            req.canary
+                        );
+                        sched.count_arithmetic_refusal(&worker);
+                        log.note(sched, "lease request", &worker, &text);
+                        reply_text(&query, &text);
+                        continue;
+                    }
                     sched.hello(&worker, &req.host, req.threads);
                     if let Some(back) = answer(query, &worker, Instant::now()) {
                         held.push_back((back, worker, Instant::now()));
@@ -324,19 +340,7 @@ fn result_loop(
             Ok(None) => continue,
             Err(_) => break,
         };
-        let Some(worker) = worker_of(&query) else {
-            sched.count_rejected();
-            log.note(sched, "result", "a client", "without ?worker=ID was rejected");
-            reply_text(&query, "rejected: the selector needs ?worker=ID");
-            continue;
-        };
-        let Some(payload) = query.payload() else {
-            sched.count_rejected();
-            log.note(sched, "result", &worker, "without a payload was rejected");
-            reply_text(&query, "rejected: no payload");
-            continue;
-        };
-        let bytes = payload.to_bytes();
+        let Some((worker, bytes)) = sender_and_payload(&query, sched, log, "result") else { continue };
         match sched.complete(&worker, &bytes) {
             protocol::Ack::Rejected(why) => {
                 let text = match record::parse(&bytes)
@@ -349,8 +353,7 @@ fn result_loop(
                 reply_text(&query, &text);
             }
             ack => {
-                let bytes =
-                    record::encode(RecordKind::Ack, sched.plan_fp, protocol::model_fingerprint(), &ack).expect("acks encode");
+                let bytes = protocol::frame(RecordKind::Ack, sched.plan_fp, &ack).expect("acks encode");
                 reply_bytes(&query, bytes);
             }
         }
@@ -360,8 +363,7 @@ fn result_loop(
 fn renew(q: &Query, sched: &Scheduler, log: &Log) {
     if let Some((worker, r)) = accept::<Renew>(q, RecordKind::Renew, Some(sched.plan_fp), sched, log, "renewal") {
         let lost = sched.renew(&worker, &r.tasks);
-        let bytes = record::encode(RecordKind::RenewReply, sched.plan_fp, protocol::model_fingerprint(), &RenewReply { lost })
-            .expect("replies encode");
+        let bytes = protocol::frame(RecordKind::RenewReply, sched.plan_fp, &RenewReply { lost }).expect("replies encode");
         reply_bytes(q, bytes);
     }
 }
@@ -373,19 +375,19 @@ fn fail(q: &Query, sched: &Scheduler, log: &Log) {
         let error: String = f.error.chars().take(300).collect();
         log.failure(sched, &format!("warning: task {} failed on {worker}: {error}", f.task));
         let ack = sched.fail(&worker, f.task, &f.error);
-        let bytes = record::encode(RecordKind::Ack, sched.plan_fp, protocol::model_fingerprint(), &ack).expect("acks encode");
+        let bytes = protocol::frame(RecordKind::Ack, sched.plan_fp, &ack).expect("acks encode");
         reply_bytes(q, bytes);
     }
 }
 
 /// Opens the coordinator's session; errors name the cause (a port in use, a bad config).
-pub fn open_router(listen: &[String], config: Option<&std::path::Path>) -> Result<(Session, Vec<String>), SweepError> {
+pub fn open_router(listen: &[String], config: Option<&std::path::Path>) -> Result<(Session, Vec<String>), Error> {
     let c = lbsweep::net::router_config(listen, config).map_err(|e| match e {
-        NetError::Open(m) => SweepError::Internal(m),
-        other => SweepError::Input(other.to_string()),
+        NetError::Open(m) => Error::Internal(m),
+        other => Error::Input(other.to_string()),
     })?;
     let endpoints = lbsweep::net::endpoints(&c, "listen/endpoints");
     let session = lbsweep::net::open(c)
-        .map_err(|e| SweepError::Input(format!("cannot listen on {}: {e} (is the port in use?)", endpoints.join(", "))))?;
+        .map_err(|e| Error::Input(format!("cannot listen on {}: {e} (is the port in use?)", endpoints.join(", "))))?;
     Ok((session, endpoints))
 }

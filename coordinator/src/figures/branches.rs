@@ -6,12 +6,12 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
 
-use super::error::SweepError;
+use super::plot::{Band, Figure, PALETTE, Series};
+use crate::error::Error;
 use crate::output::read::{ReadTable, column, for_each_batch};
-use crate::plot::{Band, Figure, PALETTE, Series};
 
-fn bad(path: &Path) -> impl Fn(String) -> SweepError + '_ {
-    move |e| SweepError::Input(format!("{}: {e}", path.display()))
+fn bad(path: &Path) -> impl Fn(String) -> Error + '_ {
+    move |e| Error::Input(format!("{}: {e}", path.display()))
 }
 
 /// Branch of each attractor id, and a label per branch (its attractor type where it
@@ -23,12 +23,12 @@ struct Branches {
     representatives: BTreeSet<u64>,
 }
 
-fn read_branches(out: &Path) -> Result<Option<Branches>, SweepError> {
+fn read_branches(out: &Path) -> Result<Option<Branches>, Error> {
     let path = out.join("attractors.parquet");
     if !path.exists() {
         return Ok(None);
     }
-    let t = ReadTable::open(&path).map_err(SweepError::Input)?;
+    let t = ReadTable::open(&path).map_err(Error::Input)?;
     let e = bad(&path);
     let (ids, branch, mach, ty) = (
         t.u64("attractor_id").map_err(&e)?,
@@ -53,7 +53,7 @@ fn read_branches(out: &Path) -> Result<Option<Branches>, SweepError> {
 /// The figures, as (file stem, figure). The diagram of a bifurcation sweep shows every
 /// run's maxima; of a basin sweep, the maxima of each attractor's representative run (the
 /// first run given its id, integrated in full: runs the early exit stopped record little).
-pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String, Figure)>, SweepError> {
+pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String, Figure)>, Error> {
     let Some(br) = read_branches(out)? else { return Ok(Vec::new()) };
     let mut figs = Vec::new();
     let maxima = out.join("maxima.parquet");
@@ -75,7 +75,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String,
             }
             Ok(())
         })
-        .map_err(SweepError::Input)?;
+        .map_err(Error::Input)?;
         let mut g: BTreeMap<Option<u64>, Vec<(f64, f64)>> = BTreeMap::new();
         let mut machs: BTreeSet<u64> = BTreeSet::new();
         for_each_batch(&maxima, &["run_id", "mach", "alpha_deg"], |b| {
@@ -94,7 +94,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String,
             }
             Ok(())
         })
-        .map_err(SweepError::Input)?;
+        .map_err(Error::Input)?;
         if machs.len() > 1 {
             let series = g
                 .into_iter()
@@ -117,7 +117,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String,
     }
     let fractions = out.join("fractions.parquet");
     if fractions.exists() {
-        let t = ReadTable::open(&fractions).map_err(SweepError::Input)?;
+        let t = ReadTable::open(&fractions).map_err(Error::Input)?;
         let e = bad(&fractions);
         let (mach, branch, ty, f) = (
             t.f64("mach").map_err(&e)?,

@@ -1,6 +1,6 @@
 //! The figures of a sweep folder, drawn from its Parquet tables (so `lbsweep plot OUTDIR`
 //! redraws them without recomputing): the bifurcation diagram (Mach vs α maxima, coloured
-//! by attractor type), the basin maps and sample projections ([`super::basin_figures`]),
+//! by attractor type), the basin maps and sample projections ([`basins`]),
 //! the Poincaré map
 //! (α against ξ at the section), and for runs with a recorded trajectory the x9–x10
 //! phase plot with the discontinuity lines and the α time history.
@@ -11,51 +11,40 @@ use std::path::Path;
 use lbsweep::model::table1::Table1Row;
 use lbsweep::sweep::filename::escape_label;
 
-use super::basin_figures;
-use super::branch_figures;
-use super::error::SweepError;
+use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::read::ReadTable;
-use crate::plot::{Figure, PALETTE, Series};
+use plot::{Figure, PALETTE, Series, scatter};
 
-fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, SweepError> {
+fn open(out: &Path, name: &str) -> Result<Option<ReadTable>, Error> {
     open_columns(out, name, None)
 }
 
-fn open_columns(out: &Path, name: &str, columns: Option<&[&str]>) -> Result<Option<ReadTable>, SweepError> {
+fn open_columns(out: &Path, name: &str, columns: Option<&[&str]>) -> Result<Option<ReadTable>, Error> {
     let p = out.join(format!("{name}.parquet"));
-    if p.exists() { ReadTable::open_columns(&p, columns).map(Some).map_err(SweepError::Input) } else { Ok(None) }
+    if p.exists() { ReadTable::open_columns(&p, columns).map(Some).map_err(Error::Input) } else { Ok(None) }
 }
 
 /// A table that is not what lbsweep writes is the user's input problem (exit 2).
-fn bad(e: String) -> SweepError {
-    SweepError::Input(e)
+fn bad(e: String) -> Error {
+    Error::Input(e)
 }
 
 /// (x, y) points of one series.
 type Points = Vec<(f64, f64)>;
 
-pub(super) fn color(k: usize) -> plotters::style::RGBColor {
-    PALETTE[k % PALETTE.len()]
-}
-
-/// Groups points by a key, in key order, as coloured scatter series.
-pub(super) fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
-    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true }).collect()
-}
-
 /// The path stem of figure `stem` (its .png and .svg recorded in the manifest first).
-fn claim(folder: &OutputFolder, stem: &str) -> Result<std::path::PathBuf, SweepError> {
+fn claim(folder: &OutputFolder, stem: &str) -> Result<std::path::PathBuf, Error> {
     folder.claim(&format!("{stem}.png"))?;
     folder.claim(&format!("{stem}.svg"))?;
     Ok(folder.path.join(stem))
 }
 
 /// Draws every figure the folder's tables allow; returns the file stems written.
-pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
+pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
     let out: &Path = &folder.path;
     let runs = open_columns(out, "runs", Some(&["run_id", "attractor_type", "label", "mach"]))?
-        .ok_or_else(|| SweepError::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
+        .ok_or_else(|| Error::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
     let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
     let run_ids = runs.u64("run_id").map_err(bad)?;
     let types = runs.str("attractor_type").map_err(bad)?;
@@ -85,21 +74,21 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
             ..Figure::default()
         }
         .save(&claim(folder, "bifurcation")?)
-        .map_err(SweepError::Internal)?;
+        .map_err(Error::Internal)?;
         drawn.push("bifurcation".into());
     }
 
     let basins = out.join("basins.parquet");
     if basins.exists() {
         let samples = runs.meta("sweep_kind") == Some("samples");
-        for (stem, figure) in basin_figures::figures(&basins, &name, &run_ids, &machs, samples)? {
-            figure.save(&claim(folder, &stem)?).map_err(SweepError::Internal)?;
+        for (stem, figure) in basins::figures(&basins, &name, &run_ids, &machs, samples)? {
+            figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
             drawn.push(stem);
         }
     }
 
-    for (stem, figure) in branch_figures::figures(out, &name, runs.meta("sweep_kind") == Some("bifurcation"))? {
-        figure.save(&claim(folder, &stem)?).map_err(SweepError::Internal)?;
+    for (stem, figure) in branches::figures(out, &name, runs.meta("sweep_kind") == Some("bifurcation"))? {
+        figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
         drawn.push(stem);
     }
 
@@ -120,7 +109,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
                 ..Figure::default()
             }
             .save(&claim(folder, "poincare")?)
-            .map_err(SweepError::Internal)?;
+            .map_err(Error::Internal)?;
             drawn.push("poincare".into());
         }
     }
@@ -142,7 +131,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
         for (id, (phase, hist)) in per {
             let label = label_of(id);
             let mach = run_ids.iter().position(|r| *r == Some(id)).map(|i| machs[i]).unwrap_or(f64::NAN);
-            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| SweepError::Input(e.to_string()))?;
+            let cn1 = Table1Row::at_mach(mach).map(|r| r.c_n1).map_err(|e| Error::Input(e.to_string()))?;
             // Distinct labels give distinct files (an injective escape; labels that no
             // file name can hold are refused when the sweep file is read).
             // (Only list runs keep trajectories, and every list run has a label.)
@@ -159,7 +148,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
                 bands: Vec::new(),
             }
             .save(&claim(folder, &format!("phase_{stem}"))?)
-            .map_err(SweepError::Internal)?;
+            .map_err(Error::Internal)?;
             Figure {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
@@ -168,10 +157,14 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, SweepError> {
                 ..Figure::default()
             }
             .save(&claim(folder, &format!("alpha_{stem}"))?)
-            .map_err(SweepError::Internal)?;
+            .map_err(Error::Internal)?;
             drawn.push(format!("phase_{stem}"));
             drawn.push(format!("alpha_{stem}"));
         }
     }
     Ok(drawn)
 }
+
+pub mod basins;
+pub mod branches;
+pub mod plot;

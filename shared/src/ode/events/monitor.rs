@@ -8,8 +8,10 @@
 //! Sampling inside the step is what finds a pair of roots inside one step: a sign check
 //! at the two ends alone would see no change.
 
+use crate::ode::dense::Dense;
+use crate::ode::stats::Stats;
 use crate::ode::system::MAX_GUARDS;
-use crate::ode::{Crossing, Dense, Direction, Hybrid, Stats};
+use crate::ode::system::{Crossing, Direction, Hybrid};
 
 /// Relative floor of the root tolerance: roots are located to max(1e-12, 8 ulp(s)).
 pub const ROOT_TOL_ABS: f64 = 1e-12;

@@ -12,10 +12,9 @@ use std::path::Path;
 
 use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
 
-use super::error::SweepError;
-use super::figures::{color, scatter};
+use super::plot::{Figure, Raster, color, scatter};
+use crate::error::Error;
 use crate::output::read::{ReadTable, column, for_each_batch};
-use crate::plot::{Figure, Raster};
 
 /// Samples drawn per Mach number in a `samples` figure, at most.
 pub const MAX_SAMPLE_POINTS: usize = 50_000;
@@ -28,7 +27,7 @@ pub fn figures(
     run_ids: &[Option<u64>],
     machs: &[f64],
     samples: bool,
-) -> Result<Vec<(String, Figure)>, SweepError> {
+) -> Result<Vec<(String, Figure)>, Error> {
     let mut mach_of = vec![f64::NAN; run_ids.iter().flatten().max().map_or(0, |m| *m as usize + 1)];
     let mut distinct: Vec<f64> = Vec::new();
     for (id, m) in run_ids.iter().zip(machs) {
@@ -61,8 +60,8 @@ fn wanted(only: Option<(&[f64], f64)>, run_id: u64) -> bool {
 }
 
 /// The samples of Mach number `mach` at their initial α and ξ, one colour per attractor.
-fn sample_projection(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, SweepError> {
-    let bad = |e: String| SweepError::Input(format!("{}: {e}", path.display()));
+fn sample_projection(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, Error> {
+    let bad = |e: String| Error::Input(format!("{}: {e}", path.display()));
     let mut groups: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     let mut kept = 0usize;
     for_each_batch(path, &["run_id", "alpha0", "xi0", "attractor_id", "attractor_type"], |b| {
@@ -90,10 +89,10 @@ fn sample_projection(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f
 /// The basin map of a basins table as a raster (the rows of Mach number `mach` only, when
 /// `only` is given): one cell per grid point, coloured by attractor. The table is read a batch at a time (grid indices, axis values, ids), so a
 /// 1000 × 1000 grid costs one byte pair per cell, not its table.
-fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, SweepError> {
-    let bad = |e: String| SweepError::Input(format!("{}: {e}", path.display()));
+fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, Error> {
+    let bad = |e: String| Error::Input(format!("{}: {e}", path.display()));
     // The axis names are the third and fourth columns (`i, j, AXIS_X, AXIS_Y, ...`).
-    let schema = ReadTable::schema_of(path).map_err(SweepError::Input)?;
+    let schema = ReadTable::schema_of(path).map_err(Error::Input)?;
     if schema.fields().len() < 4 {
         return Err(bad("not a basins table (fewer than 4 columns)".into()));
     }
@@ -132,7 +131,7 @@ fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) ->
         }
         Ok(())
     })
-    .map_err(SweepError::Input)?;
+    .map_err(Error::Input)?;
     let mut grid = vec![None; nx * ny];
     for (i, j, k) in cells {
         grid[j as usize * nx + i as usize] = k;

@@ -10,7 +10,7 @@ use lbsweep::analysis::attractors::{AttractorIds, attractor_type, signature};
 use lbsweep::analysis::continuation::branches;
 use lbsweep::sweep::Class;
 
-use super::error::SweepError;
+use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::table::{Column, Table, TableWriter};
 
@@ -25,7 +25,7 @@ pub fn write(
     ids: &AttractorIds,
     runs: &HashMap<u64, u64>,
     tolerance: f64,
-) -> Result<BranchOf, SweepError> {
+) -> Result<BranchOf, Error> {
     let input = ids.continuation_input();
     let branch = branches(&input, tolerance);
     let reps: Vec<_> = ids.attractors().collect();
@@ -51,7 +51,7 @@ pub fn write(
         .column("representative_run", Column::U64(order.iter().map(|&k| reps[k].2.run_id).collect()))
         .column("runs", Column::U64(order.iter().map(|&k| runs.get(&reps[k].0).copied().unwrap_or(0)).collect()));
     let mut w = TableWriter::create(&folder.claim("attractors.parquet")?, metadata.to_vec());
-    w.append(&t).map_err(SweepError::internal)?;
-    w.finish().map_err(SweepError::internal)?;
+    w.append(&t).map_err(Error::internal)?;
+    w.finish().map_err(Error::internal)?;
     Ok(reps.iter().zip(&branch).map(|(r, b)| (r.0, *b)).collect())
 }

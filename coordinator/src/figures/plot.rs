@@ -4,6 +4,8 @@
 //! into place, so a failed write (a full disk) leaves the previous figure intact and is an
 //! error. The legend sits in a strip right of the plotting area, where it hides no data.
 
+use std::collections::BTreeMap;
+
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -12,7 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn register_font() {
@@ -329,3 +331,12 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(120, 120, 120),
     RGBColor(190, 190, 190),
 ];
+
+pub fn color(k: usize) -> plotters::style::RGBColor {
+    PALETTE[k % PALETTE.len()]
+}
+
+/// Groups points by a key, in key order, as coloured scatter series.
+pub fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
+    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true }).collect()
+}

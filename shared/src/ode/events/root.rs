@@ -96,7 +96,7 @@ pub fn illinois(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::events::monitor::root_tol;
+    use crate::ode::events::monitor::root_tol;
 
     /// Locates the root of `f` on [a, b] (rising or falling, read from f(a)), checks the
     /// result is the after end of a bracket within `tol` of `root`, returns the evaluations.

@@ -6,54 +6,23 @@
 //! documented in `sweeps/README.md`. Every file carries the sweep TOML, the model
 //! fingerprint and the lbsweep version in its key–value metadata.
 
-use lbsweep::analysis::attractors::{AttractorIds, attractor_type};
-use lbsweep::model::params::model_fingerprint;
+use lbsweep::analysis::attractors::attractor_type;
+use lbsweep::model::params::parameters_fingerprint;
 use lbsweep::model::{Guard, Switching};
 use lbsweep::sweep::spec::{Kind, Seed};
-use lbsweep::sweep::{Plan, RunResult, RunSpec, StartSpec, SweepSpec, Task, TaskResult};
+use lbsweep::sweep::{Plan, PlannedStart, SweepSpec};
 
-use super::error::SweepError;
-use super::point_tables;
+use super::assembled::Assembled;
+use super::points;
+use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::table::{Column, Table, TableWriter};
-
-/// A piece of a sweep: runs of consecutive tasks joined with their specs, in run-id
-/// order, and their attractor ids.
-pub struct Assembled<'a> {
-    pub specs: Vec<&'a RunSpec>,
-    pub results: Vec<&'a RunResult>,
-    pub ids: Vec<Option<u64>>,
-}
-
-/// Joins `tasks` with their `results` (the same tasks, in the same order) and assigns the
-/// runs' attractor ids, continuing `ids` from the pieces before.
-pub fn assemble<'a>(tasks: &'a [Task], results: &'a [TaskResult], ids: &mut AttractorIds) -> Assembled<'a> {
-    let mut pairs: Vec<(&RunSpec, &RunResult)> = Vec::new();
-    for (t, r) in tasks.iter().zip(results) {
-        assert_eq!(t.id, r.id, "results are read in task order");
-        pairs.extend(t.runs.iter().zip(&r.runs));
-    }
-    pairs.sort_by_key(|(s, _)| s.run_id);
-    let specs: Vec<&RunSpec> = pairs.iter().map(|p| p.0).collect();
-    let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
-    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign(r, s.mach)).collect();
-    Assembled { specs, results, ids }
-}
-
-/// Tasks of `plan` per piece: consecutive tasks holding at least this many runs (a list
-/// sweep is one piece: its cost and error columns compare runs across the list).
-pub fn piece_runs(spec: &SweepSpec) -> usize {
-    match spec.kind {
-        Kind::List { .. } => usize::MAX,
-        _ => 4096,
-    }
-}
 
 /// The key–value metadata every table of the sweep carries.
 pub fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
     [
         ("lbsweep_version", env!("CARGO_PKG_VERSION").to_string()),
-        ("model_fingerprint", model_fingerprint(&spec.model)),
+        ("model_fingerprint", parameters_fingerprint(&spec.model)),
         ("plan_fingerprint", plan.fingerprint()),
         ("sweep_name", spec.name.clone()),
         ("sweep_kind", spec.kind.name().to_string()),
@@ -79,7 +48,7 @@ pub struct Tables<'a> {
 impl<'a> Tables<'a> {
     /// Opens a writer for every table the spec asks for (each recorded in the folder's
     /// manifest first). `trajectories` is written when some run of the plan keeps one.
-    pub fn open(out: &OutputFolder, spec: &'a SweepSpec, plan: &Plan) -> Result<Tables<'a>, SweepError> {
+    pub fn open(out: &OutputFolder, spec: &'a SweepSpec, plan: &Plan) -> Result<Tables<'a>, Error> {
         let tabs = spec.output.tables;
         let names = [
             ("runs", true),
@@ -101,7 +70,7 @@ impl<'a> Tables<'a> {
     }
 
     /// Appends a piece of the sweep to every table.
-    pub fn append(&mut self, a: &Assembled) -> Result<(), SweepError> {
+    pub fn append(&mut self, a: &Assembled) -> Result<(), Error> {
         let spec = self.spec;
         for (name, w) in &mut self.writers {
             let t = match *name {
@@ -113,14 +82,14 @@ impl<'a> Tables<'a> {
                         basins_table(a, &x.component.column(), &y.component.column(), &x.values, &y.values)
                     }
                     Kind::Samples { ranges, .. } => {
-                        point_tables::samples_basins_table(a, ranges, &point_tables::initial_states(spec, &a.specs))
+                        points::samples_basins_table(a, ranges, &points::initial_states(spec, &a.specs))
                     }
                     _ => unreachable!("opened for basin sweeps only"),
                 },
                 "events" => events_table(a),
                 _ => trajectories_table(a),
             };
-            w.append(&t).map_err(SweepError::internal)?;
+            w.append(&t).map_err(Error::internal)?;
         }
         Ok(())
     }
@@ -128,10 +97,10 @@ impl<'a> Tables<'a> {
     /// Puts every table in place; returns the table names written. The caller then
     /// retires the tables of an earlier run this sweep does not write
     /// ([`OutputFolder::retire_tables`]), once the tables derived from these are written too.
-    pub fn finish(self) -> Result<Vec<String>, SweepError> {
+    pub fn finish(self) -> Result<Vec<String>, Error> {
         let mut written = Vec::new();
         for (name, w) in self.writers {
-            w.finish().map_err(SweepError::internal)?;
+            w.finish().map_err(Error::internal)?;
             written.push(name.to_string());
         }
         Ok(written)
@@ -140,11 +109,11 @@ impl<'a> Tables<'a> {
 
 fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
     let (s, r) = (&a.specs, &a.results);
-    // Runs from a point of the state space: their initial state (point_tables).
-    let points = point_tables::has_points(spec).then(|| point_tables::initial_states(spec, s));
+    // Runs from a point of the state space: their initial state (`super::points`).
+    let points = points::has_points(spec).then(|| points::initial_states(spec, s));
     let point = |i: usize| points.as_ref().and_then(|p| p[i].as_ref());
     let seed = |i: usize| match (&s[i].start, point(i).and_then(|p| p.state)) {
-        (StartSpec::Seed(x) | StartSpec::Continue(x), _) => *x,
+        (PlannedStart::Seed(x) | PlannedStart::Continue(x), _) => *x,
         (_, Some(y)) => Seed { alpha0: y[12], alpha_dot0: y[13], xi0: y[14], xi_dot0: y[15] },
         (_, None) => Seed { alpha0: f64::NAN, alpha_dot0: f64::NAN, xi0: f64::NAN, xi_dot0: f64::NAN },
     };
@@ -228,7 +197,7 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         t.push(format!("x{}", k + 1), of(&|i| finite(r[i].final_state[k])));
     }
     if let Some(p) = &points {
-        point_tables::point_columns(&mut t, a, p);
+        points::point_columns(&mut t, a, p);
     }
     t
 }
@@ -321,7 +290,9 @@ fn trajectories_table(a: &Assembled) -> Table {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lbsweep::sweep::execute;
+    use crate::tables::assembled::assemble;
+    use lbsweep::analysis::attractors::AttractorIds;
+    use lbsweep::sweep::{TaskResult, execute};
 
     /// Reads every table of `dir` as (name, rows of every column but the wall time).
     fn contents(dir: &std::path::Path, names: &[String]) -> Vec<(String, Vec<String>)> {

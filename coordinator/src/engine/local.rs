@@ -7,29 +7,21 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::time::Duration;
 
-use lbsweep::protocol::{Ack, model_fingerprint};
-use lbsweep::record::{self, RecordKind};
+use lbsweep::protocol::{self, Ack};
+use lbsweep::record::RecordKind;
 use lbsweep::sweep::execute;
 
-use super::error::SweepError;
 use super::scheduler::{Leased, Scheduler};
-
-/// The text of a caught panic.
-pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "panic".into())
-}
+use crate::error::Error;
 
 /// Starts `threads` local workers on their own rayon pool; they return when the
 /// scheduler has nothing more to hand out. Join the handle after [`Scheduler::wait`].
-pub fn spawn(sched: Arc<Scheduler>, threads: usize) -> Result<std::thread::JoinHandle<()>, SweepError> {
+pub fn spawn(sched: Arc<Scheduler>, threads: usize) -> Result<std::thread::JoinHandle<()>, Error> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .thread_name(|k| format!("lbsweep-local-{k}"))
         .build()
-        .map_err(SweepError::internal)?;
+        .map_err(Error::internal)?;
     Ok(std::thread::spawn(move || {
         pool.broadcast(|ctx| work(&sched, &format!("local-{}", ctx.index())));
     }))
@@ -46,7 +38,7 @@ fn work(sched: &Scheduler, me: &str) {
                     Ok(r) => {
                         // A result the scheduler refuses (too large to be a record) is a
                         // failure of the task, not something to wait for.
-                        let outcome = record::encode(RecordKind::TaskResult, sched.plan_fp, model_fingerprint(), &r)
+                        let outcome = protocol::frame(RecordKind::TaskResult, sched.plan_fp, &r)
                             .map_err(|e| e.to_string())
                             .map(|rec| sched.complete(me, &rec));
                         match outcome {
@@ -57,7 +49,7 @@ fn work(sched: &Scheduler, me: &str) {
                         }
                     }
                     Err(p) => {
-                        sched.fail(me, task.id, &panic_text(p.as_ref()));
+                        sched.fail(me, task.id, &lbsweep::sweep::task::panic_text(p.as_ref()));
                     }
                 }
             }

@@ -1,10 +1,11 @@
-//! The sweep layer's error: whether the user's input (the sweep file, the output folder,
-//! a message from the network) is at fault or lbsweep itself. The CLI maps it to the exit
-//! code; nothing below the CLI knows about exit codes.
+//! The coordinator's one error type, for every layer: whether the user's input (the
+//! command's options, the sweep file, the output folder, a message from the network) is at
+//! fault or lbsweep itself. The CLI maps it to the exit code (2 and 1); nothing below the
+//! CLI knows about exit codes.
 
-/// A sweep that could not go on.
+/// A command or a sweep that could not go on.
 #[derive(Debug, thiserror::Error)]
-pub enum SweepError {
+pub enum Error {
     /// The input is wrong: the sweep file, the output folder, the command's options.
     #[error("{0}")]
     Input(String),
@@ -13,15 +14,15 @@ pub enum SweepError {
     Internal(String),
 }
 
-impl SweepError {
+impl Error {
     pub fn input(e: impl std::fmt::Display) -> Self {
-        SweepError::Input(e.to_string())
+        Error::Input(e.to_string())
     }
     pub fn internal(e: impl std::fmt::Display) -> Self {
-        SweepError::Internal(e.to_string())
+        Error::Internal(e.to_string())
     }
     /// An I/O failure on `path` while doing `what`.
     pub fn io(what: &str, path: &std::path::Path, e: std::io::Error) -> Self {
-        SweepError::Internal(format!("{what} {}: {e}", path.display()))
+        Error::Internal(format!("{what} {}: {e}", path.display()))
     }
 }

@@ -8,11 +8,11 @@ use lbsweep::analysis::attractors::attractor_type;
 use lbsweep::model::AeroStart;
 use lbsweep::sweep::component::Component;
 use lbsweep::sweep::sequence::Scrambled;
-use lbsweep::sweep::spec::{Base, Kind};
+use lbsweep::sweep::spec::{GridBase, Kind};
 use lbsweep::sweep::start::{SampleDesign, initial_state};
-use lbsweep::sweep::{RunSpec, StartSpec, SweepSpec};
+use lbsweep::sweep::{PlannedRun, PlannedStart, SweepSpec};
 
-use super::tables::Assembled;
+use super::assembled::Assembled;
 use crate::output::table::{Column, Table};
 
 /// Where a point run started.
@@ -30,27 +30,27 @@ pub struct Initial {
 
 /// Does the sweep start its runs from points (and write the columns of [`point_columns`])?
 pub fn has_points(spec: &SweepSpec) -> bool {
-    matches!(spec.kind, Kind::Samples { .. } | Kind::Basins { base: Base::States(_), .. })
+    matches!(spec.kind, Kind::Samples { .. } | Kind::Basins { base: GridBase::States(_), .. })
 }
 
 /// The start of each run of `specs` that starts from a point (None for seeds and
 /// continuations). A sample's sequence is scrambled once per design, not once per run.
-pub fn initial_states(spec: &SweepSpec, specs: &[&RunSpec]) -> Vec<Option<Initial>> {
+pub fn initial_states(spec: &SweepSpec, specs: &[&PlannedRun]) -> Vec<Option<Initial>> {
     let mut generator: Option<(*const SampleDesign, Scrambled)> = None;
     specs
         .iter()
         .map(|r| {
             let (start, tau_v0, _) = lbsweep::sweep::start::run_start(&r.start, spec.run.aero, None);
             let (base, sample) = match &r.start {
-                StartSpec::Point { base, .. } => (base.as_ref(), None),
-                StartSpec::Sample { design, index } => {
+                PlannedStart::Point { base, .. } => (base.as_ref(), None),
+                PlannedStart::Sample { design, index } => {
                     let ptr = std::sync::Arc::as_ptr(design);
                     if generator.as_ref().is_none_or(|(p, _)| *p != ptr) {
                         generator = Some((ptr, design.generator()));
                     }
                     (&design.base, Some((*index, design.replicate)))
                 }
-                StartSpec::Seed(_) | StartSpec::Continue(_) => return None,
+                PlannedStart::Seed(_) | PlannedStart::Continue(_) => return None,
             };
             let aero = match base.aero {
                 Some(AeroStart::Rest) => "rest",
@@ -90,7 +90,7 @@ fn initial_of(c: Component, a: &Assembled, init: &[Option<Initial>]) -> Vec<Opti
     (0..a.specs.len())
         .map(|i| match (&init[i], &a.specs[i].start) {
             (Some(p), _) => p.state.map(|y| y[c.index()]),
-            (None, StartSpec::Seed(s) | StartSpec::Continue(s)) if c.is_structural() => {
+            (None, PlannedStart::Seed(s) | PlannedStart::Continue(s)) if c.is_structural() => {
                 Some([s.alpha0, s.alpha_dot0, s.xi0, s.xi_dot0][c.index() - 12])
             }
             _ => None,

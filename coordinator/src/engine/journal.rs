@@ -1,7 +1,7 @@
 //! The journal: what makes a sweep resumable and its results trustworthy.
 //!
 //! `OUT/journal/seg-NNNNNN.lbj` are append-only segment files of checksummed records
-//! (`lbsweep::record`: header with format version, plan and model fingerprints, length,
+//! (`lbsweep::record`: header with format version, plan and build fingerprints, length,
 //! CRC-32C; body the task's `TaskResult`). One record per finished task, appended and
 //! fsynced before the task counts as done; a coordinator appends the bytes a remote worker
 //! sent, unchanged, once they passed the same checks. Each process writes its own new
@@ -26,11 +26,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use lbsweep::model::Guard;
-use lbsweep::protocol::model_fingerprint;
+use lbsweep::protocol::build_fingerprint;
 use lbsweep::record::{self, Expect, RecordKind};
 use lbsweep::sweep::{Plan, TaskResult};
 
-use super::error::SweepError;
+use crate::error::Error;
 use crate::output::durable::sync_dir;
 
 /// A segment rolls over past this size.
@@ -56,7 +56,7 @@ pub fn segments(dir: &Path) -> Vec<(u64, PathBuf)> {
     s
 }
 
-/// Where a task's record is: segment (index into [`Loaded::segments`]), offset, length.
+/// Where a task's record is: segment (index into [`Index::segments`]), offset, length.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Location {
     pub segment: usize,
@@ -64,12 +64,12 @@ pub struct Location {
     pub len: usize,
 }
 
-/// What reading a journal found: where each finished task's sound record is, not the
-/// results themselves (a million-run journal is read back one task at a time).
-pub struct Loaded {
+/// The journal's index: where each finished task's sound record is, not the results
+/// themselves (a million-run journal is read back one task at a time).
+pub struct Index {
     pub segments: Vec<PathBuf>,
     /// Finished tasks by id: the first sound record of each.
-    pub index: BTreeMap<u64, Location>,
+    pub tasks: BTreeMap<u64, Location>,
     /// Damage and foreign records, one line each.
     pub warnings: Vec<String>,
     /// Segments to compact: where their records of this sweep (the first of each task)
@@ -94,7 +94,7 @@ fn foreign_name(segment: &Path) -> PathBuf {
 /// build, a body that decodes, and a task of the plan whose runs it holds. The one check
 /// for journal records and for results from the network.
 pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResult, String> {
-    let expect = Expect { kind: RecordKind::TaskResult, plan: Some(plan_fp), model: Some(model_fingerprint()) };
+    let expect = Expect { kind: RecordKind::TaskResult, plan: Some(plan_fp), model: Some(build_fingerprint()) };
     let (_, r): (_, TaskResult) = record::decode_one(bytes, &expect).map_err(|e| e.to_string())?;
     let task =
         plan.tasks.get(r.id as usize).filter(|t| t.id == r.id).ok_or_else(|| format!("task {} is not in the plan", r.id))?;
@@ -142,9 +142,9 @@ pub fn scan(bytes: &[u8]) -> Vec<Piece> {
 }
 
 /// Reads every segment of `dir` for `plan`, checking every record; keeps their places.
-pub fn load(dir: &Path, plan: &Plan) -> Loaded {
+pub fn load(dir: &Path, plan: &Plan) -> Index {
     let fp = plan.fingerprint_u64();
-    let mut out = Loaded { segments: Vec::new(), index: BTreeMap::new(), warnings: Vec::new(), damaged: Vec::new() };
+    let mut out = Index { segments: Vec::new(), tasks: BTreeMap::new(), warnings: Vec::new(), damaged: Vec::new() };
     for (_, path) in segments(dir) {
         let name = path.display().to_string();
         let bytes = match fs::read(&path) {
@@ -164,10 +164,10 @@ pub fn load(dir: &Path, plan: &Plan) -> Loaded {
                 Piece::Record { at, len } => {
                     let loc = Location { segment, offset: at as u64, len };
                     match check_result(&bytes[at..at + len], plan, fp) {
-                        Ok(r) if out.index.contains_key(&r.id) => repeated += 1,
+                        Ok(r) if out.tasks.contains_key(&r.id) => repeated += 1,
                         Ok(r) => {
                             keep.push(loc);
-                            out.index.insert(r.id, loc);
+                            out.tasks.insert(r.id, loc);
                         }
                         // A sound record that is not this sweep's (another plan, other code):
                         // kept, byte for byte, in a file of its own by compaction.
@@ -217,7 +217,7 @@ fn read_at(path: &Path, at: Location) -> std::io::Result<Vec<u8>> {
     Ok(buf)
 }
 
-impl Loaded {
+impl Index {
     /// Records that task `id`'s record is at `offset` in `segment` (the first one counts).
     fn locate(&mut self, id: u64, segment: PathBuf, offset: u64, len: usize) {
         let k = match self.segments.iter().position(|p| *p == segment) {
@@ -227,18 +227,17 @@ impl Loaded {
                 self.segments.len() - 1
             }
         };
-        self.index.entry(id).or_insert(Location { segment: k, offset, len });
+        self.tasks.entry(id).or_insert(Location { segment: k, offset, len });
     }
 
     /// The result of finished task `id`, read from its record and checked again (the
     /// file may have changed since it was indexed).
-    pub fn read(&self, id: u64, plan: &Plan) -> Result<TaskResult, SweepError> {
-        let at = *self.index.get(&id).ok_or_else(|| SweepError::Internal(format!("task {id} is not in the journal")))?;
+    pub fn read(&self, id: u64, plan: &Plan) -> Result<TaskResult, Error> {
+        let at = *self.tasks.get(&id).ok_or_else(|| Error::Internal(format!("task {id} is not in the journal")))?;
         let path = &self.segments[at.segment];
-        let bytes = read_at(path, at).map_err(|e| SweepError::io("reading", path, e))?;
-        check_result(&bytes, plan, plan.fingerprint_u64()).map_err(|e| {
-            SweepError::Internal(format!("{}: the record of task {id} changed since it was read: {e}", path.display()))
-        })
+        let bytes = read_at(path, at).map_err(|e| Error::io("reading", path, e))?;
+        check_result(&bytes, plan, plan.fingerprint_u64())
+            .map_err(|e| Error::Internal(format!("{}: the record of task {id} changed since it was read: {e}", path.display())))
     }
 }
 
@@ -246,12 +245,12 @@ impl Loaded {
 /// up to date as records are appended, so the tables are read back without a rescan.
 pub struct Journal {
     pub writer: Writer,
-    pub index: Loaded,
+    pub index: Index,
 }
 
 impl Journal {
     /// Appends the record of task `id` durably and indexes it.
-    pub fn append(&mut self, id: u64, rec: &[u8]) -> Result<(), SweepError> {
+    pub fn append(&mut self, id: u64, rec: &[u8]) -> Result<(), Error> {
         let (segment, offset) = self.writer.append(rec)?;
         self.index.locate(id, segment, offset, rec.len());
         Ok(())
@@ -273,15 +272,15 @@ impl Writer {
         Writer { dir: dir.to_path_buf(), next, current: None }
     }
 
-    fn segment(&mut self) -> Result<&mut (File, PathBuf, u64), SweepError> {
+    fn segment(&mut self) -> Result<&mut (File, PathBuf, u64), Error> {
         if self.current.as_ref().is_some_and(|c| c.2 >= SEGMENT_BYTES) {
             self.current = None;
         }
         if self.current.is_none() {
             let p = self.dir.join(segment_name(self.next));
             self.next += 1;
-            let f = OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| SweepError::io("creating", &p, e))?;
-            sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))?;
+            let f = OpenOptions::new().write(true).create_new(true).open(&p).map_err(|e| Error::io("creating", &p, e))?;
+            sync_dir(&self.dir).map_err(|e| Error::io("syncing", &self.dir, e))?;
             self.current = Some((f, p, 0));
         }
         Ok(self.current.as_mut().expect("just set"))
@@ -289,9 +288,9 @@ impl Writer {
 
     /// Appends one record durably: when this returns Ok, the record survives a power cut.
     /// Returns the segment and offset it went to.
-    pub fn append(&mut self, rec: &[u8]) -> Result<(PathBuf, u64), SweepError> {
+    pub fn append(&mut self, rec: &[u8]) -> Result<(PathBuf, u64), Error> {
         let (f, p, len) = self.segment()?;
-        f.write_all(rec).and_then(|_| f.sync_data()).map_err(|e| SweepError::io("writing", p, e))?;
+        f.write_all(rec).and_then(|_| f.sync_data()).map_err(|e| Error::io("writing", p, e))?;
         let at = *len;
         *len += rec.len() as u64;
         Ok((p.clone(), at))
@@ -301,26 +300,25 @@ impl Writer {
     /// the others into their `foreign-` file, then removes the segments (in that order: a
     /// crash in between leaves duplicates, which the next load compacts, never a loss).
     /// Returns whether anything was compacted (the index is stale then: load again).
-    pub fn compact(&mut self, loaded: &mut Loaded) -> Result<bool, SweepError> {
+    pub fn compact(&mut self, loaded: &mut Index) -> Result<bool, Error> {
         let damaged = std::mem::take(&mut loaded.damaged);
         for Compact { path, keep, foreign } in &damaged {
             for at in keep {
-                let rec = read_at(path, *at).map_err(|e| SweepError::io("reading", path, e))?;
+                let rec = read_at(path, *at).map_err(|e| Error::io("reading", path, e))?;
                 self.append(&rec)?;
             }
             if !foreign.is_empty() {
                 let to = foreign_name(path);
-                let mut f =
-                    OpenOptions::new().create(true).append(true).open(&to).map_err(|e| SweepError::io("opening", &to, e))?;
+                let mut f = OpenOptions::new().create(true).append(true).open(&to).map_err(|e| Error::io("opening", &to, e))?;
                 for at in foreign {
-                    let rec = read_at(path, *at).map_err(|e| SweepError::io("reading", path, e))?;
-                    f.write_all(&rec).map_err(|e| SweepError::io("writing", &to, e))?;
+                    let rec = read_at(path, *at).map_err(|e| Error::io("reading", path, e))?;
+                    f.write_all(&rec).map_err(|e| Error::io("writing", &to, e))?;
                 }
-                f.sync_all().map_err(|e| SweepError::io("syncing", &to, e))?;
+                f.sync_all().map_err(|e| Error::io("syncing", &to, e))?;
             }
-            fs::remove_file(path).map_err(|e| SweepError::io("removing", path, e))?;
+            fs::remove_file(path).map_err(|e| Error::io("removing", path, e))?;
         }
-        sync_dir(&self.dir).map_err(|e| SweepError::io("syncing", &self.dir, e))?;
+        sync_dir(&self.dir).map_err(|e| Error::io("syncing", &self.dir, e))?;
         Ok(!damaged.is_empty())
     }
 }
@@ -328,6 +326,7 @@ impl Writer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lbsweep::protocol;
     use lbsweep::sweep::{Plan, SweepSpec, execute};
 
     fn plan() -> Plan {
@@ -348,7 +347,7 @@ mod tests {
 
     fn records(plan: &Plan) -> Vec<Vec<u8>> {
         let fp = plan.fingerprint_u64();
-        plan.tasks.iter().map(|t| record::encode(RecordKind::TaskResult, fp, model_fingerprint(), &execute(t)).unwrap()).collect()
+        plan.tasks.iter().map(|t| protocol::frame(RecordKind::TaskResult, fp, &execute(t)).unwrap()).collect()
     }
 
     #[test]
@@ -367,7 +366,7 @@ mod tests {
         bytes.truncate(bytes.len() - 5);
         fs::write(&seg, &bytes).unwrap();
         let mut l = load(&d, &p);
-        assert_eq!(l.index.keys().copied().collect::<Vec<_>>(), vec![0], "{:?}", l.warnings);
+        assert_eq!(l.tasks.keys().copied().collect::<Vec<_>>(), vec![0], "{:?}", l.warnings);
         let first = l.read(0, &p).unwrap();
         assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
         assert!(l.warnings[0].contains("checksum"), "{:?}", l.warnings);
@@ -377,7 +376,7 @@ mod tests {
         assert!(w.compact(&mut l).unwrap());
         let again = load(&d, &p);
         assert!(again.warnings.is_empty(), "{:?}", again.warnings);
-        assert_eq!(again.index.len(), 1);
+        assert_eq!(again.tasks.len(), 1);
         assert_eq!(again.read(0, &p).unwrap(), first);
         assert_eq!(first.id, 0);
     }
@@ -388,17 +387,17 @@ mod tests {
         let recs = records(&p);
         let mut w = Writer::new(&d);
         // Another plan's fingerprint on a sound record.
-        let other = record::encode(RecordKind::TaskResult, 42, model_fingerprint(), &execute(&p.tasks[0])).unwrap();
+        let other = protocol::frame(RecordKind::TaskResult, 42, &execute(&p.tasks[0])).unwrap();
         w.append(&other).unwrap();
         // A result claiming a task id the plan does not have.
         let mut bogus = execute(&p.tasks[1]);
         bogus.id = 99;
-        w.append(&record::encode(RecordKind::TaskResult, p.fingerprint_u64(), model_fingerprint(), &bogus).unwrap()).unwrap();
+        w.append(&protocol::frame(RecordKind::TaskResult, p.fingerprint_u64(), &bogus).unwrap()).unwrap();
         w.append(&recs[2]).unwrap();
         // And a record repeating task 2.
         w.append(&recs[2]).unwrap();
         let mut l = load(&d, &p);
-        assert_eq!(l.index.keys().copied().collect::<Vec<_>>(), vec![2]);
+        assert_eq!(l.tasks.keys().copied().collect::<Vec<_>>(), vec![2]);
         assert_eq!(l.warnings.len(), 2, "one line per cause and segment: {:?}", l.warnings);
         assert!(
             l.warnings[0].contains("2 records are not this sweep's") && l.warnings[0].contains("another sweep"),
@@ -412,7 +411,7 @@ mod tests {
         assert!(w.compact(&mut l).unwrap());
         let again = load(&d, &p);
         assert!(again.warnings.is_empty(), "reported once: {:?}", again.warnings);
-        assert_eq!(again.index.keys().copied().collect::<Vec<_>>(), vec![2]);
+        assert_eq!(again.tasks.keys().copied().collect::<Vec<_>>(), vec![2]);
         let kept = fs::read(foreign_name(&seg)).unwrap();
         assert_eq!(scan(&kept).len(), 2, "both foreign records are kept");
         assert!(!seg.exists());
@@ -425,6 +424,6 @@ mod tests {
         Writer::new(&d).append(&recs[0]).unwrap();
         Writer::new(&d).append(&recs[1]).unwrap();
         assert_eq!(segments(&d).iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
-        assert_eq!(load(&d, &p).index.len(), 2);
+        assert_eq!(load(&d, &p).tasks.len(), 2);
     }
 }

@@ -7,7 +7,7 @@
 //! before its task counts as done; a result for a task already done is acknowledged and
 //! dropped (at-least-once delivery: a slow worker finishing a re-leased task). A lease
 //! returns to pending when its worker vanishes ([`Scheduler::worker_gone`]) or its deadline
-//! passes without a renewal ([`Scheduler::expire`]). A task that fails on three different
+//! passes without a renewal (checked on every lease, renewal and wait). A task that fails on three different
 //! workers — or three times in all, so that a deterministic failure cannot loop — is
 //! journaled as failed rows carrying the error, and the sweep still finishes.
 
@@ -16,18 +16,19 @@ use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lbsweep::analysis::library::Library;
-use lbsweep::protocol::{Ack, model_fingerprint};
-use lbsweep::record::{self, RecordKind};
+use lbsweep::protocol::{self, Ack};
+use lbsweep::record::RecordKind;
 use lbsweep::sweep::{Plan, Task, failed_result};
 
-use super::error::SweepError;
 use super::journal::{Journal, check_result};
+use super::status::{Snapshot, WorkerStats};
+use crate::error::Error;
+use crate::progress::Report;
 
 /// The library of the discovery pass (tasks `0..plan.discovery_tasks`), read back from
 /// the journal: its runs in run-id order, so the attractor ids are those the tables give.
-pub fn discovery_library(plan: &Plan, journal: &Journal) -> Result<Library, SweepError> {
+pub fn discovery_library(plan: &Plan, journal: &Journal) -> Result<Library, Error> {
     let d = plan.discovery_tasks;
     let results = plan.tasks[..d].iter().map(|t| journal.index.read(t.id, plan)).collect::<Result<Vec<_>, _>>()?;
     let Some(first) = plan.tasks.first() else { return Ok(Library::default()) };
@@ -83,17 +84,6 @@ struct Lease {
     deadline: Instant,
 }
 
-/// What the scheduler knows of one worker (for the progress line, the status and the
-/// summary).
-#[derive(Debug, Clone, Default)]
-pub struct WorkerStats {
-    pub tasks: u64,
-    pub runs: u64,
-    pub host: String,
-    pub threads: u32,
-    pub alive: bool,
-}
-
 #[derive(Default)]
 struct State {
     pending: VecDeque<usize>,
@@ -112,6 +102,8 @@ struct State {
     duplicates: u64,
     rejected: u64,
     failed_tasks: u64,
+    /// Workers refused because their canary digest differs (other arithmetic).
+    arithmetic_refused: std::collections::BTreeSet<String>,
     /// Tasks finished by this process (for the `--stop-after` test hook).
     finished_here: usize,
     stop_after: Option<usize>,
@@ -123,24 +115,6 @@ impl State {
     fn finished(&self) -> bool {
         self.done_tasks == self.done.len() || self.fatal.is_some() || self.stop_after.is_some_and(|n| self.finished_here >= n)
     }
-}
-
-/// Figures for the summary and the status key.
-#[derive(Debug, Clone)]
-pub struct Snapshot {
-    pub done_runs: usize,
-    pub total_runs: usize,
-    pub done_tasks: usize,
-    pub total_tasks: usize,
-    pub leased: usize,
-    pub released: u64,
-    pub duplicates: u64,
-    pub rejected: u64,
-    pub failed_tasks: u64,
-    pub workers: BTreeMap<String, WorkerStats>,
-    pub elapsed_s: f64,
-    /// Runs computed by this process's session (not from the journal).
-    pub session_runs: usize,
 }
 
 /// The scheduler of one sweep.
@@ -156,7 +130,8 @@ pub struct Scheduler {
     journal: Mutex<Journal>,
     /// The attractors of the discovery pass, once it is done (early exit).
     library: Mutex<Option<Arc<Library>>>,
-    bar: ProgressBar,
+    /// Where progress and lines for the user go (the terminal's bar, or nowhere).
+    report: Box<dyn Report>,
     started: Instant,
     runs_at_start: usize,
 }
@@ -171,10 +146,11 @@ impl Scheduler {
         lease_time: Duration,
         lease_key: [u64; 2],
         stop_after: Option<usize>,
-    ) -> Result<Scheduler, SweepError> {
+        report: Box<dyn Report>,
+    ) -> Result<Scheduler, Error> {
         let n = plan.tasks.len();
         let mut st = State { done: vec![false; n], stop_after, ..State::default() };
-        for &id in journal.index.index.keys() {
+        for &id in journal.index.tasks.keys() {
             let i = id as usize;
             if i < n && !st.done[i] {
                 st.done[i] = true;
@@ -187,15 +163,7 @@ impl Scheduler {
         st.pending = (0..n).filter(|i| !st.done[*i] && (discovered || *i < d)).collect();
         st.gated = if discovered { Vec::new() } else { (d..n).filter(|i| !st.done[*i]).collect() };
         let library = if d > 0 && discovered { Some(Arc::new(discovery_library(&plan, &journal)?)) } else { None };
-        let bar = ProgressBar::with_draw_target(Some(plan.runs as u64), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} runs {per_sec} eta {eta}")
-                .expect("static template")
-                .progress_chars("=> "),
-        );
-        bar.set_message("sweep");
-        bar.set_position(st.done_runs as u64);
-        bar.reset_eta();
+        report.start(plan.runs as u64, st.done_runs as u64);
         let runs_at_start = st.done_runs;
         Ok(Scheduler {
             plan_fp: plan.fingerprint_u64(),
@@ -206,7 +174,7 @@ impl Scheduler {
             changed: Condvar::new(),
             journal: Mutex::new(journal),
             library: Mutex::new(library),
-            bar,
+            report,
             started: Instant::now(),
             runs_at_start,
         })
@@ -360,8 +328,7 @@ impl Scheduler {
         let w = st.workers.entry(worker.to_string()).or_default();
         w.tasks += 1;
         w.runs += runs as u64;
-        self.bar.inc(runs as u64);
-        self.bar.set_message(format!("sweep, {} workers", st.workers.values().filter(|w| w.alive).count()));
+        self.report.advance(runs as u64, st.workers.values().filter(|w| w.alive).count());
         if !st.gated.is_empty() && (0..self.plan.discovery_tasks).all(|t| st.done[t]) {
             self.release_gated(st);
         }
@@ -439,9 +406,8 @@ impl Scheduler {
 
     /// Journals task `i` as failed rows carrying `why` and marks it done.
     fn fail_now(&self, st: &mut State, i: usize, worker: &str, why: &str) -> Result<(), String> {
-        let rec =
-            record::encode(RecordKind::TaskResult, self.plan_fp, model_fingerprint(), &failed_result(&self.plan.tasks[i], why))
-                .expect("failed rows encode");
+        let rec = protocol::frame(RecordKind::TaskResult, self.plan_fp, &failed_result(&self.plan.tasks[i], why))
+            .expect("failed rows encode");
         if let Err(e) = self.journal.lock().expect("journal").append(i as u64, &rec) {
             st.fatal = Some(e.to_string());
             self.changed.notify_all();
@@ -481,12 +447,6 @@ impl Scheduler {
         self.changed.notify_all();
     }
 
-    /// Returns leases past their deadline to pending.
-    pub fn expire(&self) {
-        let mut st = self.lock();
-        self.expire_locked(&mut st);
-    }
-
     fn expire_locked(&self, st: &mut State) {
         let now = Instant::now();
         let mut late: Vec<usize> = st.leased.iter().filter(|(_, l)| l.deadline <= now).map(|(i, _)| *i).collect();
@@ -518,9 +478,18 @@ impl Scheduler {
         self.lock().workers.iter().filter(|(id, w)| w.alive && !id.starts_with("local-")).map(|(id, _)| id.clone()).collect()
     }
 
-    /// Prints a line above the progress bar.
+    /// Prints a line for the user (above the progress bar).
     pub fn println(&self, line: &str) {
-        self.bar.suspend(|| eprintln!("{line}"));
+        self.report.line(line);
+    }
+
+    /// Counts a worker refused for its arithmetic (each worker once; the set is bounded).
+    pub fn count_arithmetic_refusal(&self, worker: &str) {
+        let mut st = self.lock();
+        st.rejected += 1;
+        if st.arithmetic_refused.len() < MAX_WORKERS {
+            st.arithmetic_refused.insert(clip(worker));
+        }
     }
 
     /// Counts a message that was refused before it reached the scheduler (malformed,
@@ -531,21 +500,21 @@ impl Scheduler {
 
     /// Blocks until every task is done, the journal failed, or the test hook's count was
     /// reached. Err if the sweep cannot complete.
-    pub fn wait(&self) -> Result<(), SweepError> {
+    pub fn wait(&self) -> Result<(), Error> {
         let mut st = self.lock();
         while !st.finished() {
             st = self.changed.wait_timeout(st, Duration::from_millis(200)).expect("scheduler state").0;
             self.expire_locked(&mut st);
         }
-        self.bar.finish_and_clear();
+        self.report.finish();
         if let Some(e) = &st.fatal {
-            return Err(SweepError::Internal(format!(
+            return Err(Error::Internal(format!(
                 "the journal cannot be written, the sweep stops: {e}; every result journaled before is kept: \
                  free space (or fix the folder) and run the same command again to resume"
             )));
         }
         if st.done_tasks < st.done.len() {
-            return Err(SweepError::Internal(format!(
+            return Err(Error::Internal(format!(
                 "stopped after {} tasks (--stop-after); run the same command again to resume",
                 st.finished_here
             )));
@@ -556,11 +525,6 @@ impl Scheduler {
     /// The journal, to read the finished sweep back (its index covers every task then).
     pub fn journal(&self) -> std::sync::MutexGuard<'_, Journal> {
         self.journal.lock().expect("journal")
-    }
-
-    /// The task with index `i`.
-    pub fn task(&self, i: usize) -> &Task {
-        &self.plan.tasks[i]
     }
 
     pub fn snapshot(&self) -> Snapshot {
@@ -575,6 +539,7 @@ impl Scheduler {
             duplicates: st.duplicates,
             rejected: st.rejected,
             failed_tasks: st.failed_tasks,
+            arithmetic_refused: st.arithmetic_refused.len(),
             workers: st.workers.clone(),
             elapsed_s: self.started.elapsed().as_secs_f64(),
             session_runs: st.done_runs - self.runs_at_start,
@@ -582,75 +547,9 @@ impl Scheduler {
     }
 }
 
-impl Snapshot {
-    /// Runs per second computed in this session, and the seconds left at that rate.
-    pub fn rate_and_eta(&self) -> (f64, Option<f64>) {
-        let rate = if self.elapsed_s > 0.0 { self.session_runs as f64 / self.elapsed_s } else { 0.0 };
-        let left = (self.total_runs - self.done_runs) as f64;
-        (rate, (rate > 0.0).then(|| left / rate))
-    }
-
-    /// The status as JSON (the `status` key; documented in the README).
-    pub fn to_json(&self, sweep: &str) -> String {
-        let (rate, eta) = self.rate_and_eta();
-        let alive = self.workers.values().filter(|w| w.alive).count();
-        let workers: Vec<String> = self
-            .workers
-            .iter()
-            .filter(|(_, w)| w.alive)
-            .take(STATUS_WORKERS)
-            .map(|(id, w)| {
-                format!(
-                    "{{\"id\":{},\"host\":{},\"threads\":{},\"tasks\":{},\"runs\":{}}}",
-                    json_str(id),
-                    json_str(&w.host),
-                    w.threads,
-                    w.tasks,
-                    w.runs
-                )
-            })
-            .collect();
-        format!(
-            "{{\"sweep\":{},\"runs_done\":{},\"runs_total\":{},\"tasks_done\":{},\"tasks_total\":{},\"leased\":{},\"rate_runs_per_s\":{:.3},\"eta_s\":{},\"released\":{},\"duplicates\":{},\"rejected\":{},\"failed_tasks\":{},\"workers_alive\":{},\"workers\":[{}]}}",
-            json_str(sweep),
-            self.done_runs,
-            self.total_runs,
-            self.done_tasks,
-            self.total_tasks,
-            self.leased,
-            rate,
-            eta.map(|e| format!("{e:.1}")).unwrap_or_else(|| "null".into()),
-            self.released,
-            self.duplicates,
-            self.rejected,
-            self.failed_tasks,
-            alive,
-            workers.join(",")
-        )
-    }
-}
-
-/// The most workers the status lists (`workers_alive` counts them all).
-pub const STATUS_WORKERS: usize = 100;
-
-/// A JSON string literal.
-fn json_str(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::status::STATUS_WORKERS;
     use super::*;
     use lbsweep::sweep::{RunStatus, SweepSpec, execute};
 
@@ -664,8 +563,8 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         let plan = Arc::new(Plan::new(&spec));
-        let journal = Journal { writer: crate::sweep::journal::Writer::new(&d), index: crate::sweep::journal::load(&d, &plan) };
-        let s = Scheduler::new(plan, journal, lease, [1, 2], None).unwrap();
+        let journal = Journal { writer: crate::engine::journal::Writer::new(&d), index: crate::engine::journal::load(&d, &plan) };
+        let s = Scheduler::new(plan, journal, lease, [1, 2], None, Box::new(crate::progress::Quiet)).unwrap();
         // The workers of these tests, as their liveliness tokens and lease requests make them.
         for w in ["a", "b", "c", "slow", "gone", "fast", "x", "w", "other"] {
             s.worker_alive(w);
@@ -675,7 +574,7 @@ mod tests {
     }
 
     fn record_of(s: &Scheduler, i: usize) -> Vec<u8> {
-        record::encode(RecordKind::TaskResult, s.plan_fp, model_fingerprint(), &execute(&s.leased_task(i))).unwrap()
+        protocol::frame(RecordKind::TaskResult, s.plan_fp, &execute(&s.leased_task(i))).unwrap()
     }
 
     #[test]
@@ -692,7 +591,7 @@ mod tests {
         }
         assert_eq!(s.lease("a"), Leased::Done);
         s.wait().unwrap();
-        let loaded = crate::sweep::journal::load(&d, &s.plan);
+        let loaded = crate::engine::journal::load(&d, &s.plan);
         let failed = loaded.read(0, &s.plan).unwrap();
         // (Compared as text: the failed rows hold NaN, which equals nothing.)
         let indexed = s.journal().index.read(0, &s.plan).unwrap();

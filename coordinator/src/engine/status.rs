@@ -1,0 +1,106 @@
+//! What a running sweep reports: the figures of the summary and of the `status` key, as
+//! JSON (documented in the README; serde writes it, so every string is escaped), with the
+//! per-worker list bounded.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+/// What the scheduler knows of one worker (for the progress line, the status and the
+/// summary).
+#[derive(Debug, Clone, Default)]
+pub struct WorkerStats {
+    pub tasks: u64,
+    pub runs: u64,
+    pub host: String,
+    pub threads: u32,
+    pub alive: bool,
+}
+
+/// Figures for the summary and the status key.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    pub done_runs: usize,
+    pub total_runs: usize,
+    pub done_tasks: usize,
+    pub total_tasks: usize,
+    pub leased: usize,
+    pub released: u64,
+    pub duplicates: u64,
+    pub rejected: u64,
+    pub failed_tasks: u64,
+    /// Workers refused because their arithmetic differs (canary).
+    pub arithmetic_refused: usize,
+    pub workers: BTreeMap<String, WorkerStats>,
+    pub elapsed_s: f64,
+    /// Runs computed by this process's session (not from the journal).
+    pub session_runs: usize,
+}
+
+impl Snapshot {
+    /// Runs per second computed in this session, and the seconds left at that rate.
+    pub fn rate_and_eta(&self) -> (f64, Option<f64>) {
+        let rate = if self.elapsed_s > 0.0 { self.session_runs as f64 / self.elapsed_s } else { 0.0 };
+        let left = (self.total_runs - self.done_runs) as f64;
+        (rate, (rate > 0.0).then(|| left / rate))
+    }
+
+    /// The status as JSON (the `status` key; documented in the README): at most
+    /// [`STATUS_WORKERS`] live workers listed, `workers_alive` counting them all.
+    pub fn to_json(&self, sweep: &str) -> String {
+        let (rate, eta) = self.rate_and_eta();
+        let alive = self.workers.iter().filter(|(_, w)| w.alive);
+        let status = Status {
+            sweep,
+            runs_done: self.done_runs,
+            runs_total: self.total_runs,
+            tasks_done: self.done_tasks,
+            tasks_total: self.total_tasks,
+            leased: self.leased,
+            rate_runs_per_s: (rate * 1000.0).round() / 1000.0,
+            eta_s: eta.map(|e| (e * 10.0).round() / 10.0),
+            released: self.released,
+            duplicates: self.duplicates,
+            rejected: self.rejected,
+            failed_tasks: self.failed_tasks,
+            workers_alive: alive.clone().count(),
+            workers: alive
+                .take(STATUS_WORKERS)
+                .map(|(id, w)| WorkerStatus { id, host: &w.host, threads: w.threads, tasks: w.tasks, runs: w.runs })
+                .collect(),
+        };
+        serde_json::to_string(&status).expect("the status serialises")
+    }
+}
+
+/// The most workers the status lists (`workers_alive` counts them all).
+pub const STATUS_WORKERS: usize = 100;
+
+/// The `status` reply.
+#[derive(Serialize)]
+struct Status<'a> {
+    sweep: &'a str,
+    runs_done: usize,
+    runs_total: usize,
+    tasks_done: usize,
+    tasks_total: usize,
+    leased: usize,
+    rate_runs_per_s: f64,
+    eta_s: Option<f64>,
+    released: u64,
+    duplicates: u64,
+    rejected: u64,
+    failed_tasks: u64,
+    workers_alive: usize,
+    workers: Vec<WorkerStatus<'a>>,
+}
+
+/// One live worker in the `status` reply.
+#[derive(Serialize)]
+struct WorkerStatus<'a> {
+    id: &'a str,
+    host: &'a str,
+    threads: u32,
+    tasks: u64,
+    runs: u64,
+}

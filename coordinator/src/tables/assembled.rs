@@ -1,0 +1,39 @@
+//! A piece of a finished sweep as the tables read it: runs of consecutive tasks joined
+//! with their specs, in run-id order, with their attractor ids. Every table writer
+//! ([`super::runs`], [`super::points`]) takes one; none depends on another.
+
+use lbsweep::analysis::attractors::AttractorIds;
+use lbsweep::sweep::spec::Kind;
+use lbsweep::sweep::{PlannedRun, RunResult, SweepSpec, Task, TaskResult};
+
+/// A piece of a sweep: runs of consecutive tasks joined with their specs, in run-id
+/// order, and their attractor ids.
+pub struct Assembled<'a> {
+    pub specs: Vec<&'a PlannedRun>,
+    pub results: Vec<&'a RunResult>,
+    pub ids: Vec<Option<u64>>,
+}
+
+/// Joins `tasks` with their `results` (the same tasks, in the same order) and assigns the
+/// runs' attractor ids, continuing `ids` from the pieces before.
+pub fn assemble<'a>(tasks: &'a [Task], results: &'a [TaskResult], ids: &mut AttractorIds) -> Assembled<'a> {
+    let mut pairs: Vec<(&PlannedRun, &RunResult)> = Vec::new();
+    for (t, r) in tasks.iter().zip(results) {
+        assert_eq!(t.id, r.id, "results are read in task order");
+        pairs.extend(t.runs.iter().zip(&r.runs));
+    }
+    pairs.sort_by_key(|(s, _)| s.run_id);
+    let specs: Vec<&PlannedRun> = pairs.iter().map(|p| p.0).collect();
+    let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
+    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign(r, s.mach)).collect();
+    Assembled { specs, results, ids }
+}
+
+/// Tasks of `plan` per piece: consecutive tasks holding at least this many runs (a list
+/// sweep is one piece: its cost and error columns compare runs across the list).
+pub fn piece_runs(spec: &SweepSpec) -> usize {
+    match spec.kind {
+        Kind::List { .. } => usize::MAX,
+        _ => 4096,
+    }
+}
