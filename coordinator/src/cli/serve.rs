@@ -71,7 +71,7 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
     }
     if let Err(e) = waited {
         server.shutdown(Duration::ZERO);
-        return Err(e.into());
+        return Err(e);
     }
     let wall = t0.elapsed().as_secs_f64();
     let finished = session::finish(&p, !t.no_plots);
