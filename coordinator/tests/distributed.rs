@@ -383,6 +383,23 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     // No worker id at all.
     let replies = session.get("lbsweep/tiny/result").payload(vec![1u8, 2, 3]).timeout(Duration::from_secs(10)).wait().unwrap();
     assert!(replies.recv().unwrap().result().is_err());
+    // A client passing for one of the coordinator's own threads (no token, no cap, a lease
+    // of a year): refused before its message is read.
+    let request = lbsweep::protocol::frame(
+        lbsweep::record::RecordKind::LeaseRequest,
+        0,
+        &lbsweep::protocol::LeaseRequest {
+            worker: "local-0".into(),
+            threads: 1,
+            host: "h".into(),
+            canary: lbsweep::sweep::canary::digest(),
+        },
+    )
+    .unwrap();
+    let replies =
+        session.get("lbsweep/tiny/lease?worker=local-0").payload(request).timeout(Duration::from_secs(10)).wait().unwrap();
+    let t = replies.recv().unwrap().result().expect_err("refused").payload().try_to_string().unwrap().into_owned();
+    assert!(t.contains("reserved"), "{t}");
     let _ = session.close().wait();
     // The sweep is not disturbed: a worker completes it, with the tables of local mode.
     let mut w = worker(&d, "w", &ep, &[]);
@@ -390,7 +407,7 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
     expect_exit(&mut w, &d, "w", 0, 30);
     same_tables(&local, &out);
     let so = text(&d, "serve.out");
-    assert!(so.contains(&format!("rejected {} messages", n + 1)), "{so}");
+    assert!(so.contains(&format!("rejected {} messages", n + 2)), "{so}");
 }
 
 /// A worker frozen until after its coordinator finished learns, once it wakes, that the

@@ -79,7 +79,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_functions_are_faithful_and_the_hook_moves_exp_by_one_ulp() {
+    fn the_functions_are_faithful() {
         // Against std (the host's library) to a few ulp: both are faithful.
         for x in [-3.7, -0.5, 0.0, 0.3, 1.0, 2.5, 10.0] {
             let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * b.abs().max(1.0);
@@ -88,11 +88,6 @@ mod tests {
             assert_eq!(sin_cos(x), (sin(x), cos(x)), "{x}");
         }
         assert!((powf(2.0, 0.5) - std::f64::consts::SQRT_2).abs() < 1e-15 && ln(1.0) == 0.0 && log2(8.0) == 3.0);
-        let e = exp(1.0);
-        set_perturbed(true);
-        let moved = exp(1.0);
-        set_perturbed(false);
-        assert_eq!(moved, e.next_up());
-        assert_eq!(exp(1.0), e);
+        // (The hook is process-wide: it is tested alone, in tests/tests/canary.rs.)
     }
 }

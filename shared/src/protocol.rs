@@ -105,6 +105,9 @@ pub enum LeaseReply {
     Wait { retry_ms: u64 },
     /// The sweep is complete: exit.
     Done,
+    /// The coordinator does not see this worker's liveliness token: open a new session
+    /// (declaring the token again) and ask again.
+    NoToken,
 }
 
 /// A worker renews the leases of the tasks it is computing: (task, the lease's tag).
@@ -138,6 +141,9 @@ pub enum Ack {
     Duplicate,
     /// Not accepted (the reason); the worker logs it and goes on.
     Rejected(String),
+    /// Not journaled, through no fault of the result (the coordinator cannot write its
+    /// journal): the worker keeps it and sends it to a restarted coordinator.
+    Retry(String),
 }
 
 /// What a coordinator expects of a worker's message of `kind`: this code, and this plan

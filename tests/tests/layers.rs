@@ -27,9 +27,10 @@ fn modules(src: &Path) -> BTreeMap<Vec<String>, String> {
             }
             let rel: Vec<String> =
                 p.strip_prefix(src).unwrap().iter().map(|c| c.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+            // (A binary's main.rs is a module of its own, `main`, beside the library root.)
             let path: Vec<String> = match rel.last().map(String::as_str) {
                 Some("mod") => rel[..rel.len() - 1].to_vec(),
-                Some("lib" | "main") if rel.len() == 1 => Vec::new(),
+                Some("lib") if rel.len() == 1 => Vec::new(),
                 _ => rel,
             };
             out.insert(path, code_of(&std::fs::read_to_string(&p).unwrap()));
@@ -62,8 +63,6 @@ fn named_paths(me: &[String], is_dir_module: bool, code: &str, all: &BTreeSet<Ve
     let mut out = Vec::new();
     let bytes: Vec<char> = code.chars().collect();
     let mut i = 0;
-    // The module a `super::` is relative to: the parent of this file's module.
-    let parent: Vec<String> = if me.is_empty() { Vec::new() } else { me[..me.len() - 1].to_vec() };
     let _ = is_dir_module;
     while i < bytes.len() {
         if !ident(bytes[i]) || (i > 0 && (ident(bytes[i - 1]) || bytes[i - 1] == ':')) {
@@ -81,7 +80,12 @@ fn named_paths(me: &[String], is_dir_module: bool, code: &str, all: &BTreeSet<Ve
         }
         let base: Vec<String> = match parts[0].as_str() {
             "crate" => Vec::new(),
-            "super" => parent.clone(),
+            "super" => {
+                // Each further `super` goes one module up.
+                let ups = parts.iter().take_while(|p| *p == "super").count();
+                parts.drain(1..ups);
+                me[..me.len().saturating_sub(ups)].to_vec()
+            }
             "self" => me.to_vec(),
             first => {
                 let child: Vec<String> = me.iter().cloned().chain([first.to_string()]).collect();
@@ -93,16 +97,23 @@ fn named_paths(me: &[String], is_dir_module: bool, code: &str, all: &BTreeSet<Ve
                 }
             }
         };
-        let mut rest: Vec<String> = parts[1..].to_vec();
-        while rest.first().map(String::as_str) == Some("super") {
-            rest.remove(0);
-        }
+        let rest: Vec<String> = parts[1..].to_vec();
         let head: Vec<String> = base.iter().cloned().chain(rest).collect();
         if bytes.get(i) == Some(&'{') {
-            let close = (i..bytes.len()).find(|k| bytes[*k] == '}').unwrap_or(bytes.len());
+            // The matching brace, and the group's items at its top level, each with its own
+            // nested groups expanded (`{a::{b, c}, d}` names a::b, a::c and d).
+            let mut depth = 0;
+            let mut close = bytes.len();
+            for (k, c) in bytes.iter().enumerate().skip(i) {
+                depth += (*c == '{') as i32 - (*c == '}') as i32;
+                if depth == 0 {
+                    close = k;
+                    break;
+                }
+            }
             let inner: String = bytes[i + 1..close].iter().collect();
-            for item in inner.split(',') {
-                let item = item.trim().split(" as ").next().unwrap_or("").trim();
+            for item in group_items(&inner) {
+                let item = item.split(" as ").next().unwrap_or("").trim().to_string();
                 let extra: Vec<String> =
                     item.split("::").filter(|s| !s.is_empty() && *s != "self" && *s != "*").map(String::from).collect();
                 out.push(head.iter().cloned().chain(extra).collect());
@@ -110,6 +121,35 @@ fn named_paths(me: &[String], is_dir_module: bool, code: &str, all: &BTreeSet<Ve
             i = close;
         } else {
             out.push(head);
+        }
+    }
+    out
+}
+
+/// The paths of a `{…}` group's items, nested groups expanded.
+fn group_items(inner: &str) -> Vec<String> {
+    let (mut items, mut depth, mut cur) = (Vec::new(), 0, String::new());
+    for c in inner.chars() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                items.push(std::mem::take(&mut cur));
+                continue;
+            }
+            _ => {}
+        }
+        cur.push(c);
+    }
+    items.push(cur);
+    let mut out = Vec::new();
+    for item in items.into_iter().map(|s| s.trim().to_string()).filter(|s| !s.is_empty()) {
+        match (item.find('{'), item.rfind('}')) {
+            (Some(a), Some(b)) if b > a => {
+                let prefix = item[..a].trim_end_matches(':').to_string();
+                out.extend(group_items(&item[a + 1..b]).into_iter().map(|x| format!("{prefix}::{x}")));
+            }
+            _ => out.push(item),
         }
     }
     out
@@ -228,7 +268,7 @@ fn the_library_has_no_import_cycle_and_its_layers_run_one_way() {
     assert_eq!(cycles(&g), Vec::<Vec<String>>::new(), "import cycles");
     // Lowest first; a module may import its own layer and those before it.
     let layers: &[&[&str]] = &[
-        &["error", "codec"],
+        &["error", "codec", "math"],
         &["ode", "record"],
         &["model"],
         &["run"],
@@ -262,5 +302,13 @@ fn the_checker_sees_a_cycle() {
     std::fs::write(d.join("m").join("b.rs"), "// use super::a::A; (a comment is no import)\npub struct B(crate::m::a::A);\n")
         .unwrap();
     assert_eq!(cycles(&graph(&d)), vec![vec!["m::a".to_string(), "m::b".to_string()]]);
+    // Through `super::super` and a nested group, from a module two levels down.
+    std::fs::write(d.join("m").join("b.rs"), "pub struct B;\n").unwrap();
+    std::fs::create_dir_all(d.join("m").join("c")).unwrap();
+    std::fs::write(d.join("m").join("mod.rs"), "pub mod a;\npub mod b;\npub mod c;\n").unwrap();
+    std::fs::write(d.join("m").join("c").join("mod.rs"), "pub mod deep;\n").unwrap();
+    std::fs::write(d.join("m").join("c").join("deep.rs"), "use super::super::{b::B, a::{A}};\npub struct D;\n").unwrap();
+    std::fs::write(d.join("m").join("a.rs"), "use crate::m::c::deep::D;\npub struct A;\n").unwrap();
+    assert_eq!(cycles(&graph(&d)), vec![vec!["m::a".to_string(), "m::c::deep".to_string()]]);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -43,6 +43,8 @@ struct Shared {
     done: AtomicBool,
     /// Some thread found the coordinator gone: every thread ends this session.
     lost: AtomicBool,
+    /// The coordinator answered a result with `Retry`: results must wait for its restart.
+    must_deliver: AtomicBool,
     /// The coordinator answered since this was last cleared (the unreachable clock restarts).
     answered: AtomicBool,
     tasks: AtomicU64,
@@ -119,6 +121,7 @@ pub fn run(a: &Args) -> End {
         lease_ms: AtomicU64::new(30_000),
         done: AtomicBool::new(false),
         lost: AtomicBool::new(false),
+        must_deliver: AtomicBool::new(false),
         answered: AtomicBool::new(false),
         tasks: AtomicU64::new(0),
         runs: AtomicU64::new(0),
@@ -139,11 +142,20 @@ pub fn run(a: &Args) -> End {
         format!("worker {} computed {} tasks ({} runs)", sh.id, sh.tasks.load(Ordering::SeqCst), sh.runs.load(Ordering::SeqCst))
     };
     loop {
-        let session = match connect::open(a, served, &done) {
+        // A worker holding a result the coordinator said it could not journal (a full disk)
+        // never concludes that the coordinator has ended: it waits for a restart
+        // (--wait-secs). Any other undelivered result belongs to a task that a coordinator
+        // ending normally had completed elsewhere, and that a restarted one leases again.
+        let session = match connect::open(a, served && !sh.must_deliver.load(Ordering::SeqCst), &done) {
             Ok(s) => s,
             Err(e) => return e,
         };
         let token = session.liveliness().declare_token(protocol::worker_token(&sh.id)).wait();
+        if let Err(e) = &token {
+            sh.warn_once(format!(
+                "cannot declare this worker's liveliness token ({e}); the coordinator gives no work without it"
+            ));
+        }
         eprintln!("worker {} connected to {} ({threads} threads)", sh.id, a.net.connect.join(", "));
         flush_unsent(&session, &sh);
         let stop_renew = Arc::new(AtomicBool::new(false));
@@ -245,6 +257,11 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
                 sh.done.store(true, Ordering::SeqCst);
                 return Outcome::Done;
             }
+            Ok((_, LeaseReply::NoToken)) => {
+                sh.warn_once("the coordinator does not see this worker's liveliness token; opening a new session".into());
+                sh.lost.store(true, Ordering::SeqCst);
+                return Outcome::Lost;
+            }
             Err(NetError::Query { message, .. }) if message.starts_with("refused:") || message.starts_with("rejected:") => {
                 return Outcome::Refused(message);
             }
@@ -323,6 +340,12 @@ fn deliver(session: &Session, sh: &Shared, key: &str, rec: &[u8], task: u64) -> 
             Ok(Ack::Rejected(why)) => {
                 sh.warn_once(format!("the result of task {task} was rejected: {why}"));
                 return Delivery::Delivered;
+            }
+            // The coordinator cannot journal it now (a full disk): kept for a restarted one.
+            Ok(Ack::Retry(why)) => {
+                sh.must_deliver.store(true, Ordering::SeqCst);
+                sh.warn_once(format!("the result of task {task} is kept for a restarted coordinator: {why}"));
+                return Delivery::Unreachable;
             }
             Err(NetError::Query { message, .. }) if message.starts_with("refused:") => {
                 // Another sweep is served now (the coordinator was restarted with another

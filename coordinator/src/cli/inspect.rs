@@ -76,7 +76,7 @@ fn journal_progress(journal: &std::path::Path, segments: &[(u64, PathBuf)]) -> R
             let Ok((h, body, _)) = lbsweep::record::parse(&b[at..at + len]) else { continue };
             let ours = format!("{:016x}", h.plan) == plan && format!("{:016x}", h.model) == model;
             match lbsweep::codec::decode_prefix::<u64>(body) {
-                Ok(id) if ours => repeated += !tasks.insert(id) as usize,
+                Ok(id) if ours && total.is_none_or(|t| id < t as u64) => repeated += !tasks.insert(id) as usize,
                 _ => foreign += 1,
             }
         }

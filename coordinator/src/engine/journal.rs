@@ -315,6 +315,8 @@ impl Writer {
                     f.write_all(&rec).map_err(|e| Error::io("writing", &to, e))?;
                 }
                 f.sync_all().map_err(|e| Error::io("syncing", &to, e))?;
+                // Its folder entry too, before the segment goes.
+                sync_dir(&self.dir).map_err(|e| Error::io("syncing", &self.dir, e))?;
             }
             fs::remove_file(path).map_err(|e| Error::io("removing", path, e))?;
         }

@@ -45,6 +45,8 @@ fn work(sched: &Scheduler, me: &str) {
                             Ok(Ack::Rejected(why)) | Err(why) => {
                                 sched.fail(me, task.id, &why);
                             }
+                            // The journal cannot be written: the sweep is ending.
+                            Ok(Ack::Retry(_)) => {}
                             Ok(_) => {}
                         }
                     }

@@ -274,15 +274,25 @@ impl Scheduler {
         let deadline = Instant::now() + self.lease_time;
         let mut lost = Vec::new();
         let st = &mut *st;
+        // A task pending again is taken back only by a live worker, within its lease cap.
+        let mut held = st.leased.values().filter(|l| l.worker == worker).count();
+        let cap = st.workers.get(worker).filter(|w| w.alive).map_or(0, |w| w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize);
         for &(t, tag) in tasks {
             let i = t as usize;
-            match st.leased.get_mut(&i) {
-                Some(l) if l.worker == worker => l.deadline = deadline,
-                None if i < st.done.len() && !st.done[i] && tag == self.lease_tag(i, worker) && st.pending.contains(&i) => {
-                    st.pending.retain(|p| *p != i);
-                    st.leased.insert(i, Lease { worker: worker.to_string(), deadline });
+            if let Some(l) = st.leased.get_mut(&i) {
+                if l.worker == worker {
+                    l.deadline = deadline;
+                } else {
+                    lost.push(t);
                 }
-                _ => lost.push(t),
+                continue;
+            }
+            if i < st.done.len() && !st.done[i] && tag == self.lease_tag(i, worker) && held < cap && st.pending.contains(&i) {
+                st.pending.retain(|p| *p != i);
+                st.leased.insert(i, Lease { worker: worker.to_string(), deadline });
+                held += 1;
+            } else {
+                lost.push(t);
             }
         }
         lost
@@ -305,13 +315,13 @@ impl Scheduler {
             return Ack::Duplicate;
         }
         if st.fatal.is_some() {
-            return Ack::Rejected("the coordinator cannot journal results".into());
+            return Ack::Retry("the coordinator cannot journal results".into());
         }
         // Journaled under the state lock: a result is done exactly when it is on disk.
         if let Err(e) = self.journal.lock().expect("journal").append(result.id, rec) {
             st.fatal = Some(e.to_string());
             self.changed.notify_all();
-            return Ack::Rejected(format!("the coordinator cannot journal results: {e}"));
+            return Ack::Retry(format!("the coordinator cannot journal results: {e}"));
         }
         self.mark_done(&mut st, i, worker);
         Ack::Accepted
@@ -382,11 +392,14 @@ impl Scheduler {
             return Ack::Duplicate;
         }
         if st.fatal.is_some() {
-            return Ack::Rejected("the coordinator cannot journal results".into());
+            return Ack::Retry("the coordinator cannot journal results".into());
         }
-        if st.leased.get(&i).is_some_and(|l| l.worker == worker) {
-            st.leased.remove(&i);
+        // Only the worker holding the lease can report that the task failed on it (three
+        // reports of anyone else's would turn any task into failed rows).
+        if !st.leased.get(&i).is_some_and(|l| l.worker == worker) {
+            return Ack::Rejected(format!("task {task} is not leased to {worker}"));
         }
+        st.leased.remove(&i);
         let attempts = st.failures.entry(i).or_default();
         attempts.push((worker.to_string(), error.to_string()));
         let mut distinct: Vec<&str> = attempts.iter().map(|a| a.0.as_str()).collect();
@@ -462,15 +475,34 @@ impl Scheduler {
         self.changed.notify_all();
     }
 
-    /// A worker's liveliness token appeared (at most [`MAX_WORKERS`] are tracked).
+    /// A worker's liveliness token appeared. At most [`MAX_WORKERS`] are tracked: when the
+    /// table is full, a vanished worker holding no lease makes room (one that computed
+    /// nothing first), so churn over days or a flood of tokens never locks new workers out.
     pub fn worker_alive(&self, worker: &str) {
         let mut st = self.lock();
         let id = clip(worker);
         if st.workers.len() >= MAX_WORKERS && !st.workers.contains_key(&id) {
-            return;
+            let holding: std::collections::BTreeSet<&String> = st.leased.values().map(|l| &l.worker).collect();
+            let victim = st
+                .workers
+                .iter()
+                .filter(|(k, w)| !w.alive && !holding.contains(k))
+                .min_by_key(|(_, w)| w.tasks)
+                .map(|(k, _)| k.clone());
+            match victim {
+                Some(k) => {
+                    st.workers.remove(&k);
+                }
+                None => return,
+            }
         }
         st.workers.entry(id).or_default().alive = true;
         self.changed.notify_all();
+    }
+
+    /// Is `worker`'s liveliness token present?
+    pub fn is_alive(&self, worker: &str) -> bool {
+        self.lock().workers.get(worker).is_some_and(|w| w.alive)
     }
 
     /// Remote workers whose token is alive.
@@ -655,6 +687,25 @@ mod tests {
             s.worker_alive(&format!("flood-{k}"));
         }
         assert!(s.snapshot().workers.len() <= MAX_WORKERS, "the worker table is bounded");
+        // Once they vanish, a new worker still finds room.
+        for k in 0..MAX_WORKERS {
+            s.worker_gone(&format!("flood-{k}"));
+        }
+        s.worker_alive("late");
+        assert!(s.is_alive("late"), "vanished workers make room");
+        assert!(s.snapshot().workers.len() <= MAX_WORKERS);
+    }
+
+    #[test]
+    fn only_the_lease_holder_can_report_a_failure() {
+        let (s, _d) = scheduler("fail-holder", Duration::from_secs(60));
+        assert_eq!(s.lease("a"), Leased::Task(0));
+        for _ in 0..5 {
+            assert!(matches!(s.fail("x", 0, "forged"), Ack::Rejected(_)), "not leased to x");
+            assert!(matches!(s.fail("x", 1, "forged"), Ack::Rejected(_)), "not leased at all");
+        }
+        assert_eq!(s.snapshot().failed_tasks, 0);
+        assert_eq!(s.fail("a", 0, "real"), Ack::Accepted);
     }
 
     #[test]

@@ -31,7 +31,7 @@ use zenoh::query::Query;
 use zenoh::sample::SampleKind;
 use zenoh::{Session, Wait};
 
-use super::scheduler::{Leased, Scheduler};
+use super::scheduler::{Leased, Scheduler, is_local};
 use crate::error::Error;
 
 /// How long a lease query is held when no task is free.
@@ -85,8 +85,10 @@ impl Log {
     const FAILURES: usize = 20;
 }
 
+/// The worker id of a query, as the scheduler keeps it (a key chunk of at most 128
+/// characters, as every lookup sees it).
 fn worker_of(q: &Query) -> Option<String> {
-    q.parameters().get("worker").map(protocol::key_chunk)
+    q.parameters().get("worker").map(|w| protocol::key_chunk(w).chars().take(128).collect())
 }
 
 fn reply_bytes(q: &Query, bytes: Vec<u8>) {
@@ -229,6 +231,12 @@ fn sender_and_payload(q: &Query, sched: &Scheduler, log: &Log, what: &str) -> Op
         reject("a client", "without ?worker=ID was rejected", "rejected: the selector needs ?worker=ID");
         return None;
     };
+    // This process's own threads are `local-K`: a client may not pass for one (they need no
+    // token, have no cap and their leases never expire).
+    if is_local(&worker) {
+        reject(&worker, "with a reserved worker id was rejected", "rejected: worker ids starting with local- are reserved");
+        return None;
+    }
     let Some(payload) = q.payload() else {
         reject(&worker, "without a payload was rejected", "rejected: no payload");
         return None;
@@ -286,6 +294,9 @@ fn lease_loop(
                 LeaseReply::Done
             }
             Leased::Wait if since.elapsed() < HOLD => return Some(query),
+            // Held a whole HOLD without a token: tell the worker, which opens a new session
+            // (its token failed, or a stale disappearance of its last session's arrived late).
+            Leased::Wait if !sched.is_alive(worker) => LeaseReply::NoToken,
             Leased::Wait => LeaseReply::Wait { retry_ms: 100 },
         };
         let bytes = protocol::frame(RecordKind::LeaseReply, sched.plan_fp, &reply).expect("replies encode");

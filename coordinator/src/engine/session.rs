@@ -104,6 +104,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
             loaded.warnings.join("; ")
         )));
     }
+    p.folder.forget_checksums()?;
     let mut out = Tables::open(&p.folder, &p.spec, plan)?;
     let mut ids = AttractorIds::new(p.spec.classify.attractor_tolerance);
     let mut classes: BTreeMap<String, usize> = BTreeMap::new();

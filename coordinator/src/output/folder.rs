@@ -56,16 +56,16 @@ pub fn stamp_parts(stamp: &str) -> (&str, &str, Option<usize>) {
     (it.next().unwrap_or(""), it.next().unwrap_or(""), it.next().and_then(|n| n.parse().ok()))
 }
 
-/// The plan fingerprints the journal's segments say they hold (each segment's first
-/// record header), when its stamp is gone.
-fn segment_plans(out: &Path) -> BTreeSet<String> {
+/// The (plan, build) fingerprints the journal's segments say they hold (each segment's
+/// first record header), when its stamp is gone.
+fn segment_plans(out: &Path) -> BTreeSet<(String, String)> {
     journal_files(out)
         .filter(|p| p.extension().is_some_and(|x| x == "lbj"))
         .filter_map(|p| {
             // Rare (a stamp deleted by hand): reading whole segments is fine here.
             let bytes = fs::read(&p).ok()?;
             let (h, _, _) = lbsweep::record::parse(&bytes).ok()?;
-            Some(format!("{:016x}", h.plan))
+            Some((format!("{:016x}", h.plan), format!("{:016x}", h.model)))
         })
         .collect()
 }
@@ -305,8 +305,12 @@ impl OutputFolder {
         }
         let mut m = self.manifest.lock().expect("manifest lock");
         if !m.contains(name) {
-            // A file lbsweep did not write is never replaced, whatever its name.
-            if fs::symlink_metadata(self.path.join(name)).is_ok() {
+            // A file lbsweep did not write is never replaced, whatever its name (a table with
+            // lbsweep's metadata is lbsweep's: the checks before the sweep let it through).
+            let p = self.path.join(name);
+            let ours = name.ends_with(".parquet")
+                && crate::output::read::key_value_metadata(&p).is_ok_and(|kv| kv.iter().any(|(k, _)| k == "lbsweep_version"));
+            if fs::symlink_metadata(&p).is_ok() && !ours {
                 return Err(in_the_way(&self.path, &[name.to_string()]));
             }
             let p = self.journal_dir().join(MANIFEST);
@@ -315,6 +319,16 @@ impl OutputFolder {
             m.insert(name.to_string());
         }
         Ok(self.path.join(name))
+    }
+
+    /// Forgets the recorded checksums before tables are rewritten: a table caught half
+    /// way (a crash, an error) is then unchecked rather than falsely refused.
+    pub fn forget_checksums(&self) -> Result<(), Error> {
+        let p = self.journal_dir().join(CHECKSUMS);
+        match fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io("removing", &p, e)),
+            _ => Ok(()),
+        }
     }
 
     /// Records the checksum of each finished table `names` (file names) in
@@ -367,8 +381,14 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
         let plans = segment_plans(out);
         if !plans.is_empty() {
             // The stamp was deleted: the records still say whose they are.
-            if plans.iter().any(|p| p != fingerprint) {
-                let list: Vec<&str> = plans.iter().map(String::as_str).collect();
+            if let Some((_, theirs)) = plans.iter().find(|(p, m)| p == fingerprint && m != model) {
+                return Some(format!(
+                    "its journal has lost its plan stamp (journal/{STAMP}) and was computed by another build of lbsweep \
+                     (build fingerprint {theirs}, this build {model}); resume it with that build, or start over with --force"
+                ));
+            }
+            if plans.iter().any(|(p, _)| p != fingerprint) {
+                let list: Vec<&str> = plans.iter().map(|(p, _)| p.as_str()).collect();
                 return Some(format!(
                     "its journal has lost its plan stamp (journal/{STAMP}) and holds records of plan {}, this sweep is plan {fingerprint}",
                     list.join(", ")
