@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The repository must stand alone: a clone with no folder beside it contains everything
 # its code and docs cite. Fails (exit 1, listing file:line) if a file of the repository
-#   - refers to ../shared, or to a path under /work/;
+#   - refers to the reference folder beside the clone (dot-dot, then "shared"), or to a
+#     path under /work/;
 #   - cites MODEL.md, DESIGN.md or STYLE.md other than as docs/… (the specification lives
 #     in docs/; see docs/conventions.md, "Citations");
 #   - holds a ../ path (in Markdown text, or in a comment of a code or config file) that
@@ -22,7 +23,8 @@ root = os.getcwd()
 files = sorted({f for f in sys.stdin.read().split("\0") if f and f != SELF and os.path.isfile(f)})
 
 OUTSIDE = [
-    (re.compile(r"\.\./shared"), "refers to ../shared (outside the repository)"),
+    # (The pattern is spelled in pieces so that this file does not match itself.)
+    (re.compile(r"\.\./" + "sha" + "red"), "refers to the reference folder beside the clone (outside the repository)"),
     (re.compile(r"/work/"), "refers to a path under /work/ (outside the repository)"),
     (re.compile(r"(?<!docs/)\b(?:MODEL|DESIGN|STYLE)\.md"), "cites a document outside the repository (use docs/model.md, docs/architecture.md, docs/zenoh.md, docs/conventions.md)"),
 ]
