@@ -11,7 +11,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{Guard, journal_records, lbsweep, same_tables, tmp};
+use common::{Guard, free_port, journal_records, lbsweep, same_tables, tmp};
 
 /// A continuation sweep (chains split into pieces) of a few seconds.
 const BIF: &str = "[run]\ntransient = 6000.0\nrecord = 800.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 16 }\nseeds = [{ alpha0 = 0.05 }]\ncontinuation = \"both\"\nchunk = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
@@ -32,10 +32,6 @@ fn worker_bin() -> PathBuf {
     let ours = format!("{:016x}", lbsweep::protocol::build_fingerprint());
     assert_eq!(theirs, ours, "{} is stale: build it with the workspace (cargo test --release --workspace)", p.display());
     p
-}
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
 fn file(dir: &Path, name: &str, text: &str) -> PathBuf {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 mod common;
-use common::{Guard, lbsweep, ok, same_tables, tmp};
+use common::{Guard, free_port, lbsweep, ok, same_tables, tmp};
 
 /// 160 runs whose journal (events kept) needs well over 200 kB.
 const SWEEP: &str = "[run]\ntransient = 200.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 40 }\nseeds = [{ alpha0 = 0.05 }, { alpha0 = 0.1 }, { alpha0 = 0.2 }, { alpha0 = 0.3 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
@@ -37,10 +37,6 @@ impl Drop for Tmpfs {
 
 fn is_root() -> bool {
     Command::new("id").arg("-u").output().map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0").unwrap_or(false)
-}
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
 /// Runs `lbsweep ARGS` with its output in files; it must exit within `secs`.

@@ -58,12 +58,11 @@ fn code_of(text: &str) -> String {
 
 /// Paths the code names, as module-path candidates: `crate::a::b`, `super::a`, `self::a`,
 /// and `a::` for a child module `a`, with one level of `{x, y::z}` groups expanded.
-fn named_paths(me: &[String], is_dir_module: bool, code: &str, all: &BTreeSet<Vec<String>>) -> Vec<Vec<String>> {
+fn named_paths(me: &[String], code: &str, all: &BTreeSet<Vec<String>>) -> Vec<Vec<String>> {
     let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
     let mut out = Vec::new();
     let bytes: Vec<char> = code.chars().collect();
     let mut i = 0;
-    let _ = is_dir_module;
     while i < bytes.len() {
         if !ident(bytes[i]) || (i > 0 && (ident(bytes[i - 1]) || bytes[i - 1] == ':')) {
             i += 1;
@@ -166,9 +165,8 @@ fn graph(src: &Path) -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
     let all: BTreeSet<Vec<String>> = mods.keys().cloned().collect();
     let mut g = BTreeMap::new();
     for (me, code) in &mods {
-        let is_dir = all.iter().any(|m| m.len() > me.len() && m.starts_with(me));
         let mut to = BTreeSet::new();
-        for p in named_paths(me, is_dir, code, &all) {
+        for p in named_paths(me, code, &all) {
             let Some(t) = resolve(&p, &all) else { continue };
             // An enclosing module (a façade), or a module's own descendants, is no edge.
             if t == *me || me.starts_with(&t) || t.starts_with(me) {

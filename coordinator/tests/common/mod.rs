@@ -15,6 +15,11 @@ pub fn lbsweep(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")
 }
 
+/// A loopback port nobody listens on now (the OS picks it).
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
 /// A fresh, empty folder named after the test and this process.
 pub fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("lbsweep-test-{}-{name}", std::process::id()));
