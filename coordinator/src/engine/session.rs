@@ -19,7 +19,7 @@ use crate::figures;
 use crate::output::folder::OutputFolder;
 use crate::tables::assembled::{assemble, piece_runs};
 use crate::tables::runs::{Tables, metadata};
-use crate::tables::{branches, measures};
+use crate::tables::{branches, map, measures};
 
 /// A sweep ready to compute.
 pub struct Prepared {
@@ -122,7 +122,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         }
         let tasks = &plan.tasks[start..end];
         let results = tasks.iter().map(|t| loaded.read(t.id, plan)).collect::<Result<Vec<_>, _>>()?;
-        let a = assemble(tasks, &results, &mut ids);
+        let a = assemble(&p.spec.kind, tasks, &results, &mut ids);
         for id in a.ids.iter().flatten() {
             *runs_of.entry(*id).or_default() += 1;
         }
@@ -140,7 +140,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
     }
     let mut written = out.finish()?;
     let meta = metadata(&p.spec, plan);
-    let branch_of = branches::write(&p.folder, &meta, &ids, &runs_of, p.spec.classify.continuation_tolerance)?;
+    let branch_of = branches::write(&p.folder, &meta, &p.spec.kind, &ids, &runs_of, p.spec.classify.continuation_tolerance)?;
     written.push("attractors".into());
     // Measures describe the basins table this sweep wrote, never one left by an earlier run.
     let basins = if written.iter().any(|t| t == "basins") {
@@ -149,6 +149,9 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         measures::Measures::default()
     };
     written.extend(basins.tables.iter().cloned());
+    if map::write_hopf_curve(&p.folder, &meta, &p.spec)? {
+        written.push("hopf_curve".into());
+    }
     let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();
     p.folder.retire_tables(&files)?;
     p.folder.record_checksums(&files)?;

@@ -87,9 +87,18 @@ fn sample_projection(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f
 }
 
 /// The basin map of a basins table as a raster (the rows of Mach number `mach` only, when
-/// `only` is given): one cell per grid point, coloured by attractor. The table is read a batch at a time (grid indices, axis values, ids), so a
-/// 1000 × 1000 grid costs one byte pair per cell, not its table.
+/// `only` is given).
 fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, Error> {
+    let (raster, x_label, y_label) = grid_raster(path, only)?;
+    Ok(Figure { title: format!("{name}: basins of attraction at M = {mach}"), x_label, y_label, raster, ..Figure::default() })
+}
+
+/// A grid table (`i, j, X, Y, …, run_id, attractor_id, attractor_type`: a basins or a map
+/// table) as a raster, with the names of its axes: one cell per grid point, coloured by
+/// attractor (the rows of `only` = (Mach of each run id, Mach) when given). The table is
+/// read a batch at a time (grid indices, axis values, ids), so a 1000 × 1000 grid costs
+/// one byte pair per cell, not its table.
+pub(super) fn grid_raster(path: &Path, only: Option<(&[f64], f64)>) -> Result<(Option<Raster>, String, String), Error> {
     let bad = |e: String| Error::Input(format!("{}: {e}", path.display()));
     // The axis names are the third and fourth columns (`i, j, AXIS_X, AXIS_Y, ...`).
     let schema = ReadTable::schema_of(path).map_err(Error::Input)?;
@@ -145,11 +154,5 @@ fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) ->
     }
     let grid = grid.into_iter().map(|c| c.map(|k: u16| rank[k as usize])).collect();
     let legend = order.iter().enumerate().map(|(r, k)| (keys[*k].clone(), color(r))).collect();
-    Ok(Figure {
-        title: format!("{name}: basins of attraction at M = {mach}"),
-        x_label: xn,
-        y_label: yn,
-        raster: (nx > 0).then_some(Raster { nx, ny, x, y, cells: grid, legend }),
-        ..Figure::default()
-    })
+    Ok(((nx > 0).then_some(Raster { nx, ny, x, y, cells: grid, legend }), xn, yn))
 }

@@ -1,5 +1,6 @@
 //! The figures of attractors followed across Mach (`attractors.parquet`, issue 9 §3):
-//! `branches`, the bifurcation diagram (α maxima against Mach) coloured by branch, and
+//! `branches`, the bifurcation diagram (α maxima against Mach, or against the parameter a
+//! sweep varies instead, [`Axis`]) coloured by branch, and
 //! `fractions_mach`, the basin fraction of each branch stacked against Mach. Both need
 //! more than one Mach value; the diagram needs the `maxima` table.
 
@@ -23,7 +24,27 @@ struct Branches {
     representatives: BTreeSet<u64>,
 }
 
-fn read_branches(out: &Path) -> Result<Option<Branches>, Error> {
+/// The axis a figure draws against: the column (`mach`, or the swept parameter's key) and
+/// its label.
+pub struct Axis<'a> {
+    pub column: &'a str,
+    pub label: String,
+}
+
+impl<'a> Axis<'a> {
+    /// The axis of a sweep whose tables name it `column` (`sweep_axis` metadata).
+    pub fn of(column: &'a str) -> Axis<'a> {
+        let label = if column == "mach" { "Mach number".to_string() } else { column.to_string() };
+        Axis { column, label }
+    }
+
+    /// Short name in legends ("M" for Mach).
+    fn short(&self) -> &str {
+        if self.column == "mach" { "M" } else { self.column }
+    }
+}
+
+fn read_branches(out: &Path, axis: &Axis) -> Result<Option<Branches>, Error> {
     let path = out.join("attractors.parquet");
     if !path.exists() {
         return Ok(None);
@@ -33,7 +54,7 @@ fn read_branches(out: &Path) -> Result<Option<Branches>, Error> {
     let (ids, branch, mach, ty) = (
         t.u64("attractor_id").map_err(&e)?,
         t.u64("branch_id").map_err(&e)?,
-        t.f64("mach").map_err(&e)?,
+        t.f64(axis.column).map_err(&e)?,
         t.str("attractor_type").map_err(&e)?,
     );
     let representatives = t.u64("representative_run").map_err(&e)?.into_iter().flatten().collect();
@@ -46,15 +67,15 @@ fn read_branches(out: &Path) -> Result<Option<Branches>, Error> {
         s.0 = s.0.min(mach[k]);
         s.1 = s.1.max(mach[k]);
     }
-    let label = span.into_iter().map(|(b, (lo, hi, ty))| (b, format!("branch {b}: {ty}, M {lo}-{hi}"))).collect();
+    let label = span.into_iter().map(|(b, (lo, hi, ty))| (b, format!("branch {b}: {ty}, {} {lo}-{hi}", axis.short()))).collect();
     Ok(Some(Branches { of, label, representatives }))
 }
 
 /// The figures, as (file stem, figure). The diagram of a bifurcation sweep shows every
 /// run's maxima; of a basin sweep, the maxima of each attractor's representative run (the
 /// first run given its id, integrated in full: runs the early exit stopped record little).
-pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String, Figure)>, Error> {
-    let Some(br) = read_branches(out)? else { return Ok(Vec::new()) };
+pub fn figures(out: &Path, name: &str, bifurcation: bool, axis: &Axis) -> Result<Vec<(String, Figure)>, Error> {
+    let Some(br) = read_branches(out, axis)? else { return Ok(Vec::new()) };
     let mut figs = Vec::new();
     let maxima = out.join("maxima.parquet");
     let runs = out.join("runs.parquet");
@@ -78,10 +99,10 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String,
         .map_err(Error::Input)?;
         let mut g: BTreeMap<Option<u64>, Vec<(f64, f64)>> = BTreeMap::new();
         let mut machs: BTreeSet<u64> = BTreeSet::new();
-        for_each_batch(&maxima, &["run_id", "mach", "alpha_deg"], |b| {
+        for_each_batch(&maxima, &["run_id", axis.column, "alpha_deg"], |b| {
             let (id, mach, alpha) = (
                 column::<UInt64Array>(b, "run_id")?,
-                column::<Float64Array>(b, "mach")?,
+                column::<Float64Array>(b, axis.column)?,
                 column::<Float64Array>(b, "alpha_deg")?,
             );
             for k in 0..b.num_rows() {
@@ -107,7 +128,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool) -> Result<Vec<(String,
                 .collect();
             let fig = Figure {
                 title: format!("{name}: bifurcation diagram by attractor branch"),
-                x_label: "Mach number".into(),
+                x_label: axis.label.clone(),
                 y_label: "alpha max (deg)".into(),
                 series,
                 ..Figure::default()

@@ -1,6 +1,7 @@
 //! The figures of a sweep folder, drawn from its Parquet tables (so `lbsweep plot OUTDIR`
 //! redraws them without recomputing): the bifurcation diagram (Mach vs α maxima, coloured
-//! by attractor type), the basin maps and sample projections ([`basins`]),
+//! by attractor type), the basin maps and sample projections ([`basins`]), the plane of a
+//! two-parameter map with its Hopf curve ([`map`]),
 //! the Poincaré map
 //! (α against ξ at the section), and for runs with a recorded trajectory the x9–x10
 //! phase plot with the discontinuity lines and the α time history.
@@ -57,18 +58,20 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
         row.get(&id).map(|&i| if labels[i].is_empty() { format!("run {id}") } else { labels[i].clone() }).unwrap_or_default()
     };
     let mut drawn = Vec::new();
+    let kind = runs.meta("sweep_kind").unwrap_or_default().to_string();
+    let axis = branches::Axis::of(runs.meta("sweep_axis").unwrap_or("mach"));
 
-    if runs.meta("sweep_kind") == Some("bifurcation")
+    if kind == "bifurcation"
         && let Some(m) = open(out, "maxima")?
     {
-        let (ids, mach, al) = (m.u64("run_id").map_err(bad)?, m.f64("mach").map_err(bad)?, m.f64("alpha_deg").map_err(bad)?);
+        let (ids, mach, al) = (m.u64("run_id").map_err(bad)?, m.f64(axis.column).map_err(bad)?, m.f64("alpha_deg").map_err(bad)?);
         let mut g: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
         for i in 0..ids.len() {
             g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
         }
         Figure {
             title: format!("{name}: bifurcation diagram (local maxima of alpha after the transient)"),
-            x_label: "Mach number".into(),
+            x_label: axis.label.clone(),
             y_label: "alpha max (deg)".into(),
             series: scatter(g),
             ..Figure::default()
@@ -87,9 +90,15 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
         }
     }
 
-    for (stem, figure) in branches::figures(out, &name, runs.meta("sweep_kind") == Some("bifurcation"))? {
-        figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
-        drawn.push(stem);
+    if kind == "map" {
+        let figure = map::figure(out, &name)?;
+        figure.save(&claim(folder, "map")?).map_err(Error::Internal)?;
+        drawn.push("map".into());
+    } else {
+        for (stem, figure) in branches::figures(out, &name, kind == "bifurcation", &axis)? {
+            figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
+            drawn.push(stem);
+        }
     }
 
     if let Some(p) = open(out, "poincare")? {
@@ -167,4 +176,5 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
 
 pub mod basins;
 pub mod branches;
+pub mod map;
 pub mod plot;

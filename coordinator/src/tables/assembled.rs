@@ -15,8 +15,9 @@ pub struct Assembled<'a> {
 }
 
 /// Joins `tasks` with their `results` (the same tasks, in the same order) and assigns the
-/// runs' attractor ids, continuing `ids` from the pieces before.
-pub fn assemble<'a>(tasks: &'a [Task], results: &'a [TaskResult], ids: &mut AttractorIds) -> Assembled<'a> {
+/// runs' attractor ids at their points of `kind`'s axes, continuing `ids` from the pieces
+/// before.
+pub fn assemble<'a>(kind: &Kind, tasks: &'a [Task], results: &'a [TaskResult], ids: &mut AttractorIds) -> Assembled<'a> {
     let mut pairs: Vec<(&PlannedRun, &RunResult)> = Vec::new();
     for (t, r) in tasks.iter().zip(results) {
         assert_eq!(t.id, r.id, "results are read in task order");
@@ -25,7 +26,7 @@ pub fn assemble<'a>(tasks: &'a [Task], results: &'a [TaskResult], ids: &mut Attr
     pairs.sort_by_key(|(s, _)| s.run_id);
     let specs: Vec<&PlannedRun> = pairs.iter().map(|p| p.0).collect();
     let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
-    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign(r, s.mach)).collect();
+    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign_at(r, kind.coordinates(s))).collect();
     Assembled { specs, results, ids }
 }
 

@@ -8,7 +8,9 @@ use std::collections::HashMap;
 
 use lbsweep::analysis::attractors::{AttractorIds, attractor_type, signature};
 use lbsweep::analysis::continuation::branches;
+use lbsweep::model::Parameter;
 use lbsweep::sweep::Class;
+use lbsweep::sweep::spec::Kind;
 
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
@@ -17,11 +19,14 @@ use crate::output::table::{Column, Table, TableWriter};
 /// The branch of every attractor id.
 pub type BranchOf = HashMap<u64, u64>;
 
-/// Follows the attractors of `ids` across Mach (distance below `tolerance`) and writes
-/// `attractors.parquet` with `metadata`; `runs` counts the runs of each id.
+/// Follows the attractors of `ids` along the sweep's axis (distance below `tolerance`)
+/// and writes `attractors.parquet` with `metadata`; `runs` counts the runs of each id.
+/// A sweep over another parameter (or a map) has the Mach number of each attractor in
+/// `mach` and the parameters' values in columns named by their keys, after it.
 pub fn write(
     folder: &OutputFolder,
     metadata: &[(String, String)],
+    kind: &Kind,
     ids: &AttractorIds,
     runs: &HashMap<u64, u64>,
     tolerance: f64,
@@ -30,15 +35,33 @@ pub fn write(
     let branch = branches(&input, tolerance);
     let reps: Vec<_> = ids.attractors().collect();
     let mut order: Vec<usize> = (0..reps.len()).collect();
-    order.sort_by(|&a, &b| reps[a].1.total_cmp(&reps[b].1).then(reps[a].0.cmp(&reps[b].0)));
+    order.sort_by(|&a, &b| {
+        let (p, q) = (reps[a].1, reps[b].1);
+        p.line.total_cmp(&q.line).then(p.axis.total_cmp(&q.axis)).then(reps[a].0.cmp(&reps[b].0))
+    });
     let col = |f: &dyn Fn(usize) -> f64| Column::F64(order.iter().map(|&k| f(k)).collect());
+    // The Mach number and the varied parameters of each attractor, from its coordinates.
+    let (axis, line) = (kind.axis_parameter(), kind.line_parameter());
+    let value = |p: Parameter, k: usize| {
+        if p == axis {
+            reps[k].1.axis
+        } else if Some(p) == line {
+            reps[k].1.line
+        } else {
+            kind.fixed_mach().unwrap_or(f64::NAN)
+        }
+    };
     let period = |k: usize| match reps[k].2.class {
         Class::Periodic(p) => Some(p as u64),
         _ => None,
     };
-    let t = Table::new()
+    let mut t = Table::new()
         .column("attractor_id", Column::U64(order.iter().map(|&k| reps[k].0).collect()))
-        .column("mach", col(&|k| reps[k].1))
+        .column("mach", col(&|k| value(Parameter::Mach, k)));
+    for p in kind.varied_parameters() {
+        t.push(p.name(), col(&|k| value(p, k)));
+    }
+    let t = t
         .column("branch_id", Column::U64(order.iter().map(|&k| branch[k]).collect()))
         .column("class", Column::Str(order.iter().map(|&k| reps[k].2.class.name()).collect()))
         .column("attractor_type", Column::Str(order.iter().map(|&k| attractor_type(reps[k].2)).collect()))

@@ -1,15 +1,17 @@
 //! A sweep's tables, written from the journal once it is complete: each piece of finished
 //! results ([`assembled`]) goes to the per-run tables ([`runs`]: runs, maxima, poincare,
-//! basins, events, trajectories; the initial states of runs from points of the state space
-//! in [`points`]); then the attractors and their branches across Mach ([`branches`]) and
+//! basins, map, events, trajectories; the initial states of runs from points of the state space
+//! in [`points`], the rows of a two-parameter map in [`map`]); then the attractors and their branches across Mach ([`branches`]) and
 //! the basin fractions and boundary measures computed from the basins table
 //! ([`measures`]). [`base`] reads a base state from another sweep's `runs.parquet` (its
-//! checksum verified first). Layers: `assembled` ← `points` ← `runs`; `branches` ←
+//! checksum verified first); a map's Hopf curve is [`map`]'s too. Layers: `assembled` ←
+//! `points`, `map` ← `runs`; `branches` ←
 //! `measures`; none of them reads the engine or the figures.
 
 pub mod assembled;
 pub mod base;
 pub mod branches;
+pub mod map;
 pub mod measures;
 pub mod points;
 pub mod runs;

@@ -58,7 +58,7 @@ pub fn initial_states(spec: &SweepSpec, specs: &[&PlannedRun]) -> Vec<Option<Ini
                 None => "base",
             };
             Some(Initial {
-                state: initial_state(&start, r.mach, &spec.model).ok(),
+                state: initial_state(&start, r.mach, &r.model(&spec.model)).ok(),
                 tau_v0,
                 base: base.source.clone(),
                 aero,

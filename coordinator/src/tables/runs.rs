@@ -1,18 +1,20 @@
 //! The sweep's Parquet tables, assembled from the plan and its task results in run-id
 //! order (so the files do not depend on which thread or worker finished first): `runs`,
-//! `maxima`, `poincare`, `basins`, `events`, `trajectories`. They are streamed: the
+//! `maxima`, `poincare`, `basins`, `map`, `events`, `trajectories`. They are streamed: the
 //! results are fed in pieces of consecutive tasks ([`Tables::append`]), each piece one
 //! row group of every table, so memory holds one piece, never the sweep. Schemas are
 //! documented in `sweeps/README.md`. Every file carries the sweep TOML, the model
 //! fingerprint and the lbsweep version in its key–value metadata.
 
 use lbsweep::analysis::attractors::attractor_type;
+use lbsweep::model::Parameter;
 use lbsweep::model::params::parameters_fingerprint;
 use lbsweep::model::{Guard, Switching};
 use lbsweep::sweep::spec::{Kind, Seed};
-use lbsweep::sweep::{Plan, PlannedStart, SweepSpec};
+use lbsweep::sweep::{Plan, PlannedRun, PlannedStart, SweepSpec};
 
 use super::assembled::Assembled;
+use super::map;
 use super::points;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
@@ -20,6 +22,9 @@ use crate::output::table::{Column, Table, TableWriter};
 
 /// The key–value metadata every table of the sweep carries.
 pub fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
+    // A sweep whose axis is not Mach names it (the column the figures draw against).
+    let axis = spec.kind.axis_parameter();
+    let axis = (axis != Parameter::Mach).then(|| ("sweep_axis", axis.name().to_string()));
     [
         ("lbsweep_version", env!("CARGO_PKG_VERSION").to_string()),
         ("model_fingerprint", parameters_fingerprint(&spec.model)),
@@ -29,8 +34,17 @@ pub fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
         ("sweep_toml", spec.source.clone()),
     ]
     .into_iter()
+    .chain(axis)
     .map(|(k, v)| (k.to_string(), v))
     .collect()
+}
+
+/// One column per parameter other than Mach that the sweep varies, named by its key: the
+/// value of each row's run (`of`: the run of each row, indices into `specs`).
+fn parameter_columns(t: &mut Table, kind: &Kind, specs: &[&PlannedRun], of: &[usize]) {
+    for p in kind.varied_parameters() {
+        t.push(p.name(), Column::F64(of.iter().map(|&i| specs[i].value(p).unwrap_or(f64::NAN)).collect()));
+    }
 }
 
 fn states(t: &mut Table, rows: &[[f64; 16]]) {
@@ -55,6 +69,7 @@ impl<'a> Tables<'a> {
             ("maxima", tabs.maxima),
             ("poincare", tabs.poincare),
             ("basins", tabs.basins && matches!(spec.kind, Kind::Basins { .. } | Kind::Samples { .. })),
+            ("map", matches!(spec.kind, Kind::Map { .. })),
             ("events", tabs.events),
             ("trajectories", plan.tasks.iter().any(|t| t.runs.iter().any(|r| r.trajectory))),
         ];
@@ -75,8 +90,9 @@ impl<'a> Tables<'a> {
         for (name, w) in &mut self.writers {
             let t = match *name {
                 "runs" => runs_table(spec, a),
-                "maxima" => maxima_table(a),
-                "poincare" => poincare_table(a),
+                "maxima" => maxima_table(&spec.kind, a),
+                "poincare" => poincare_table(&spec.kind, a),
+                "map" => map::map_table(&spec.kind, a),
                 "basins" => match &spec.kind {
                     Kind::Basins { x, y, .. } => {
                         basins_table(a, &x.component.column(), &y.component.column(), &x.values, &y.values)
@@ -123,9 +139,13 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
     let ou = |g: &dyn Fn(usize) -> Option<u64>| Column::OptU64((0..s.len()).map(g).collect());
     let st = |g: &dyn Fn(usize) -> String| Column::Str((0..s.len()).map(g).collect());
     let per_cycle = |n: u64, i: usize| if r[i].cycles() > 0 { Some(n as f64 / r[i].cycles() as f64) } else { None };
-    let mut t = Table::new()
-        .column("run_id", u(&|i| s[i].run_id))
-        .column("mach", f(&|i| s[i].mach))
+    let mut t = Table::new().column("run_id", u(&|i| s[i].run_id)).column("mach", f(&|i| s[i].mach));
+    parameter_columns(&mut t, &spec.kind, s, &(0..s.len()).collect::<Vec<_>>());
+    if let Kind::Bifurcation { axis: Some(axis), .. } = &spec.kind {
+        t.push("parameter", st(&|_| axis.parameter.name().to_string()));
+        t.push("value", f(&|i| s[i].value(axis.parameter).unwrap_or(f64::NAN)));
+    }
+    let mut t = t
         .column("label", st(&|i| s[i].meta.label.clone().unwrap_or_default()))
         .column("seed", ou(&|i| s[i].meta.seed.map(u64::from)))
         .column("direction", st(&|i| s[i].meta.direction.clone().unwrap_or_default()))
@@ -208,10 +228,11 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-fn maxima_table(a: &Assembled) -> Table {
-    let (mut id, mut m, mut s, mut al, mut att) = (vec![], vec![], vec![], vec![], vec![]);
+fn maxima_table(kind: &Kind, a: &Assembled) -> Table {
+    let (mut id, mut m, mut s, mut al, mut att, mut of) = (vec![], vec![], vec![], vec![], vec![], vec![]);
     for (i, r) in a.results.iter().enumerate() {
         for (sv, av) in &r.maxima {
+            of.push(i);
             id.push(r.run_id);
             m.push(a.specs[i].mach);
             s.push(*sv);
@@ -219,25 +240,25 @@ fn maxima_table(a: &Assembled) -> Table {
             att.push(a.ids[i]);
         }
     }
-    Table::new()
-        .column("run_id", Column::U64(id))
-        .column("mach", Column::F64(m))
-        .column("s", Column::F64(s))
-        .column("alpha_deg", Column::F64(al))
-        .column("attractor_id", Column::OptU64(att))
+    let mut t = Table::new().column("run_id", Column::U64(id)).column("mach", Column::F64(m));
+    parameter_columns(&mut t, kind, &a.specs, &of);
+    t.column("s", Column::F64(s)).column("alpha_deg", Column::F64(al)).column("attractor_id", Column::OptU64(att))
 }
 
-fn poincare_table(a: &Assembled) -> Table {
-    let (mut id, mut m, mut s, mut x) = (vec![], vec![], vec![], vec![]);
+fn poincare_table(kind: &Kind, a: &Assembled) -> Table {
+    let (mut id, mut m, mut s, mut x, mut of) = (vec![], vec![], vec![], vec![], vec![]);
     for (i, r) in a.results.iter().enumerate() {
         for (sv, y) in &r.section {
+            of.push(i);
             id.push(r.run_id);
             m.push(a.specs[i].mach);
             s.push(*sv);
             x.push(*y);
         }
     }
-    let mut t = Table::new().column("run_id", Column::U64(id)).column("mach", Column::F64(m)).column("s", Column::F64(s));
+    let mut t = Table::new().column("run_id", Column::U64(id)).column("mach", Column::F64(m));
+    parameter_columns(&mut t, kind, &a.specs, &of);
+    t.push("s", Column::F64(s));
     states(&mut t, &x);
     t
 }
@@ -338,7 +359,7 @@ mod tests {
             let mut ids = AttractorIds::new(spec.classify.attractor_tolerance);
             let mut start = 0;
             for end in cuts {
-                let a = assemble(&plan.tasks[start..end], &results[start..end], &mut ids);
+                let a = assemble(&spec.kind, &plan.tasks[start..end], &results[start..end], &mut ids);
                 t.append(&a).unwrap();
                 start = end;
             }

@@ -80,14 +80,24 @@ fn same(a: &RunResult, b: &RunResult, tol: f64) -> bool {
     }
 }
 
+/// Where a run sits on its sweep's axes: `axis` (Mach, or the swept parameter; a map's x)
+/// and `line` (a map's y; 0 elsewhere). Attractor ids are handed out per point, and
+/// attractors are followed along `axis` within each `line` ([`super::continuation`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coordinates {
+    pub axis: f64,
+    pub line: f64,
+}
+
 /// Attractor ids handed out run by run, in run-id order: each run is compared with the
 /// first run of every attractor seen so far at its Mach number, so a sweep's ids can be
 /// assigned while its results stream past, holding one representative per attractor.
 #[derive(Debug, Clone)]
 pub struct AttractorIds {
     tol: f64,
-    /// (id, Mach bits, representative run without its trajectory and events).
-    reps: Vec<(u64, u64, RunResult)>,
+    /// (id, bits of the axis and line coordinates, representative run without its
+    /// trajectory and events).
+    reps: Vec<(u64, (u64, u64), RunResult)>,
 }
 
 impl AttractorIds {
@@ -99,13 +109,19 @@ impl AttractorIds {
     /// stopped early has its library attractor's id: the discovery runs that built the
     /// library come first in run-id order, so they were given the same ids here.
     pub fn assign(&mut self, r: &RunResult, mach: f64) -> Option<u64> {
+        self.assign_at(r, Coordinates { axis: mach, line: 0.0 })
+    }
+
+    /// [`Self::assign`] at a point of a sweep over any parameters: runs are compared only
+    /// with the attractors of the same point.
+    pub fn assign_at(&mut self, r: &RunResult, at: Coordinates) -> Option<u64> {
         if let Some(e) = r.early {
             return Some(e.attractor);
         }
         if matches!(r.class, Class::Diverged | Class::Unconverged | Class::Failed) {
             return None;
         }
-        let bits = mach.to_bits();
+        let bits = (at.axis.to_bits(), at.line.to_bits());
         if let Some((id, _, _)) = self.reps.iter().find(|(_, m, rep)| *m == bits && same(rep, r, self.tol)) {
             return Some(*id);
         }
@@ -122,9 +138,10 @@ impl AttractorIds {
         self.reps.len()
     }
 
-    /// Every attractor: (id, Mach, its representative run: the first run given the id).
-    pub fn attractors(&self) -> impl Iterator<Item = (u64, f64, &RunResult)> {
-        self.reps.iter().map(|(id, m, r)| (*id, f64::from_bits(*m), r))
+    /// Every attractor: (id, its coordinates, its representative run: the first run given
+    /// the id). On a sweep over Mach, `axis` is the Mach number.
+    pub fn attractors(&self) -> impl Iterator<Item = (u64, Coordinates, &RunResult)> {
+        self.reps.iter().map(|(id, (a, l), r)| (*id, Coordinates { axis: f64::from_bits(*a), line: f64::from_bits(*l) }, r))
     }
 
     /// The attractors as [`continuation`](super::continuation) follows them across Mach:
@@ -132,9 +149,10 @@ impl AttractorIds {
     /// attractor by every section point its representative kept.
     pub fn continuation_input(&self) -> Vec<super::continuation::AttractorAt> {
         self.attractors()
-            .map(|(id, mach, r)| super::continuation::AttractorAt {
+            .map(|(id, at, r)| super::continuation::AttractorAt {
                 id,
-                mach,
+                mach: at.axis,
+                line: at.line,
                 class: r.class,
                 signature: signature(r),
                 points: attractor_points(r),

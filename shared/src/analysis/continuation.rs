@@ -23,7 +23,11 @@ use super::classify::{Class, distance};
 #[derive(Debug, Clone, PartialEq)]
 pub struct AttractorAt {
     pub id: u64,
+    /// The axis attractors are followed along: Mach, or the swept parameter.
     pub mach: f64,
+    /// The line of a map the attractor lies on (its y value; 0 elsewhere): attractors of
+    /// different lines never continue each other.
+    pub line: f64,
     pub class: Class,
     /// Crosses x9 = ±C_N1 / x10 = 0.7.
     pub signature: (bool, bool),
@@ -49,15 +53,19 @@ fn may_continue(a: &AttractorAt, b: &AttractorAt) -> bool {
 /// The branch id of every attractor, in the order given.
 pub fn branches(attractors: &[AttractorAt], tolerance: f64) -> Vec<u64> {
     let mut order: Vec<usize> = (0..attractors.len()).collect();
-    order.sort_by(|&i, &j| attractors[i].mach.total_cmp(&attractors[j].mach).then(attractors[i].id.cmp(&attractors[j].id)));
+    let (a, at) = (attractors, |i: usize| (attractors[i].line, attractors[i].mach));
+    order.sort_by(|&i, &j| a[i].line.total_cmp(&a[j].line).then(a[i].mach.total_cmp(&a[j].mach)).then(a[i].id.cmp(&a[j].id)));
     let mut branch: Vec<Option<u64>> = vec![None; attractors.len()];
     let mut next = 0u64;
     let mut previous: Vec<usize> = Vec::new();
     let mut k = 0;
     while k < order.len() {
-        let mach = attractors[order[k]].mach;
-        let here: Vec<usize> = order[k..].iter().copied().take_while(|&i| attractors[i].mach == mach).collect();
+        let point = at(order[k]);
+        let here: Vec<usize> = order[k..].iter().copied().take_while(|&i| at(i) == point).collect();
         k += here.len();
+        if previous.first().is_some_and(|&j| a[j].line != point.0) {
+            previous.clear(); // a new line of a map
+        }
         let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
         for &i in &here {
             for &j in &previous {
@@ -101,7 +109,7 @@ mod tests {
                 y
             })
             .collect();
-        AttractorAt { id, mach, class, signature, points }
+        AttractorAt { id, mach, line: 0.0, class, signature, points }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use super::spec::*;
 use crate::analysis::section::Section;
 use crate::error::ModelError;
 use crate::model::table1::Table1Row;
-use crate::model::{AeroStart, Airspeed, ChordForce, ModelOptions, Params, Switching};
+use crate::model::{AeroStart, Airspeed, ChordForce, ModelOptions, Parameter, Params, Switching, with_overrides};
 use crate::run::Settings;
 
 /// Builds errors for one file.
@@ -339,6 +339,16 @@ pub const DEFAULT_DISCOVERY: usize = 256;
 pub(super) fn early_exit_applies(cx: &Ctx, c: &ClassifyConfig, kind: &Kind) -> Result<(), SpecError> {
     let ok = match kind {
         Kind::Basins { .. } | Kind::Samples { .. } => true,
+        Kind::Bifurcation { axis: Some(_), .. } | Kind::Map { .. } => {
+            if c.early_exit.is_some() {
+                return Err(cx.err(
+                    &["classify", "early_exit"],
+                    None,
+                    "applies to sweeps over Mach and initial conditions (its attractor library is kept per Mach number); a sweep over another parameter and a map run every run in full",
+                ));
+            }
+            true
+        }
         Kind::Bifurcation { continuation, .. } => *continuation == Continuation::Fresh,
         Kind::List { .. } => false,
     };
@@ -352,7 +362,7 @@ pub(super) fn early_exit_applies(cx: &Ctx, c: &ClassifyConfig, kind: &Kind) -> R
     Ok(())
 }
 
-fn seed(cx: &Ctx, k: &SeedKeys, path: &[&str], index: Option<usize>, default: Seed) -> Result<Seed, SpecError> {
+pub(super) fn seed(cx: &Ctx, k: &SeedKeys, path: &[&str], index: Option<usize>, default: Seed) -> Result<Seed, SpecError> {
     let f = |v: Option<f64>, d: f64, key: &str| -> Result<f64, SpecError> {
         let v = v.unwrap_or(d);
         if v.is_finite() { Ok(v) } else { Err(cx.err(&[path, &[key]].concat(), index, format!("{v} is not a finite number"))) }
@@ -365,30 +375,86 @@ fn seed(cx: &Ctx, k: &SeedKeys, path: &[&str], index: Option<usize>, default: Se
     })
 }
 
-const REST: Seed = Seed { alpha0: 0.0, alpha_dot0: 0.0, xi0: 0.0, xi_dot0: 0.0 };
+pub(super) const REST: Seed = Seed { alpha0: 0.0, alpha_dot0: 0.0, xi0: 0.0, xi_dot0: 0.0 };
 
-pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecError> {
-    let mach = match (&b.mach, &b.mach_values) {
-        (Some(r), None) => cx.range(&["bifurcation", "mach"], r.from, r.to, r.points)?,
-        (None, Some(v)) => {
-            if v.is_empty() {
-                return Err(cx.err(&["bifurcation", "mach_values"], None, "the list is empty"));
-            }
-            v.clone()
-        }
-        _ => {
-            return Err(cx.err(
-                &["bifurcation", "mach"],
-                None,
-                "give exactly one of mach = { from, to, points } or mach_values = [..]",
-            ));
-        }
+pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys, model: &ModelOptions) -> Result<Kind, SpecError> {
+    let parameter = match &b.parameter {
+        None => Parameter::Mach,
+        Some(name) => parameter(cx, &["bifurcation", "parameter"], name)?,
     };
-    let key = if b.mach.is_some() { "mach" } else { "mach_values" };
-    for m in &mach {
-        cx.mach(&["bifurcation", key], None, *m)?;
-    }
-    cx.distinct_mach(&["bifurcation", key], &mach)?;
+    let (mach, axis) = if parameter == Parameter::Mach {
+        for (key, given) in [("range", b.range.is_some()), ("values", b.values.is_some())] {
+            if given {
+                return Err(cx.err(
+                    &["bifurcation", key],
+                    None,
+                    "is the axis of a sweep over another parameter (parameter = \"omega_bar\", ...); over Mach give mach = { from, to, points } or mach_values = [..]",
+                ));
+            }
+        }
+        let mach = match (&b.mach, &b.mach_values) {
+            (Some(MachKeys::Range(r)), None) => cx.range(&["bifurcation", "mach"], r.from, r.to, r.points)?,
+            (Some(MachKeys::One(m)), None) => vec![*m],
+            (None, Some(v)) => {
+                if v.is_empty() {
+                    return Err(cx.err(&["bifurcation", "mach_values"], None, "the list is empty"));
+                }
+                v.clone()
+            }
+            _ => {
+                return Err(cx.err(
+                    &["bifurcation", "mach"],
+                    None,
+                    "give exactly one of mach = { from, to, points } or mach_values = [..]",
+                ));
+            }
+        };
+        let key = if b.mach.is_some() { "mach" } else { "mach_values" };
+        for m in &mach {
+            cx.mach(&["bifurcation", key], None, *m)?;
+        }
+        cx.distinct_mach(&["bifurcation", key], &mach)?;
+        (mach, None)
+    } else {
+        let name = parameter.name();
+        let m = match (&b.mach, &b.mach_values) {
+            (Some(MachKeys::One(m)), None) => cx.mach(&["bifurcation", "mach"], None, *m)?,
+            (None, None) => {
+                return Err(cx.err(
+                    &["bifurcation"],
+                    None,
+                    format!("a sweep over {name} runs at one Mach number: give mach = M"),
+                ));
+            }
+            (_, Some(_)) | (Some(MachKeys::Range(_)), _) => {
+                let key = if b.mach_values.is_some() { "mach_values" } else { "mach" };
+                return Err(cx.err(
+                    &["bifurcation", key],
+                    None,
+                    format!("the axis is {name} (parameter = \"{name}\"): give the one Mach number, mach = M, and the axis as range = {{ from, to, points }} or values = [..]"),
+                ));
+            }
+        };
+        let (key, values) = match (&b.range, &b.values) {
+            (Some(r), None) => ("range", cx.range(&["bifurcation", "range"], r.from, r.to, r.points)?),
+            (None, Some(v)) if v.is_empty() => return Err(cx.err(&["bifurcation", "values"], None, "the list is empty")),
+            (None, Some(v)) => ("values", v.clone()),
+            _ => {
+                return Err(cx.err(
+                    &["bifurcation", "parameter"],
+                    None,
+                    format!("give the values of {name} as exactly one of range = {{ from, to, points }} or values = [..]"),
+                ));
+            }
+        };
+        let at = ["bifurcation", key];
+        distinct_values(cx, &at, name, &values)?;
+        for v in &values {
+            let v = cx.finite(&at, *v)?;
+            point_problem(m, model, &[(parameter, v)]).map_err(|e| cx.err(&at, None, e))?;
+        }
+        (vec![m], Some(ParamAxis { parameter, values }))
+    };
     let seeds = match &b.seeds {
         None => vec![Seed { alpha0: 0.05, ..REST }],
         Some(v) if v.is_empty() => return Err(cx.err(&["bifurcation", "seeds"], None, "the list is empty")),
@@ -410,7 +476,32 @@ pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys) -> Result<Kind, SpecErr
     if b.chunk == Some(0) {
         return Err(cx.err(&["bifurcation", "chunk"], None, "must be >= 1"));
     }
-    Ok(Kind::Bifurcation { mach, seeds, continuation, chunk: b.chunk })
+    Ok(Kind::Bifurcation { mach, axis, seeds, continuation, chunk: b.chunk })
+}
+
+/// The parameter of key `name` (at `path`).
+pub(super) fn parameter(cx: &Ctx, path: &[&str], name: &str) -> Result<Parameter, SpecError> {
+    Parameter::parse(name).ok_or_else(|| cx.err(path, None, format!("\"{name}\" is not one of {}", Parameter::names())))
+}
+
+/// Refuses a value of an axis given twice (rows of the tables are keyed by it).
+pub(super) fn distinct_values(cx: &Ctx, path: &[&str], name: &str, list: &[f64]) -> Result<(), SpecError> {
+    let mut sorted = list.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    match sorted.windows(2).find(|w| w[0] == w[1]) {
+        Some(w) => Err(cx.err(path, None, format!("{name} = {} appears twice (after rounding to 12 decimals)", w[0]))),
+        None => Ok(()),
+    }
+}
+
+/// Why the model cannot be built at Mach `mach` with `overrides` written over `model`
+/// (the message names the parameter at fault), if it cannot.
+pub(super) fn point_problem(mach: f64, model: &ModelOptions, overrides: &[(Parameter, f64)]) -> Result<(), String> {
+    let o = with_overrides(model, overrides);
+    Params::at_mach(mach, &o).map(|_| ()).map_err(|e| {
+        let at: Vec<String> = overrides.iter().map(|(p, v)| format!("{} = {v}", p.name())).collect();
+        format!("at M = {mach}, {}: {e}", at.join(", "))
+    })
 }
 
 /// `[[runs]]` and `[list]`; `events`: the events table is written.

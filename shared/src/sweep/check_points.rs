@@ -28,7 +28,7 @@ use crate::model::{AeroStart, ModelOptions, Params};
 const REST: Seed = Seed { alpha0: 0.0, alpha_dot0: 0.0, xi0: 0.0, xi_dot0: 0.0 };
 
 /// What a `base` key says, before the axes or ranges are known.
-enum BaseGiven {
+pub(super) enum BaseGiven {
     /// Nothing, `"rest"` or only x13 … x16: a seed.
     Seed { seed: Seed, source: &'static str },
     /// A full state for each Mach value.
@@ -97,7 +97,7 @@ fn text<'v>(cx: &Ctx, path: &[&str], v: &'v Value) -> Result<&'v str, SpecError>
 }
 
 /// The `base` key of `table` at the sweep's Mach values.
-fn base(
+pub(super) fn base(
     cx: &Ctx,
     table: &'static str,
     keys: &Option<BaseKeys>,
@@ -197,7 +197,7 @@ fn base(
 
 /// `[run] aero = "steady"` sets the aerodynamic states from each point's α̂ and q; a point
 /// whose aerodynamic states the base or an axis gives cannot have it.
-fn no_steady_aero(cx: &Ctx, aero: Option<AeroStart>, why: &str) -> Result<(), SpecError> {
+pub(super) fn no_steady_aero(cx: &Ctx, aero: Option<AeroStart>, why: &str) -> Result<(), SpecError> {
     match aero {
         Some(AeroStart::Steady) => Err(cx.err(
             &["run", "aero"],

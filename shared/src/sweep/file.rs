@@ -34,6 +34,8 @@ pub struct SweepFile {
     pub runs: Option<Vec<ListRunKeys>>,
     /// Options of a list sweep.
     pub list: Option<ListKeys>,
+    /// A two-parameter map: `[map]`.
+    pub map: Option<MapKeys>,
 }
 
 /// `[model]`: overrides of the model's defaults (docs/model.md).
@@ -124,11 +126,43 @@ pub struct ClassifyKeys {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BifurcationKeys {
-    pub mach: Option<RangeKeys>,
+    /// The swept parameter (default "mach").
+    pub parameter: Option<String>,
+    /// Over Mach: the range; over another parameter: the one Mach number.
+    pub mach: Option<MachKeys>,
     pub mach_values: Option<Vec<f64>>,
+    /// The values of a parameter other than Mach.
+    pub range: Option<RangeKeys>,
+    pub values: Option<Vec<f64>>,
     pub seeds: Option<Vec<SeedKeys>>,
     pub continuation: Option<String>,
     pub chunk: Option<usize>,
+}
+
+/// `[map]`: a two-parameter map.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapKeys {
+    pub x: MapAxisKeys,
+    pub y: MapAxisKeys,
+    /// The Mach number when neither axis is Mach.
+    pub mach: Option<f64>,
+    pub seed: Option<SeedKeys>,
+    pub base: Option<BaseKeys>,
+    /// "none" (default), "x" or "y": chains along that axis.
+    pub continuation: Option<String>,
+    pub block: Option<usize>,
+}
+
+/// One axis of a map: a parameter and its range.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { parameter = \"omega_bar\", from = 0.5, to = 1.2, points = 15 }")]
+pub struct MapAxisKeys {
+    pub parameter: String,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
 }
 
 /// `{ from = .., to = .., points = .. }`.

@@ -1,7 +1,7 @@
 //! Sweeps: the sweep file ([`read`] from disk, [`file`] its raw TOML keys), the checked
 //! spec ([`spec`]: types only; `parse` reads a file into it, checking table by table in
 //! [`check`] and, for the initial-condition points of basin grids and sampled sweeps,
-//! [`check_points`]; errors located by [`locate`], bounded by [`limits`]; a base from
+//! [`check_points`], for two-parameter maps [`check_map`]; errors located by [`locate`], bounded by [`limits`]; a base from
 //! another sweep's output named by [`base_ref`]), the plan that splits it into
 //! deterministic tasks ([`plan`]) with their starts ([`start`]: states named by
 //! [`component`], samples drawn from [`sequence`]), and the pure execution of a task
@@ -12,6 +12,7 @@
 pub mod base_ref;
 pub mod canary;
 mod check;
+mod check_map;
 mod check_points;
 pub mod component;
 pub mod failed;

@@ -5,6 +5,7 @@
 
 use super::base_ref::{BaseResolver, no_outputs};
 use super::check::{self, Ctx};
+use super::check_map;
 use super::check_points;
 use super::file::SweepFile;
 use super::limits::MAX_RUNS;
@@ -27,19 +28,21 @@ impl SweepSpec {
         let settings = check::settings(&cx, &raw.integrator, &["integrator"])?;
         let run = check::run_config(&cx, &raw.run, raw.output.tables.as_ref().is_some_and(|t| t.iter().any(|n| n == "events")))?;
         let basin_like = raw.basins.is_some() || raw.samples.is_some();
-        let output = check::output_config(&cx, &raw.output, basin_like)?;
+        // A map is a grid too: its per-point tables (maxima, poincare) are opt-in.
+        let output = check::output_config(&cx, &raw.output, basin_like || raw.map.is_some())?;
         let classify = check::classify_config(&cx, &raw.classify, basin_like)?;
-        let kinds = [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some()]
-            .iter()
-            .filter(|b| **b)
-            .count();
+        let kinds =
+            [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some(), raw.map.is_some()]
+                .iter()
+                .filter(|b| **b)
+                .count();
         if kinds != 1 {
             return Err(SpecError {
                 file: file.to_string(),
                 line: None,
                 key: String::new(),
                 message: format!(
-                    "a sweep has exactly one of [bifurcation], [basins], [samples] or [[runs]] (found {kinds}); see sweeps/README.md"
+                    "a sweep has exactly one of [bifurcation], [basins], [samples], [map] or [[runs]] (found {kinds}); see sweeps/README.md"
                 ),
             });
         }
@@ -47,11 +50,13 @@ impl SweepSpec {
             return Err(cx.err(&["list"], None, "[list] options need [[runs]]"));
         }
         let kind = if let Some(b) = &raw.bifurcation {
-            check::bifurcation(&cx, b)?
+            check::bifurcation(&cx, b, &model)?
         } else if let Some(b) = &raw.basins {
             check_points::basins(&cx, b, &model, raw.run.aero.is_some().then_some(run.aero), resolve)?
         } else if let Some(b) = &raw.samples {
             check_points::samples(&cx, b, &model, run.aero, raw.run.aero.is_some(), resolve)?
+        } else if let Some(m) = &raw.map {
+            check_map::map(&cx, m, &model, raw.run.aero.is_some().then_some(run.aero), resolve)?
         } else {
             check::list(&cx, raw.runs.as_deref().unwrap_or(&[]), raw.list.as_ref(), &settings, &run, output.tables.events)?
         };

@@ -11,7 +11,9 @@
 //!   inner); without `block`, [`basin_block`] sizes them from the grid;
 //! - samples: per Mach value and replicate, blocks of `block` samples in index order
 //!   (without `block`, [`basin_block`] of the samples per Mach value);
-//! - list: one task per run.
+//! - list: one task per run;
+//! - map: blocks of `block` points in row-major order (y outer, x inner; without `block`,
+//!   [`basin_block`]), or, continued along an axis, one chain per line of the map.
 //!
 //! With the early exit ([`crate::analysis::library`]) the plan begins with a discovery
 //! pass: tasks `0..discovery_tasks` hold the discovery runs (a centred subgrid of the basin
@@ -26,11 +28,12 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::{ClassifyConfig, Continuation, GridBase, Kind, RunConfig, Seed, SweepSpec};
+use super::component::Component;
+use super::spec::{ClassifyConfig, Continuation, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec};
 use super::start::{BaseState, PlannedStart, SampleDesign};
 use crate::analysis::library::Library;
 use crate::analysis::section::Section;
-use crate::model::ModelOptions;
+use crate::model::{ModelOptions, Parameter, with_overrides};
 use crate::run::Settings;
 
 /// Where a run sits in its sweep (for the tables).
@@ -49,6 +52,9 @@ pub struct RunMeta {
 pub struct PlannedRun {
     pub run_id: u64,
     pub mach: f64,
+    /// Parameters of this run that differ from the task's model (a sweep over a
+    /// parameter, a map): written over it by [`PlannedRun::model`]. Empty for Mach sweeps.
+    pub overrides: Vec<(Parameter, f64)>,
     pub start: PlannedStart,
     pub settings: Settings,
     pub transient: f64,
@@ -56,6 +62,18 @@ pub struct PlannedRun {
     /// Keep the recorded trajectory (phase plots).
     pub trajectory: bool,
     pub meta: RunMeta,
+}
+
+impl PlannedRun {
+    /// The model of this run: the task's `base` with the run's overrides.
+    pub fn model(&self, base: &ModelOptions) -> ModelOptions {
+        with_overrides(base, &self.overrides)
+    }
+
+    /// The value of parameter `p` this run overrides, if it does.
+    pub fn value(&self, p: Parameter) -> Option<f64> {
+        self.overrides.iter().find(|o| o.0 == p).map(|o| o.1)
+    }
 }
 
 /// A unit of work: runs executed in order by one thread.
@@ -97,7 +115,12 @@ impl Plan {
         let early = spec.classify.early_exit.is_some();
         let mut discovery_tasks = 0;
         match &spec.kind {
-            Kind::Bifurcation { mach, seeds, continuation, chunk } => {
+            Kind::Bifurcation { mach, axis, seeds, continuation, chunk } => {
+                // The axis's points: Mach values, or the parameter's values at the one Mach.
+                let points: Vec<(f64, At)> = match axis {
+                    None => mach.iter().map(|m| (*m, (*m, Vec::new()))).collect(),
+                    Some(a) => a.values.iter().map(|v| (*v, (mach[0], vec![(a.parameter, *v)]))).collect(),
+                };
                 if *continuation == Continuation::Fresh {
                     // With the early exit, seed 0 at every Mach is the discovery pass.
                     let passes: Vec<Vec<(usize, Seed)>> = match (early, seeds.split_first()) {
@@ -107,11 +130,11 @@ impl Plan {
                         _ => vec![seeds.iter().copied().enumerate().collect()],
                     };
                     for (pass, seeds) in passes.iter().enumerate() {
-                        for block in mach.chunks(chunk.unwrap_or(8)) {
+                        for block in points.chunks(chunk.unwrap_or(8)) {
                             let runs: Vec<_> = block
                                 .iter()
-                                .flat_map(|m| seeds.iter().map(move |(k, s)| (*m, *k, *s)))
-                                .map(|(m, k, s)| (m, PlannedStart::Seed(s), bif_meta(k, "fresh")))
+                                .flat_map(|(_, at)| seeds.iter().map(move |(k, s)| (at.clone(), *k, *s)))
+                                .map(|(at, k, s)| (at, PlannedStart::Seed(s), bif_meta(k, "fresh")))
                                 .collect();
                             b.task(runs);
                         }
@@ -120,11 +143,11 @@ impl Plan {
                         }
                     }
                 } else {
-                    let mut asc = mach.clone();
-                    asc.sort_by(f64::total_cmp);
+                    let mut asc = points.clone();
+                    asc.sort_by(|a, b| a.0.total_cmp(&b.0));
                     let mut desc = asc.clone();
                     desc.reverse();
-                    let dirs: Vec<(&str, &Vec<f64>)> = match continuation {
+                    let dirs: Vec<(&str, &Vec<(f64, At)>)> = match continuation {
                         Continuation::Up => vec![("up", &asc)],
                         Continuation::Down => vec![("down", &desc)],
                         _ => vec![("up", &asc), ("down", &desc)],
@@ -132,8 +155,61 @@ impl Plan {
                     for (dir, order) in dirs {
                         for (k, s) in seeds.iter().enumerate() {
                             for piece in order.chunks(chunk.unwrap_or(order.len())) {
-                                b.task(piece.iter().map(|m| (*m, PlannedStart::Continue(*s), bif_meta(k, dir))).collect());
+                                b.task(
+                                    piece
+                                        .iter()
+                                        .map(|(_, at)| (at.clone(), PlannedStart::Continue(*s), bif_meta(k, dir)))
+                                        .collect(),
+                                );
                             }
+                        }
+                    }
+                }
+            }
+            Kind::Map { x, y, mach, start, block } => {
+                // Row-major (y outer, x inner); a chain along one axis is one task per line.
+                let (nx, ny) = (x.values.len(), y.values.len());
+                let at = |i: usize, j: usize| {
+                    let mut m = *mach;
+                    let mut overrides = Vec::new();
+                    for (a, v) in [(x, x.values[i]), (y, y.values[j])] {
+                        if a.parameter == Parameter::Mach { m = v } else { overrides.push((a.parameter, v)) }
+                    }
+                    (m, overrides)
+                };
+                let meta = |i: usize, j: usize, dir: &str| RunMeta {
+                    grid: Some((i as u32, j as u32)),
+                    direction: Some(dir.to_string()),
+                    ..RunMeta::default()
+                };
+                match start {
+                    MapStart::Continue { seed, along_x } => {
+                        let (lines, len) = if *along_x { (ny, nx) } else { (nx, ny) };
+                        let dir = if *along_x { "along_x" } else { "along_y" };
+                        for l in 0..lines {
+                            let cell = |k: usize| if *along_x { (k, l) } else { (l, k) };
+                            b.task(
+                                (0..len)
+                                    .map(cell)
+                                    .map(|(i, j)| (at(i, j), PlannedStart::Continue(*seed), meta(i, j, dir)))
+                                    .collect(),
+                            );
+                        }
+                    }
+                    MapStart::Seed(_) | MapStart::Base(_) => {
+                        let fresh = match start {
+                            MapStart::Seed(s) => PlannedStart::Seed(*s),
+                            // The base itself (its own α and ξ set on it), shared by every run.
+                            MapStart::Base(b) => PlannedStart::Point {
+                                base: Arc::new(b.clone()),
+                                axes: [Component::ALPHA, Component::XI],
+                                values: [b.state[12], b.state[14]],
+                            },
+                            MapStart::Continue { .. } => unreachable!("a continued map is planned above"),
+                        };
+                        let cells: Vec<(usize, usize)> = (0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).collect();
+                        for part in cells.chunks(block.unwrap_or_else(|| basin_block(cells.len()))) {
+                            b.task(part.iter().map(|&(i, j)| (at(i, j), fresh.clone(), meta(i, j, "fresh"))).collect());
                         }
                     }
                 }
@@ -167,7 +243,7 @@ impl Plan {
                         }
                         (None, GridBase::States(_)) => unreachable!("a full-state base is shared above"),
                     };
-                    (mach[k], start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
+                    ((mach[k], Vec::new()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
                 };
                 // The discovery subgrid of every Mach value first (unless it would be the
                 // whole grid), in blocks sized for it; then the rest of every grid.
@@ -215,7 +291,11 @@ impl Plan {
                 let d = spec.classify.early_exit.map_or(0, |e| e.discovery).min(n);
                 let d = if d == n && *replicates == 1 { 0 } else { d };
                 let sample = |k: usize, r: usize, i: usize| {
-                    (mach[k], PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 }, RunMeta::default())
+                    (
+                        (mach[k], Vec::new()),
+                        PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 },
+                        RunMeta::default(),
+                    )
                 };
                 let first: Vec<usize> = (0..d).collect();
                 for k in 0..mach.len() {
@@ -245,6 +325,7 @@ impl Plan {
                     let run = PlannedRun {
                         run_id: id,
                         mach: r.mach,
+                        overrides: Vec::new(),
                         start: PlannedStart::Seed(r.seed),
                         settings: r.settings.clone(),
                         transient: r.transient,
@@ -314,6 +395,9 @@ pub fn is_discovery(i: usize, j: usize, (sx, sy): (usize, usize)) -> bool {
     i % sx == sx / 2 && j % sy == sy / 2
 }
 
+/// Where a run sits in parameter space: its Mach number and the overrides of the model.
+type At = (f64, Vec<(Parameter, f64)>);
+
 fn bif_meta(seed: usize, dir: &str) -> RunMeta {
     RunMeta { seed: Some(seed as u32), direction: Some(dir.to_string()), ..RunMeta::default() }
 }
@@ -326,16 +410,17 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn task(&mut self, runs: Vec<(f64, PlannedStart, RunMeta)>) {
+    fn task(&mut self, runs: Vec<(At, PlannedStart, RunMeta)>) {
         let sp = self.spec;
         let runs = runs
             .into_iter()
-            .map(|(mach, start, meta)| {
+            .map(|((mach, overrides), start, meta)| {
                 let id = self.next_run;
                 self.next_run += 1;
                 PlannedRun {
                     run_id: id,
                     mach,
+                    overrides,
                     start,
                     settings: sp.settings.clone(),
                     transient: sp.run.transient,

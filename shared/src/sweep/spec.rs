@@ -11,8 +11,9 @@ pub use super::limits::MAX_RUNS;
 use super::sequence::Sequence;
 use super::start::BaseState;
 pub use super::start::Seed;
+pub use crate::analysis::attractors::Coordinates;
 use crate::analysis::section::Section;
-use crate::model::{AeroStart, ModelOptions};
+use crate::model::{AeroStart, ModelOptions, Parameter};
 use crate::run::Settings;
 
 /// A sweep file that cannot be used: where and why.
@@ -50,6 +51,27 @@ pub struct Axis {
     pub values: Vec<f64>,
 }
 
+/// A parameter axis of a bifurcation sweep or a map: the parameter and its values (each
+/// checked at every point of the sweep, [`crate::model::Params::at_mach`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamAxis {
+    pub parameter: Parameter,
+    pub values: Vec<f64>,
+}
+
+/// Where the points of a map start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum MapStart {
+    /// Every point from the seed (with `[run] aero`).
+    Seed(Seed),
+    /// Every point from one full 16-state base (explicit, or another sweep's run).
+    Base(BaseState),
+    /// Chains along the `x` axis (true) or the `y` axis (false): each line of the map
+    /// starts from the seed at its first point, and every other point from its
+    /// neighbour's final state (the attractor followed, as a bifurcation sweep's `up`).
+    Continue { seed: Seed, along_x: bool },
+}
+
 /// One run of a list sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ListRun {
@@ -76,8 +98,11 @@ pub enum GridBase {
 /// blocks from the grid, [`super::plan::basin_block`]); so is a sampled sweep's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Kind {
+    /// Over Mach (`axis` None: `mach` is the axis) or over another parameter (`axis`, at
+    /// the one Mach number `mach[0]`).
     Bifurcation {
         mach: Vec<f64>,
+        axis: Option<ParamAxis>,
         seeds: Vec<Seed>,
         continuation: Continuation,
         chunk: Option<usize>,
@@ -106,6 +131,15 @@ pub enum Kind {
         runs: Vec<ListRun>,
         reference: Option<String>,
         cost_base: Option<String>,
+    },
+    /// A two-parameter map: one run per point of `x` × `y` (row-major, y outer), at the
+    /// Mach number of the axis that is Mach, or at `mach` when neither is.
+    Map {
+        x: ParamAxis,
+        y: ParamAxis,
+        mach: f64,
+        start: MapStart,
+        block: Option<usize>,
     },
 }
 
@@ -213,6 +247,7 @@ pub(super) fn kind_run_count(kind: &Kind) -> usize {
         Kind::Basins { mach, x, y, .. } => mach.len() * x.values.len() * y.values.len(),
         Kind::Samples { mach, n, replicates, .. } => mach.len() * *n as usize * *replicates as usize,
         Kind::List { runs, .. } => runs.len(),
+        Kind::Map { x, y, .. } => x.values.len() * y.values.len(),
     }
 }
 
@@ -222,6 +257,58 @@ impl Kind {
             Kind::Bifurcation { mach, .. } => mach.clone(),
             Kind::Basins { mach, .. } | Kind::Samples { mach, .. } => mach.clone(),
             Kind::List { runs, .. } => runs.iter().map(|r| r.mach).collect(),
+            Kind::Map { x, y, mach, .. } => match (x.parameter, y.parameter) {
+                (Parameter::Mach, _) => x.values.clone(),
+                (_, Parameter::Mach) => y.values.clone(),
+                _ => vec![*mach],
+            },
+        }
+    }
+
+    /// The parameter along the sweep's axis: Mach, or the parameter a bifurcation sweep
+    /// or a map's `x` varies.
+    pub fn axis_parameter(&self) -> Parameter {
+        match self {
+            Kind::Bifurcation { axis: Some(a), .. } => a.parameter,
+            Kind::Map { x, .. } => x.parameter,
+            _ => Parameter::Mach,
+        }
+    }
+
+    /// The parameter along a map's `y` (its lines); None for every other kind.
+    pub fn line_parameter(&self) -> Option<Parameter> {
+        match self {
+            Kind::Map { y, .. } => Some(y.parameter),
+            _ => None,
+        }
+    }
+
+    /// The one Mach number of a sweep whose axes are other parameters.
+    pub fn fixed_mach(&self) -> Option<f64> {
+        match self {
+            Kind::Bifurcation { mach, axis: Some(_), .. } => Some(mach[0]),
+            Kind::Map { x, y, mach, .. } if x.parameter != Parameter::Mach && y.parameter != Parameter::Mach => Some(*mach),
+            _ => None,
+        }
+    }
+
+    /// The parameters other than Mach that the runs of the sweep vary (each a column of
+    /// the tables, named by its key), in axis order.
+    pub fn varied_parameters(&self) -> Vec<Parameter> {
+        match self {
+            Kind::Bifurcation { axis: Some(a), .. } => vec![a.parameter],
+            Kind::Map { x, y, .. } => [x.parameter, y.parameter].into_iter().filter(|p| *p != Parameter::Mach).collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Where `run` (a run of this sweep's plan) sits on the sweep's axes.
+    pub fn coordinates(&self, run: &super::plan::PlannedRun) -> Coordinates {
+        let value = |p: Parameter| if p == Parameter::Mach { run.mach } else { run.value(p).unwrap_or(f64::NAN) };
+        match self {
+            Kind::Bifurcation { axis: Some(a), .. } => Coordinates { axis: value(a.parameter), line: 0.0 },
+            Kind::Map { x, y, .. } => Coordinates { axis: value(x.parameter), line: value(y.parameter) },
+            _ => Coordinates { axis: run.mach, line: 0.0 },
         }
     }
 
@@ -231,6 +318,7 @@ impl Kind {
             Kind::Basins { .. } => "basins",
             Kind::Samples { .. } => "samples",
             Kind::List { .. } => "list",
+            Kind::Map { .. } => "map",
         }
     }
 

@@ -197,9 +197,10 @@ pub fn execute(task: &Task) -> TaskResult {
 fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {
     let t0 = Instant::now();
     let (start, tau_v0, continued) = run_start(&r.start, task.run.aero, prev);
+    let model = r.model(&task.model);
     let spec = TrajectorySpec {
         mach: r.mach,
-        model: task.model,
+        model,
         motion: Motion::Free,
         start,
         tau_v0,
@@ -273,7 +274,7 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
     };
     // A fixed point must be an attractor: an unstable one that the run has not left yet
     // (the growth time 1/σ can exceed the span near the Hopf point) is unconverged.
-    let linear_margin = linearise(r.mach, &task.model).ok().map(|l| l.max_real_part);
+    let linear_margin = linearise(r.mach, &model).ok().map(|l| l.max_real_part);
     // A run still shrinking toward a stable fixed point has not reached its attractor:
     // it is unconverged, not nonperiodic (see `envelope_shrinking`).
     let alpha_of = |p: &[(f64, [f64; 16])]| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();

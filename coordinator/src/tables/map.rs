@@ -1,0 +1,104 @@
+//! The tables of a two-parameter map (`[map]`): `map.parquet`, one row per point of the
+//! plane (streamed with the per-run tables, [`map_table`]), and `hopf_curve.parquet`, the
+//! linear stability boundary traced across it ([`write_hopf_curve`]).
+//!
+//! `map.parquet` begins `i, j, X, Y` (grid indices, then the two parameters' values under
+//! their keys), as `basins.parquet` does, so that one raster reader draws both.
+//! `hopf_curve.parquet` has one row per value of the axis that is not Mach: the Mach
+//! number where the fixed point first loses stability at that value
+//! ([`lbsweep::analysis::stability::first_hopf`]: no integration) and the frequency of the
+//! critical pair; null where no crossing lies in Table 1's range.
+
+use lbsweep::analysis::attractors::attractor_type;
+use lbsweep::analysis::stability::first_hopf;
+use lbsweep::model::{Parameter, with_overrides};
+use lbsweep::sweep::spec::{Kind, ParamAxis};
+use lbsweep::sweep::{Class, SweepSpec};
+
+use super::assembled::Assembled;
+use crate::error::Error;
+use crate::output::folder::OutputFolder;
+use crate::output::table::{Column, Table, TableWriter};
+
+/// The rows of `map.parquet` for a piece of a map sweep.
+pub fn map_table(kind: &Kind, a: &Assembled) -> Table {
+    let Kind::Map { x, y, .. } = kind else { unreachable!("opened for maps only") };
+    let g: Vec<(u32, u32)> = a.specs.iter().map(|s| s.meta.grid.expect("map runs have grid indices")).collect();
+    let r = &a.results;
+    let n = r.len();
+    let per_cycle = |c: u64, i: usize| (r[i].cycles() > 0).then(|| c as f64 / r[i].cycles() as f64);
+    let mut t = Table::new()
+        .column("i", Column::U64(g.iter().map(|p| p.0 as u64).collect()))
+        .column("j", Column::U64(g.iter().map(|p| p.1 as u64).collect()))
+        .column(x.parameter.name(), Column::F64(g.iter().map(|p| x.values[p.0 as usize]).collect()))
+        .column(y.parameter.name(), Column::F64(g.iter().map(|p| y.values[p.1 as usize]).collect()))
+        .column("run_id", Column::U64(a.specs.iter().map(|s| s.run_id).collect()));
+    if x.parameter != Parameter::Mach && y.parameter != Parameter::Mach {
+        t.push("mach", Column::F64(a.specs.iter().map(|s| s.mach).collect()));
+    }
+    t.column("class", Column::Str(r.iter().map(|r| r.class.name()).collect()))
+        .column("attractor_id", Column::OptU64(a.ids.clone()))
+        .column("attractor_type", Column::Str(r.iter().map(|r| attractor_type(r)).collect()))
+        .column(
+            "period_k",
+            Column::OptU64(
+                r.iter()
+                    .map(|r| match r.class {
+                        Class::Periodic(k) => Some(k as u64),
+                        _ => None,
+                    })
+                    .collect(),
+            ),
+        )
+        .column("period_s", Column::OptF64(r.iter().map(|r| r.period_s).collect()))
+        .column(
+            "alpha_max_deg",
+            Column::OptF64(r.iter().map(|r| Some(r.alpha_max.to_degrees()).filter(|v| v.is_finite())).collect()),
+        )
+        .column("x9_crossings", Column::U64(r.iter().map(|r| r.x9_crossings).collect()))
+        .column("x10_crossings", Column::U64(r.iter().map(|r| r.x10_crossings).collect()))
+        .column("x9_crossings_per_cycle", Column::OptF64((0..n).map(|i| per_cycle(r[i].x9_crossings, i)).collect()))
+        .column("x10_crossings_per_cycle", Column::OptF64((0..n).map(|i| per_cycle(r[i].x10_crossings, i)).collect()))
+        .column("linear_margin", Column::OptF64(r.iter().map(|r| r.linear_margin).collect()))
+}
+
+/// One row of the Hopf curve: the other parameter's value, the Hopf Mach number and the
+/// critical frequency (None: no loss of stability in Table 1's range).
+pub type HopfPoint = (f64, Option<(f64, f64)>);
+
+/// The Hopf curve of a map with a Mach axis (None for a map over two other parameters:
+/// there is no Mach number to solve for). A linearisation that fails is an error naming
+/// the point (a checked sweep's model is valid at every point).
+pub fn hopf_curve(spec: &SweepSpec) -> Result<Option<(Parameter, Vec<HopfPoint>)>, Error> {
+    let Kind::Map { x, y, .. } = &spec.kind else { return Ok(None) };
+    let other: &ParamAxis = match (x.parameter, y.parameter) {
+        (Parameter::Mach, _) => y,
+        (_, Parameter::Mach) => x,
+        _ => return Ok(None),
+    };
+    let rows = other
+        .values
+        .iter()
+        .map(|v| {
+            let opts = with_overrides(&spec.model, &[(other.parameter, *v)]);
+            first_hopf(&opts)
+                .map(|h| (*v, h))
+                .map_err(|e| Error::Input(format!("Hopf curve at {} = {v}: {e}", other.parameter.name())))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Some((other.parameter, rows)))
+}
+
+/// Writes `hopf_curve.parquet` for a map with a Mach axis; returns whether it did.
+pub fn write_hopf_curve(folder: &OutputFolder, metadata: &[(String, String)], spec: &SweepSpec) -> Result<bool, Error> {
+    let Some((parameter, rows)) = hopf_curve(spec)? else { return Ok(false) };
+    let t = Table::new()
+        .column("parameter", Column::Str(rows.iter().map(|_| parameter.name().to_string()).collect()))
+        .column("value", Column::F64(rows.iter().map(|r| r.0).collect()))
+        .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.0)).collect()))
+        .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.1)).collect()));
+    let mut w = TableWriter::create(&folder.claim("hopf_curve.parquet")?, metadata.to_vec());
+    w.append(&t).map_err(Error::internal)?;
+    w.finish().map_err(Error::internal)?;
+    Ok(true)
+}
