@@ -19,6 +19,10 @@ const BIF: &str = "[run]\ntransient = 6000.0\nrecord = 800.0\n[bifurcation]\nmac
 const BASINS: &str = "[run]\ntransient = 2500.0\nrecord = 1000.0\n[basins]\nmach = 0.3228\nx = { from = 0.05, to = 0.35, points = 6 }\ny = { from = 0.0, to = 0.2, points = 4 }\nblock = 2\n[classify]\ndiscovery = 4\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"basins\"]\n";
 /// A sweep long enough to be interrupted: 16 tasks of 3 runs, about 0.4 s each.
 const LONG: &str = "[run]\ntransient = 60000.0\nrecord = 1000.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 48 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 3\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\"]\n";
+/// A two-parameter map, fresh (blocks of 3 points) over Mach and the plunge damping.
+const MAP: &str = "[run]\ntransient = 1500.0\nrecord = 500.0\n[map]\nx = { parameter = \"mach\", from = 0.318, to = 0.326, points = 4 }\ny = { parameter = \"zeta_xi\", from = 0.0, to = 0.02, points = 3 }\nseed = { alpha0 = 0.1 }\nblock = 3\n[output]\ntables = [\"runs\", \"maxima\"]\n";
+/// A map over two parameters other than Mach, continued along y (one chain per column).
+const MAP_CHAINS: &str = "[run]\ntransient = 1500.0\nrecord = 500.0\n[map]\nx = { parameter = \"omega_bar\", from = 0.7, to = 0.9, points = 3 }\ny = { parameter = \"mu\", from = 90.0, to = 110.0, points = 3 }\nmach = 0.3228\ncontinuation = \"y\"\n";
 /// A tiny sweep for the refusal tests.
 const TINY: &str =
     "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
@@ -129,6 +133,33 @@ fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
         assert!(so.contains(&format!("start workers with `lbsweep-worker --connect {ep}`")), "{so}");
         // Both workers were there; on a busy machine one may have taken every task.
         assert!((1..=2).contains(&so.matches("\nworker ").count()), "{so}");
+    }
+}
+
+#[test]
+fn a_map_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
+    let d = tmp("dist-map");
+    for (name, sweep) in [("map", MAP), ("chains", MAP_CHAINS)] {
+        let f = file(&d, &format!("{name}.toml"), sweep);
+        let two = run_local(&d, &f, &format!("{name}-local"));
+        let one = d.join(format!("{name}-one"));
+        let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        same_tables(&two, &one);
+        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let out = d.join(format!("{name}-served"));
+        let mut s = serve(&d, &format!("{name}-serve"), &f, &out, &ep, &[]);
+        let mut w1 = worker(&d, &format!("{name}-w1"), &ep, &[]);
+        let mut w2 = worker(&d, &format!("{name}-w2"), &ep, &[]);
+        expect_exit(&mut s, &d, &format!("{name}-serve"), 0, 180);
+        expect_exit(&mut w1, &d, &format!("{name}-w1"), 0, 30);
+        expect_exit(&mut w2, &d, &format!("{name}-w2"), 0, 30);
+        same_tables(&two, &out);
+        for table in ["map.parquet", "runs.parquet", "attractors.parquet"] {
+            assert!(out.join(table).exists(), "{name}: {table}");
+        }
+        // The Hopf curve needs a Mach axis.
+        assert_eq!(out.join("hopf_curve.parquet").exists(), name == "map", "{name}");
     }
 }
 

@@ -246,3 +246,39 @@ fn a_map_plans_one_run_per_point_with_its_parameters() {
     assert_eq!(plan.tasks.len(), 3);
     assert!(plan.tasks.iter().all(|t| t.runs.len() == 2 && t.runs[0].meta.grid.unwrap().0 == t.runs[1].meta.grid.unwrap().0));
 }
+
+#[test]
+fn the_paper_sections_line_of_a_map_shows_the_sequence_of_its_bifurcation_diagram() {
+    // The line omega_bar = 0.8 of sweeps/map-mach-omega.toml (its Mach step, transient and
+    // record) over 0.300 <= M <= 0.330: fixed point, the Hopf orbit (no crossing), the
+    // upper orbit (crossing x9 = ±C_N1 only), nonperiodic motion crossing x10 = 0.7 too,
+    // as sweeps/fig2a-extended.toml finds with a Mach step 20 times finer.
+    let step = 0.0005;
+    let plan = Plan::new(
+        &SweepSpec::parse(
+            "[run]\ntransient = 3000.0\nrecord = 1000.0\n[map]\nx = { parameter = \"mach\", from = 0.3, to = 0.33, points = 61 }\ny = { parameter = \"omega_bar\", from = 0.8, to = 0.8, points = 1 }\nseed = { alpha0 = 0.05 }\ncontinuation = \"x\"\n",
+            "t.toml",
+        )
+        .unwrap(),
+    );
+    let line: Vec<(f64, String)> = plan.tasks[0]
+        .runs
+        .iter()
+        .zip(execute(&plan.tasks[0]).runs)
+        .map(|(p, r)| (p.mach, lbsweep::analysis::attractors::attractor_type(&r)))
+        .collect();
+    let first = |ty: &str| line.iter().find(|(_, t)| t == ty).map(|l| l.0).unwrap_or_else(|| panic!("no {ty}: {line:?}"));
+    let (m_h, _) = first_hopf(&ModelOptions::default()).unwrap().unwrap();
+    // Fixed points up to the Hopf point, and the first cell past it is not one.
+    assert!(line.iter().filter(|l| l.0 < m_h).all(|(_, t)| t.starts_with("fixed_point")), "{line:?}");
+    let moving = line.iter().find(|(_, t)| !t.starts_with("fixed_point")).unwrap().0;
+    assert!(moving > m_h && moving - m_h <= step, "first moving cell {moving}, Hopf {m_h}: {line:?}");
+    let hopf_orbit = first("period_1, no crossing");
+    let upper = first("period_1, crosses x9=±CN1");
+    let chaos = first("nonperiodic, crosses x9=±CN1 and x10=0.7");
+    assert!(moving <= hopf_orbit && hopf_orbit < upper && upper < chaos, "{line:?}");
+    // Where fig2a-extended's sequence changes (its header): the upper orbit from 0.3206 to
+    // 0.3230, nonperiodic motion crossing x10 from 0.3225; one step of this map's grid.
+    assert!((0.3206 - step..=0.3230).contains(&upper), "upper orbit from {upper}");
+    assert!((0.3225 - step..=0.3225 + 2.0 * step).contains(&chaos), "nonperiodic from {chaos}");
+}

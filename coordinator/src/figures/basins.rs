@@ -89,16 +89,21 @@ fn sample_projection(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f
 /// The basin map of a basins table as a raster (the rows of Mach number `mach` only, when
 /// `only` is given).
 fn basin_map(path: &Path, name: &str, mach: f64, only: Option<(&[f64], f64)>) -> Result<Figure, Error> {
-    let (raster, x_label, y_label) = grid_raster(path, only)?;
+    let (raster, x_label, y_label) = grid_raster(path, only, false)?;
     Ok(Figure { title: format!("{name}: basins of attraction at M = {mach}"), x_label, y_label, raster, ..Figure::default() })
 }
 
 /// A grid table (`i, j, X, Y, …, run_id, attractor_id, attractor_type`: a basins or a map
 /// table) as a raster, with the names of its axes: one cell per grid point, coloured by
-/// attractor (the rows of `only` = (Mach of each run id, Mach) when given). The table is
-/// read a batch at a time (grid indices, axis values, ids), so a 1000 × 1000 grid costs
-/// one byte pair per cell, not its table.
-pub(super) fn grid_raster(path: &Path, only: Option<(&[f64], f64)>) -> Result<(Option<Raster>, String, String), Error> {
+/// attractor, or by attractor type alone when `by_type` (a map, whose every point is an
+/// attractor of its own) (the rows of `only` = (Mach of each run id, Mach) when given). The
+/// table is read a batch at a time (grid indices, axis values, ids), so a 1000 × 1000 grid
+/// costs one byte pair per cell, not its table.
+pub(super) fn grid_raster(
+    path: &Path,
+    only: Option<(&[f64], f64)>,
+    by_type: bool,
+) -> Result<(Option<Raster>, String, String), Error> {
     let bad = |e: String| Error::Input(format!("{}: {e}", path.display()));
     // The axis names are the third and fourth columns (`i, j, AXIS_X, AXIS_Y, ...`).
     let schema = ReadTable::schema_of(path).map_err(Error::Input)?;
@@ -119,7 +124,7 @@ pub(super) fn grid_raster(path: &Path, only: Option<(&[f64], f64)>) -> Result<(O
             if !wanted(only, run.value(r)) {
                 continue;
             }
-            let key = key(id, ty, r);
+            let key = if by_type { ty.value(r).to_string() } else { key(id, ty, r) };
             let k = match keys.iter().position(|q| *q == key) {
                 Some(k) => k,
                 None if keys.len() < u16::MAX as usize => {

@@ -1,5 +1,6 @@
-//! The figure of a two-parameter map: the plane as a raster coloured by attractor (read
-//! from `map.parquet` as a basin map is, [`super::basins::grid_raster`]), with the Hopf
+//! The figure of a two-parameter map: the plane as a raster coloured by attractor type
+//! (read from `map.parquet` as a basin map is, [`super::basins::grid_raster`]; the ids
+//! differ at every point of a map, the types are what the plane shows), with the Hopf
 //! curve of `hopf_curve.parquet` drawn over it, where the fixed point loses stability.
 
 use std::path::Path;
@@ -11,7 +12,7 @@ use crate::output::read::ReadTable;
 
 /// The map figure of the folder `out`.
 pub fn figure(out: &Path, name: &str) -> Result<Figure, Error> {
-    let (raster, x_label, y_label) = grid_raster(&out.join("map.parquet"), None)?;
+    let (raster, x_label, y_label) = grid_raster(&out.join("map.parquet"), None, true)?;
     let mut series = Vec::new();
     let curve = out.join("hopf_curve.parquet");
     if curve.exists() {

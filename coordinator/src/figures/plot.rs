@@ -332,8 +332,19 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(190, 190, 190),
 ];
 
+/// The colour of key `k`: the palette, then (past its 10 colours) the palette mixed
+/// halfway with white, then with black, and so on ever closer to them, so that a legend of
+/// more keys than colours never shows two keys alike (a map has a dozen attractor types).
 pub fn color(k: usize) -> plotters::style::RGBColor {
-    PALETTE[k % PALETTE.len()]
+    let RGBColor(r, g, b) = PALETTE[k % PALETTE.len()];
+    let round = k / PALETTE.len();
+    if round == 0 {
+        return RGBColor(r, g, b);
+    }
+    let to = if round % 2 == 1 { 255.0 } else { 0.0 };
+    let w = 1.0 - 0.5f64.powi(round.div_ceil(2) as i32);
+    let mix = |c: u8| (c as f64 + (to - c as f64) * w).round() as u8;
+    RGBColor(mix(r), mix(g), mix(b))
 }
 
 /// Groups points by a key, in key order, as coloured scatter series.

@@ -7,10 +7,13 @@
 //! `hopf_curve.parquet` has one row per value of the axis that is not Mach: the Mach
 //! number where the fixed point first loses stability at that value
 //! ([`lbsweep::analysis::stability::first_hopf`]: no integration) and the frequency of the
-//! critical pair; null where no crossing lies in Table 1's range.
+//! critical pair; null where no crossing lies in Table 1's range (`margin_at_m030`, the
+//! linear margin at M = 0.30, tells a fixed point stable throughout, < 0, from one
+//! unstable from the start, > 0).
 
 use lbsweep::analysis::attractors::attractor_type;
-use lbsweep::analysis::stability::first_hopf;
+use lbsweep::analysis::stability::{first_hopf, linearise};
+use lbsweep::model::table1::MACH_COLUMNS;
 use lbsweep::model::{Parameter, with_overrides};
 use lbsweep::sweep::spec::{Kind, ParamAxis};
 use lbsweep::sweep::{Class, SweepSpec};
@@ -63,8 +66,11 @@ pub fn map_table(kind: &Kind, a: &Assembled) -> Table {
 }
 
 /// One row of the Hopf curve: the other parameter's value, the Hopf Mach number and the
-/// critical frequency (None: no loss of stability in Table 1's range).
-pub type HopfPoint = (f64, Option<(f64, f64)>);
+/// critical frequency (None: no loss of stability in Table 1's range), and the linear
+/// margin at Table 1's lowest Mach number (negative: the fixed point is stable there, so a
+/// null Hopf Mach means stable throughout; positive: unstable from the start; None: no
+/// equilibrium).
+pub type HopfPoint = (f64, Option<(f64, f64)>, Option<f64>);
 
 /// The Hopf curve of a map with a Mach axis (None for a map over two other parameters:
 /// there is no Mach number to solve for). A linearisation that fails is an error naming
@@ -81,8 +87,9 @@ pub fn hopf_curve(spec: &SweepSpec) -> Result<Option<(Parameter, Vec<HopfPoint>)
         .iter()
         .map(|v| {
             let opts = with_overrides(&spec.model, &[(other.parameter, *v)]);
+            let low = linearise(MACH_COLUMNS[0], &opts).ok().map(|l| l.max_real_part);
             first_hopf(&opts)
-                .map(|h| (*v, h))
+                .map(|h| (*v, h, low))
                 .map_err(|e| Error::Input(format!("Hopf curve at {} = {v}: {e}", other.parameter.name())))
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -96,7 +103,8 @@ pub fn write_hopf_curve(folder: &OutputFolder, metadata: &[(String, String)], sp
         .column("parameter", Column::Str(rows.iter().map(|_| parameter.name().to_string()).collect()))
         .column("value", Column::F64(rows.iter().map(|r| r.0).collect()))
         .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.0)).collect()))
-        .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.1)).collect()));
+        .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.1)).collect()))
+        .column("margin_at_m030", Column::OptF64(rows.iter().map(|r| r.2).collect()));
     let mut w = TableWriter::create(&folder.claim("hopf_curve.parquet")?, metadata.to_vec());
     w.append(&t).map_err(Error::internal)?;
     w.finish().map_err(Error::internal)?;

@@ -91,7 +91,7 @@ pub struct Task {
     /// runs are integrated in full).
     pub library: Option<Library>,
     /// Keep only the last this many section points of each run in its result (None:
-    /// all). Basin grids without the `poincare` table keep 2 × `max_period`: the attractor
+    /// all). Basin grids and maps without the `poincare` table keep 2 × `max_period`: the attractor
     /// ids need the last period's points, and a million cells' sections would fill the
     /// journal. The discovery pass keeps all (its points describe nonperiodic attractors).
     pub section_keep: Option<usize>,
@@ -168,7 +168,12 @@ impl Plan {
             }
             Kind::Map { x, y, mach, start, block } => {
                 // Row-major (y outer, x inner); a chain along one axis is one task per line.
+                // Results keep a basin grid's section points (a fixed point's record holds
+                // thousands of noise-level α maxima, each a full state).
                 let (nx, ny) = (x.values.len(), y.values.len());
+                if !spec.output.tables.poincare {
+                    b.section_keep = Some(2 * spec.classify.max_period as usize);
+                }
                 let at = |i: usize, j: usize| {
                     let mut m = *mach;
                     let mut overrides = Vec::new();
