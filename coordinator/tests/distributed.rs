@@ -114,20 +114,27 @@ fn wait_records(out: &Path, n: usize, secs: u64) {
     }
 }
 
+/// Serves `sweep` to two workers of one thread each until it is done; the output folder
+/// and the endpoint.
+fn served_by_two_workers(d: &Path, name: &str, sweep: &Path) -> (PathBuf, String) {
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join(format!("{name}-served"));
+    let mut s = serve(d, &format!("{name}-serve"), sweep, &out, &ep, &[]);
+    let mut w1 = worker(d, &format!("{name}-w1"), &ep, &[]);
+    let mut w2 = worker(d, &format!("{name}-w2"), &ep, &[]);
+    expect_exit(&mut s, d, &format!("{name}-serve"), 0, 180);
+    expect_exit(&mut w1, d, &format!("{name}-w1"), 0, 30);
+    expect_exit(&mut w2, d, &format!("{name}-w2"), 0, 30);
+    (out, ep)
+}
+
 #[test]
 fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
     let d = tmp("dist-same");
     for (name, sweep) in [("bif", BIF), ("basins", BASINS)] {
         let f = file(&d, &format!("{name}.toml"), sweep);
         let local = run_local(&d, &f, &format!("{name}-local"));
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
-        let out = d.join(format!("{name}-served"));
-        let mut s = serve(&d, &format!("{name}-serve"), &f, &out, &ep, &[]);
-        let mut w1 = worker(&d, &format!("{name}-w1"), &ep, &[]);
-        let mut w2 = worker(&d, &format!("{name}-w2"), &ep, &[]);
-        expect_exit(&mut s, &d, &format!("{name}-serve"), 0, 180);
-        expect_exit(&mut w1, &d, &format!("{name}-w1"), 0, 30);
-        expect_exit(&mut w2, &d, &format!("{name}-w2"), 0, 30);
+        let (out, ep) = served_by_two_workers(&d, name, &f);
         same_tables(&local, &out);
         let so = text(&d, &format!("{name}-serve.out"));
         assert!(so.contains(&format!("start workers with `lbsweep-worker --connect {ep}`")), "{so}");
@@ -146,14 +153,7 @@ fn a_map_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
         let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         same_tables(&two, &one);
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
-        let out = d.join(format!("{name}-served"));
-        let mut s = serve(&d, &format!("{name}-serve"), &f, &out, &ep, &[]);
-        let mut w1 = worker(&d, &format!("{name}-w1"), &ep, &[]);
-        let mut w2 = worker(&d, &format!("{name}-w2"), &ep, &[]);
-        expect_exit(&mut s, &d, &format!("{name}-serve"), 0, 180);
-        expect_exit(&mut w1, &d, &format!("{name}-w1"), 0, 30);
-        expect_exit(&mut w2, &d, &format!("{name}-w2"), 0, 30);
+        let (out, _) = served_by_two_workers(&d, name, &f);
         same_tables(&two, &out);
         for table in ["map.parquet", "runs.parquet", "attractors.parquet"] {
             assert!(out.join(table).exists(), "{name}: {table}");

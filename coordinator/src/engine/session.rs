@@ -86,6 +86,8 @@ pub struct Finished {
     pub stopped_early: Option<(usize, f64)>,
     /// Basin fractions and boundary measures, as summary lines (basin sweeps).
     pub basin_summary: Vec<String>,
+    /// The Hopf curve of a map, as summary lines (maps with a Mach axis).
+    pub hopf_summary: Vec<String>,
 }
 
 /// Reads the sweep's results back from its journal, in task order and a piece at a time
@@ -149,7 +151,8 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         measures::Measures::default()
     };
     written.extend(basins.tables.iter().cloned());
-    if map::write_hopf_curve(&p.folder, &meta, &p.spec)? {
+    let hopf_summary = map::write_hopf_curve(&p.folder, &meta, &p.spec)?;
+    if hopf_summary.is_some() {
         written.push("hopf_curve".into());
     }
     let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();
@@ -166,5 +169,6 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         failed_runs,
         stopped_early: p.spec.classify.early_exit.map(|_| (stopped, stop_s / stopped.max(1) as f64)),
         basin_summary: measures::summary_lines(&basins),
+        hopf_summary: hopf_summary.unwrap_or_default(),
     })
 }

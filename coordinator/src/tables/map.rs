@@ -96,9 +96,14 @@ pub fn hopf_curve(spec: &SweepSpec) -> Result<Option<(Parameter, Vec<HopfPoint>)
     Ok(Some((other.parameter, rows)))
 }
 
-/// Writes `hopf_curve.parquet` for a map with a Mach axis; returns whether it did.
-pub fn write_hopf_curve(folder: &OutputFolder, metadata: &[(String, String)], spec: &SweepSpec) -> Result<bool, Error> {
-    let Some((parameter, rows)) = hopf_curve(spec)? else { return Ok(false) };
+/// Writes `hopf_curve.parquet` for a map with a Mach axis; returns its summary lines (None
+/// when the map has no Mach axis, and no curve).
+pub fn write_hopf_curve(
+    folder: &OutputFolder,
+    metadata: &[(String, String)],
+    spec: &SweepSpec,
+) -> Result<Option<Vec<String>>, Error> {
+    let Some((parameter, rows)) = hopf_curve(spec)? else { return Ok(None) };
     let t = Table::new()
         .column("parameter", Column::Str(rows.iter().map(|_| parameter.name().to_string()).collect()))
         .column("value", Column::F64(rows.iter().map(|r| r.0).collect()))
@@ -108,5 +113,34 @@ pub fn write_hopf_curve(folder: &OutputFolder, metadata: &[(String, String)], sp
     let mut w = TableWriter::create(&folder.claim("hopf_curve.parquet")?, metadata.to_vec());
     w.append(&t).map_err(Error::internal)?;
     w.finish().map_err(Error::internal)?;
-    Ok(true)
+    Ok(Some(hopf_summary(parameter, &rows)))
+}
+
+/// Values listed one by one in the summary, at most; past that, the extremes.
+const LISTED: usize = 6;
+
+/// The run summary's lines about the Hopf curve.
+fn hopf_summary(parameter: Parameter, rows: &[HopfPoint]) -> Vec<String> {
+    let name = parameter.name();
+    let crossing: Vec<(f64, f64)> = rows.iter().filter_map(|r| r.1.map(|h| (r.0, h.0))).collect();
+    let none = rows.len() - crossing.len();
+    let mut line = if crossing.len() <= LISTED {
+        let parts: Vec<String> = crossing.iter().map(|(v, m)| format!("{m:.6} at {name} = {v}")).collect();
+        format!("Hopf curve: M_H = {}", if parts.is_empty() { "none".into() } else { parts.join(", ") })
+    } else {
+        let lo = crossing.iter().min_by(|a, b| a.1.total_cmp(&b.1)).expect("crossings");
+        let hi = crossing.iter().max_by(|a, b| a.1.total_cmp(&b.1)).expect("crossings");
+        format!(
+            "Hopf curve: M_H from {:.6} (at {name} = {}) to {:.6} (at {name} = {}) over {} values",
+            lo.1,
+            lo.0,
+            hi.1,
+            hi.0,
+            crossing.len()
+        )
+    };
+    if none > 0 {
+        line.push_str(&format!("; {none} values of {name} without a loss of stability in Table 1's range"));
+    }
+    vec![line]
 }

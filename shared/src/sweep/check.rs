@@ -61,12 +61,7 @@ impl<'a> Ctx<'a> {
     /// Mach (and basin sets merge), so a repeat (or a range finer than the 12 decimals
     /// values are rounded to) is a mistake.
     pub(super) fn distinct_mach(&self, path: &[&str], list: &[f64]) -> Result<(), SpecError> {
-        let mut sorted = list.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        match sorted.windows(2).find(|w| w[0] == w[1]) {
-            Some(w) => Err(self.err(path, None, format!("Mach number {} appears twice (after rounding to 12 decimals)", w[0]))),
-            None => Ok(()),
-        }
+        distinct_values(self, path, "Mach number", list)
     }
 
     pub(super) fn range(&self, path: &[&str], from: f64, to: f64, points: usize) -> Result<Vec<f64>, SpecError> {
@@ -484,12 +479,13 @@ pub(super) fn parameter(cx: &Ctx, path: &[&str], name: &str) -> Result<Parameter
     Parameter::parse(name).ok_or_else(|| cx.err(path, None, format!("\"{name}\" is not one of {}", Parameter::names())))
 }
 
-/// Refuses a value of an axis given twice (rows of the tables are keyed by it).
+/// Refuses a value of an axis given twice (`name`: what the values are): the rows of the
+/// tables are keyed by it.
 pub(super) fn distinct_values(cx: &Ctx, path: &[&str], name: &str, list: &[f64]) -> Result<(), SpecError> {
     let mut sorted = list.to_vec();
     sorted.sort_by(f64::total_cmp);
     match sorted.windows(2).find(|w| w[0] == w[1]) {
-        Some(w) => Err(cx.err(path, None, format!("{name} = {} appears twice (after rounding to 12 decimals)", w[0]))),
+        Some(w) => Err(cx.err(path, None, format!("{name} {} appears twice (after rounding to 12 decimals)", w[0]))),
         None => Ok(()),
     }
 }
