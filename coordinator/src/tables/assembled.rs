@@ -26,7 +26,7 @@ pub fn assemble<'a>(kind: &Kind, tasks: &'a [Task], results: &'a [TaskResult], i
     pairs.sort_by_key(|(s, _)| s.run_id);
     let specs: Vec<&PlannedRun> = pairs.iter().map(|p| p.0).collect();
     let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
-    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign_at(r, kind.coordinates(s))).collect();
+    let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign_at(r, s.coordinates(kind))).collect();
     Assembled { specs, results, ids }
 }
 

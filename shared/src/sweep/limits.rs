@@ -8,9 +8,10 @@
 /// largest plan stays under 0.45 GB; a 1000 × 1000 basin grid fits.
 pub const MAX_RUNS: usize = 1_500_000;
 
-/// Peak heap bytes per run while a plan is built and fingerprinted: measured 198 on a
-/// basin grid, 243 on a fresh bifurcation, 263 on one continued both ways (its direction
-/// strings); the fingerprint is hashed as the plan is encoded, not from a copy.
+/// Peak heap bytes per run while a plan is built and fingerprinted: measured 226 on a
+/// basin grid, 271 on a fresh bifurcation, 283 on one continued both ways (its direction
+/// strings; each run's parameter overrides, empty for a Mach sweep, add 16 bytes); the
+/// fingerprint is hashed as the plan is encoded, not from a copy.
 pub const PLAN_BYTES_PER_RUN: usize = 300;
 
 /// Section points (and α maxima, and α minima) per unit s: at most one per unit s. The

@@ -29,7 +29,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::component::Component;
-use super::spec::{ClassifyConfig, Continuation, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec};
+use super::spec::{ClassifyConfig, Continuation, Coordinates, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec};
 use super::start::{BaseState, PlannedStart, SampleDesign};
 use crate::analysis::library::Library;
 use crate::analysis::section::Section;
@@ -54,7 +54,7 @@ pub struct PlannedRun {
     pub mach: f64,
     /// Parameters of this run that differ from the task's model (a sweep over a
     /// parameter, a map): written over it by [`PlannedRun::model`]. Empty for Mach sweeps.
-    pub overrides: Vec<(Parameter, f64)>,
+    pub overrides: Box<[(Parameter, f64)]>,
     pub start: PlannedStart,
     pub settings: Settings,
     pub transient: f64,
@@ -68,6 +68,16 @@ impl PlannedRun {
     /// The model of this run: the task's `base` with the run's overrides.
     pub fn model(&self, base: &ModelOptions) -> ModelOptions {
         with_overrides(base, &self.overrides)
+    }
+
+    /// Where this run (a run of a plan of `kind`) sits on the sweep's axes.
+    pub fn coordinates(&self, kind: &Kind) -> Coordinates {
+        let value = |p: Parameter| if p == Parameter::Mach { self.mach } else { self.value(p).unwrap_or(f64::NAN) };
+        match kind {
+            Kind::Bifurcation { axis: Some(a), .. } => Coordinates { axis: value(a.parameter), line: 0.0 },
+            Kind::Map { x, y, .. } => Coordinates { axis: value(x.parameter), line: value(y.parameter) },
+            _ => Coordinates { axis: self.mach, line: 0.0 },
+        }
     }
 
     /// The value of parameter `p` this run overrides, if it does.
@@ -116,10 +126,14 @@ impl Plan {
         let mut discovery_tasks = 0;
         match &spec.kind {
             Kind::Bifurcation { mach, axis, seeds, continuation, chunk } => {
-                // The axis's points: Mach values, or the parameter's values at the one Mach.
-                let points: Vec<(f64, At)> = match axis {
-                    None => mach.iter().map(|m| (*m, (*m, Vec::new()))).collect(),
-                    Some(a) => a.values.iter().map(|v| (*v, (mach[0], vec![(a.parameter, *v)]))).collect(),
+                // The axis's values (Mach, or the parameter's at the one Mach number), and
+                // the point in parameter space of value k, made as each run is planned.
+                let keys: &[f64] = axis.as_ref().map_or(mach, |a| &a.values);
+                let at = |k: usize| -> At {
+                    match axis {
+                        None => (mach[k], Box::default()),
+                        Some(a) => (mach[0], Box::new([(a.parameter, a.values[k])])),
+                    }
                 };
                 if *continuation == Continuation::Fresh {
                     // With the early exit, seed 0 at every Mach is the discovery pass.
@@ -130,11 +144,12 @@ impl Plan {
                         _ => vec![seeds.iter().copied().enumerate().collect()],
                     };
                     for (pass, seeds) in passes.iter().enumerate() {
-                        for block in points.chunks(chunk.unwrap_or(8)) {
-                            let runs: Vec<_> = block
-                                .iter()
-                                .flat_map(|(_, at)| seeds.iter().map(move |(k, s)| (at.clone(), *k, *s)))
-                                .map(|(at, k, s)| (at, PlannedStart::Seed(s), bif_meta(k, "fresh")))
+                        let n = keys.len();
+                        let c = chunk.unwrap_or(8);
+                        for start in (0..n).step_by(c) {
+                            let runs: Vec<_> = (start..(start + c).min(n))
+                                .flat_map(|i| seeds.iter().map(move |(k, s)| (i, *k, *s)))
+                                .map(|(i, k, s)| (at(i), PlannedStart::Seed(s), bif_meta(k, "fresh")))
                                 .collect();
                             b.task(runs);
                         }
@@ -143,22 +158,23 @@ impl Plan {
                         }
                     }
                 } else {
-                    let mut asc = points.clone();
-                    asc.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    let mut desc = asc.clone();
-                    desc.reverse();
-                    let dirs: Vec<(&str, &Vec<(f64, At)>)> = match continuation {
-                        Continuation::Up => vec![("up", &asc)],
-                        Continuation::Down => vec![("down", &desc)],
-                        _ => vec![("up", &asc), ("down", &desc)],
+                    // The values in increasing order (indices: no copy of the axis).
+                    let mut asc: Vec<usize> = (0..keys.len()).collect();
+                    asc.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
+                    let dirs: Vec<(&str, bool)> = match continuation {
+                        Continuation::Up => vec![("up", false)],
+                        Continuation::Down => vec![("down", true)],
+                        _ => vec![("up", false), ("down", true)],
                     };
-                    for (dir, order) in dirs {
+                    let n = asc.len();
+                    for (dir, down) in dirs {
+                        let nth = |i: usize| if down { asc[n - 1 - i] } else { asc[i] };
                         for (k, s) in seeds.iter().enumerate() {
-                            for piece in order.chunks(chunk.unwrap_or(order.len())) {
+                            let c = chunk.unwrap_or(n);
+                            for start in (0..n).step_by(c) {
                                 b.task(
-                                    piece
-                                        .iter()
-                                        .map(|(_, at)| (at.clone(), PlannedStart::Continue(*s), bif_meta(k, dir)))
+                                    (start..(start + c).min(n))
+                                        .map(|i| (at(nth(i)), PlannedStart::Continue(*s), bif_meta(k, dir)))
                                         .collect(),
                                 );
                             }
@@ -180,7 +196,7 @@ impl Plan {
                     for (a, v) in [(x, x.values[i]), (y, y.values[j])] {
                         if a.parameter == Parameter::Mach { m = v } else { overrides.push((a.parameter, v)) }
                     }
-                    (m, overrides)
+                    (m, overrides.into_boxed_slice())
                 };
                 let meta = |i: usize, j: usize, dir: &str| RunMeta {
                     grid: Some((i as u32, j as u32)),
@@ -248,7 +264,7 @@ impl Plan {
                         }
                         (None, GridBase::States(_)) => unreachable!("a full-state base is shared above"),
                     };
-                    ((mach[k], Vec::new()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
+                    ((mach[k], Box::default()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
                 };
                 // The discovery subgrid of every Mach value first (unless it would be the
                 // whole grid), in blocks sized for it; then the rest of every grid.
@@ -297,7 +313,7 @@ impl Plan {
                 let d = if d == n && *replicates == 1 { 0 } else { d };
                 let sample = |k: usize, r: usize, i: usize| {
                     (
-                        (mach[k], Vec::new()),
+                        (mach[k], Box::default()),
                         PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 },
                         RunMeta::default(),
                     )
@@ -330,7 +346,7 @@ impl Plan {
                     let run = PlannedRun {
                         run_id: id,
                         mach: r.mach,
-                        overrides: Vec::new(),
+                        overrides: Box::default(),
                         start: PlannedStart::Seed(r.seed),
                         settings: r.settings.clone(),
                         transient: r.transient,
@@ -401,7 +417,7 @@ pub fn is_discovery(i: usize, j: usize, (sx, sy): (usize, usize)) -> bool {
 }
 
 /// Where a run sits in parameter space: its Mach number and the overrides of the model.
-type At = (f64, Vec<(Parameter, f64)>);
+type At = (f64, Box<[(Parameter, f64)]>);
 
 fn bif_meta(seed: usize, dir: &str) -> RunMeta {
     RunMeta { seed: Some(seed as u32), direction: Some(dir.to_string()), ..RunMeta::default() }

@@ -302,16 +302,6 @@ impl Kind {
         }
     }
 
-    /// Where `run` (a run of this sweep's plan) sits on the sweep's axes.
-    pub fn coordinates(&self, run: &super::plan::PlannedRun) -> Coordinates {
-        let value = |p: Parameter| if p == Parameter::Mach { run.mach } else { run.value(p).unwrap_or(f64::NAN) };
-        match self {
-            Kind::Bifurcation { axis: Some(a), .. } => Coordinates { axis: value(a.parameter), line: 0.0 },
-            Kind::Map { x, y, .. } => Coordinates { axis: value(x.parameter), line: value(y.parameter) },
-            _ => Coordinates { axis: run.mach, line: 0.0 },
-        }
-    }
-
     pub fn name(&self) -> &'static str {
         match self {
             Kind::Bifurcation { .. } => "bifurcation",
