@@ -241,8 +241,9 @@ impl SweepSpec {
 
 pub(super) fn kind_run_count(kind: &Kind) -> usize {
     match kind {
-        Kind::Bifurcation { mach, seeds, continuation, .. } => {
-            mach.len() * seeds.len() * if *continuation == Continuation::Both { 2 } else { 1 }
+        Kind::Bifurcation { mach, axis, seeds, continuation, .. } => {
+            let points = axis.as_ref().map_or(mach.len(), |a| a.values.len());
+            points * seeds.len() * if *continuation == Continuation::Both { 2 } else { 1 }
         }
         Kind::Basins { mach, x, y, .. } => mach.len() * x.values.len() * y.values.len(),
         Kind::Samples { mach, n, replicates, .. } => mach.len() * *n as usize * *replicates as usize,
