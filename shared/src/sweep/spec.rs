@@ -133,7 +133,8 @@ pub enum Kind {
         cost_base: Option<String>,
     },
     /// A two-parameter map: one run per point of `x` × `y` (row-major, y outer), at the
-    /// Mach number of the axis that is Mach, or at `mach` when neither is.
+    /// Mach number of the axis that is Mach, or at `mach` when neither is (`mach` is NaN
+    /// when an axis is Mach).
     Map {
         x: ParamAxis,
         y: ParamAxis,
