@@ -79,7 +79,7 @@ fn the_hopf_curve_agrees_with_the_linearisation_on_both_sides() {
     let mut found = 0;
     for w in [0.6, 0.7, 0.8, 0.9, 1.0, 1.1] {
         let o = with_overrides(&ModelOptions::default(), &[(Parameter::OmegaBar, w)]);
-        let Some((m, freq)) = first_hopf(&o).unwrap() else { continue };
+        let Some((m, freq)) = first_hopf(&o).unwrap().crossing else { continue };
         found += 1;
         let below = linearise(m - 1e-6, &o).unwrap();
         let above = linearise(m + 1e-6, &o).unwrap();
@@ -90,7 +90,7 @@ fn the_hopf_curve_agrees_with_the_linearisation_on_both_sides() {
     }
     assert!(found >= 5, "{found} crossings");
     // At the paper's section, the curve passes through the calibration point of κ [D3].
-    let (m, _) = first_hopf(&ModelOptions::default()).unwrap().unwrap();
+    let (m, _) = first_hopf(&ModelOptions::default()).unwrap().crossing.unwrap();
     assert!((m - lbsweep::model::MACH_HOPF).abs() < 1e-6, "M_H = {m}");
 }
 
@@ -268,7 +268,7 @@ fn the_paper_sections_line_of_a_map_shows_the_sequence_of_its_bifurcation_diagra
         .map(|(p, r)| (p.mach, lbsweep::analysis::attractors::attractor_type(&r)))
         .collect();
     let first = |ty: &str| line.iter().find(|(_, t)| t == ty).map(|l| l.0).unwrap_or_else(|| panic!("no {ty}: {line:?}"));
-    let (m_h, _) = first_hopf(&ModelOptions::default()).unwrap().unwrap();
+    let (m_h, _) = first_hopf(&ModelOptions::default()).unwrap().crossing.unwrap();
     // Fixed points up to the Hopf point, and the first cell past it is not one.
     assert!(line.iter().filter(|l| l.0 < m_h).all(|(_, t)| t.starts_with("fixed_point")), "{line:?}");
     let moving = line.iter().find(|(_, t)| !t.starts_with("fixed_point")).unwrap().0;

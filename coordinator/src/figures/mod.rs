@@ -34,11 +34,14 @@ fn bad(e: String) -> Error {
 /// (x, y) points of one series.
 type Points = Vec<(f64, f64)>;
 
-/// The path stem of figure `stem` (its .png and .svg recorded in the manifest first).
-fn claim(folder: &OutputFolder, stem: &str) -> Result<std::path::PathBuf, Error> {
+/// Saves `figure` as `stem`.png and .svg in `folder` (both recorded in the manifest
+/// first) and adds `stem` to the figures `drawn`.
+fn save(folder: &OutputFolder, drawn: &mut Vec<String>, stem: String, figure: Figure) -> Result<(), Error> {
     folder.claim(&format!("{stem}.png"))?;
     folder.claim(&format!("{stem}.svg"))?;
-    Ok(folder.path.join(stem))
+    figure.save(&folder.path.join(&stem)).map_err(Error::Internal)?;
+    drawn.push(stem);
+    Ok(())
 }
 
 /// Draws every figure the folder's tables allow; returns the file stems written.
@@ -69,35 +72,28 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
         for i in 0..ids.len() {
             g.entry(type_of(ids[i].unwrap_or(0))).or_default().push((mach[i], al[i]));
         }
-        Figure {
+        let figure = Figure {
             title: format!("{name}: bifurcation diagram (local maxima of alpha after the transient)"),
             x_label: axis.label.clone(),
             y_label: "alpha max (deg)".into(),
             series: scatter(g),
             ..Figure::default()
-        }
-        .save(&claim(folder, "bifurcation")?)
-        .map_err(Error::Internal)?;
-        drawn.push("bifurcation".into());
+        };
+        save(folder, &mut drawn, "bifurcation".into(), figure)?;
     }
 
     let basins = out.join("basins.parquet");
     if basins.exists() {
-        let samples = runs.meta("sweep_kind") == Some("samples");
-        for (stem, figure) in basins::figures(&basins, &name, &run_ids, &machs, samples)? {
-            figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
-            drawn.push(stem);
+        for (stem, figure) in basins::figures(&basins, &name, &run_ids, &machs, kind == "samples")? {
+            save(folder, &mut drawn, stem, figure)?;
         }
     }
 
     if kind == "map" {
-        let figure = map::figure(out, &name)?;
-        figure.save(&claim(folder, "map")?).map_err(Error::Internal)?;
-        drawn.push("map".into());
+        save(folder, &mut drawn, "map".into(), map::figure(out, &name)?)?;
     } else {
         for (stem, figure) in branches::figures(out, &name, kind == "bifurcation", &axis)? {
-            figure.save(&claim(folder, &stem)?).map_err(Error::Internal)?;
-            drawn.push(stem);
+            save(folder, &mut drawn, stem, figure)?;
         }
     }
 
@@ -110,16 +106,14 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
             for i in 0..ids.len() {
                 g.entry(label_of(ids[i].unwrap_or(0))).or_default().push((a[i].to_degrees(), x[i]));
             }
-            Figure {
+            let figure = Figure {
                 title: format!("{name}: Poincare section points"),
                 x_label: "alpha (deg)".into(),
                 y_label: "xi".into(),
                 series: scatter(g),
                 ..Figure::default()
-            }
-            .save(&claim(folder, "poincare")?)
-            .map_err(Error::Internal)?;
-            drawn.push("poincare".into());
+            };
+            save(folder, &mut drawn, "poincare".into(), figure)?;
         }
     }
 
@@ -146,7 +140,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
             // (Only list runs keep trajectories, and every list run has a label.)
             let own = run_ids.iter().position(|r| *r == Some(id)).map(|i| labels[i].clone()).filter(|l| !l.is_empty());
             let stem = escape_label(&own.unwrap_or_else(|| format!("run{id}")));
-            Figure {
+            let phase_plot = Figure {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
                 x_label: "x9 = C'_N".into(),
                 y_label: "x10 = f'".into(),
@@ -155,20 +149,16 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 hlines: vec![(0.7, "x10 = 0.7".into())],
                 raster: None,
                 bands: Vec::new(),
-            }
-            .save(&claim(folder, &format!("phase_{stem}"))?)
-            .map_err(Error::Internal)?;
-            Figure {
+            };
+            save(folder, &mut drawn, format!("phase_{stem}"), phase_plot)?;
+            let history = Figure {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
                 y_label: "alpha (deg)".into(),
                 series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false }],
                 ..Figure::default()
-            }
-            .save(&claim(folder, &format!("alpha_{stem}"))?)
-            .map_err(Error::Internal)?;
-            drawn.push(format!("phase_{stem}"));
-            drawn.push(format!("alpha_{stem}"));
+            };
+            save(folder, &mut drawn, format!("alpha_{stem}"), history)?;
         }
     }
     Ok(drawn)

@@ -206,3 +206,9 @@ impl Drop for TableWriter {
         }
     }
 }
+
+/// A float column value, or null where a run has none: NaN (and ±∞) never reach a table,
+/// so `IS NULL` finds every missing value.
+pub fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}

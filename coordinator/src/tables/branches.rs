@@ -9,7 +9,6 @@ use std::collections::HashMap;
 use lbsweep::analysis::attractors::{AttractorIds, attractor_type, signature};
 use lbsweep::analysis::continuation::branches;
 use lbsweep::model::Parameter;
-use lbsweep::sweep::Class;
 use lbsweep::sweep::spec::Kind;
 
 use crate::error::Error;
@@ -51,10 +50,6 @@ pub fn write(
             kind.fixed_mach().unwrap_or(f64::NAN)
         }
     };
-    let period = |k: usize| match reps[k].2.class {
-        Class::Periodic(p) => Some(p as u64),
-        _ => None,
-    };
     let mut t = Table::new()
         .column("attractor_id", Column::U64(order.iter().map(|&k| reps[k].0).collect()))
         .column("mach", col(&|k| value(Parameter::Mach, k)));
@@ -67,7 +62,7 @@ pub fn write(
         .column("attractor_type", Column::Str(order.iter().map(|&k| attractor_type(reps[k].2)).collect()))
         .column("crosses_x9", Column::Bool(order.iter().map(|&k| signature(reps[k].2).0).collect()))
         .column("crosses_x10", Column::Bool(order.iter().map(|&k| signature(reps[k].2).1).collect()))
-        .column("period_k", Column::OptU64(order.iter().map(|&k| period(k)).collect()))
+        .column("period_k", Column::OptU64(order.iter().map(|&k| reps[k].2.class.period()).collect()))
         .column("period_s", Column::OptF64(order.iter().map(|&k| reps[k].2.period_s).collect()))
         .column("alpha_min_deg", col(&|k| reps[k].2.alpha_min.to_degrees()))
         .column("alpha_max_deg", col(&|k| reps[k].2.alpha_max.to_degrees()))

@@ -12,24 +12,21 @@
 //! unstable from the start, > 0).
 
 use lbsweep::analysis::attractors::attractor_type;
-use lbsweep::analysis::stability::{first_hopf, linearise};
-use lbsweep::model::table1::MACH_COLUMNS;
+use lbsweep::analysis::stability::{FirstHopf, first_hopf};
 use lbsweep::model::{Parameter, with_overrides};
+use lbsweep::sweep::SweepSpec;
 use lbsweep::sweep::spec::{Kind, ParamAxis};
-use lbsweep::sweep::{Class, SweepSpec};
 
 use super::assembled::Assembled;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
-use crate::output::table::{Column, Table, TableWriter};
+use crate::output::table::{Column, Table, TableWriter, finite};
 
 /// The rows of `map.parquet` for a piece of a map sweep.
 pub fn map_table(kind: &Kind, a: &Assembled) -> Table {
     let Kind::Map { x, y, .. } = kind else { unreachable!("opened for maps only") };
     let g: Vec<(u32, u32)> = a.specs.iter().map(|s| s.meta.grid.expect("map runs have grid indices")).collect();
     let r = &a.results;
-    let n = r.len();
-    let per_cycle = |c: u64, i: usize| (r[i].cycles() > 0).then(|| c as f64 / r[i].cycles() as f64);
     let mut t = Table::new()
         .column("i", Column::U64(g.iter().map(|p| p.0 as u64).collect()))
         .column("j", Column::U64(g.iter().map(|p| p.1 as u64).collect()))
@@ -42,35 +39,19 @@ pub fn map_table(kind: &Kind, a: &Assembled) -> Table {
     t.column("class", Column::Str(r.iter().map(|r| r.class.name()).collect()))
         .column("attractor_id", Column::OptU64(a.ids.clone()))
         .column("attractor_type", Column::Str(r.iter().map(|r| attractor_type(r)).collect()))
-        .column(
-            "period_k",
-            Column::OptU64(
-                r.iter()
-                    .map(|r| match r.class {
-                        Class::Periodic(k) => Some(k as u64),
-                        _ => None,
-                    })
-                    .collect(),
-            ),
-        )
+        .column("period_k", Column::OptU64(r.iter().map(|r| r.class.period()).collect()))
         .column("period_s", Column::OptF64(r.iter().map(|r| r.period_s).collect()))
-        .column(
-            "alpha_max_deg",
-            Column::OptF64(r.iter().map(|r| Some(r.alpha_max.to_degrees()).filter(|v| v.is_finite())).collect()),
-        )
+        .column("alpha_max_deg", Column::OptF64(r.iter().map(|r| finite(r.alpha_max.to_degrees())).collect()))
         .column("x9_crossings", Column::U64(r.iter().map(|r| r.x9_crossings).collect()))
         .column("x10_crossings", Column::U64(r.iter().map(|r| r.x10_crossings).collect()))
-        .column("x9_crossings_per_cycle", Column::OptF64((0..n).map(|i| per_cycle(r[i].x9_crossings, i)).collect()))
-        .column("x10_crossings_per_cycle", Column::OptF64((0..n).map(|i| per_cycle(r[i].x10_crossings, i)).collect()))
+        .column("x9_crossings_per_cycle", Column::OptF64(r.iter().map(|r| r.per_cycle(r.x9_crossings)).collect()))
+        .column("x10_crossings_per_cycle", Column::OptF64(r.iter().map(|r| r.per_cycle(r.x10_crossings)).collect()))
         .column("linear_margin", Column::OptF64(r.iter().map(|r| r.linear_margin).collect()))
 }
 
-/// One row of the Hopf curve: the other parameter's value, the Hopf Mach number and the
-/// critical frequency (None: no loss of stability in Table 1's range), and the linear
-/// margin at Table 1's lowest Mach number (negative: the fixed point is stable there, so a
-/// null Hopf Mach means stable throughout; positive: unstable from the start; None: no
-/// equilibrium).
-pub type HopfPoint = (f64, Option<(f64, f64)>, Option<f64>);
+/// One row of the Hopf curve: the other parameter's value and the first loss of stability
+/// along Mach there.
+pub type HopfPoint = (f64, FirstHopf);
 
 /// The Hopf curve of a map with a Mach axis (None for a map over two other parameters:
 /// there is no Mach number to solve for). A linearisation that fails is an error naming
@@ -86,10 +67,8 @@ pub fn hopf_curve(spec: &SweepSpec) -> Result<Option<(Parameter, Vec<HopfPoint>)
         .values
         .iter()
         .map(|v| {
-            let opts = with_overrides(&spec.model, &[(other.parameter, *v)]);
-            let low = linearise(MACH_COLUMNS[0], &opts).ok().map(|l| l.max_real_part);
-            first_hopf(&opts)
-                .map(|h| (*v, h, low))
+            first_hopf(&with_overrides(&spec.model, &[(other.parameter, *v)]))
+                .map(|h| (*v, h))
                 .map_err(|e| Error::Input(format!("Hopf curve at {} = {v}: {e}", other.parameter.name())))
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -107,9 +86,9 @@ pub fn write_hopf_curve(
     let t = Table::new()
         .column("parameter", Column::Str(rows.iter().map(|_| parameter.name().to_string()).collect()))
         .column("value", Column::F64(rows.iter().map(|r| r.0).collect()))
-        .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.0)).collect()))
-        .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.map(|h| h.1)).collect()))
-        .column("margin_at_m030", Column::OptF64(rows.iter().map(|r| r.2).collect()));
+        .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.0)).collect()))
+        .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.1)).collect()))
+        .column("margin_at_m030", Column::OptF64(rows.iter().map(|r| r.1.margin_at_lowest).collect()));
     let mut w = TableWriter::create(&folder.claim("hopf_curve.parquet")?, metadata.to_vec());
     w.append(&t).map_err(Error::internal)?;
     w.finish().map_err(Error::internal)?;
@@ -122,7 +101,7 @@ const LISTED: usize = 6;
 /// The run summary's lines about the Hopf curve.
 fn hopf_summary(parameter: Parameter, rows: &[HopfPoint]) -> Vec<String> {
     let name = parameter.name();
-    let crossing: Vec<(f64, f64)> = rows.iter().filter_map(|r| r.1.map(|h| (r.0, h.0))).collect();
+    let crossing: Vec<(f64, f64)> = rows.iter().filter_map(|r| r.1.crossing.map(|h| (r.0, h.0))).collect();
     let none = rows.len() - crossing.len();
     let mut line = if crossing.len() <= LISTED {
         let parts: Vec<String> = crossing.iter().map(|(v, m)| format!("{m:.6} at {name} = {v}")).collect();

@@ -11,14 +11,14 @@ use lbsweep::model::Parameter;
 use lbsweep::model::params::parameters_fingerprint;
 use lbsweep::model::{Guard, Switching};
 use lbsweep::sweep::spec::{Kind, Seed};
-use lbsweep::sweep::{Plan, PlannedRun, PlannedStart, SweepSpec};
+use lbsweep::sweep::{Plan, PlannedStart, SweepSpec};
 
 use super::assembled::Assembled;
 use super::map;
 use super::points;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
-use crate::output::table::{Column, Table, TableWriter};
+use crate::output::table::{Column, Table, TableWriter, finite};
 
 /// The key–value metadata every table of the sweep carries.
 pub fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
@@ -39,12 +39,17 @@ pub fn metadata(spec: &SweepSpec, plan: &Plan) -> Vec<(String, String)> {
     .collect()
 }
 
-/// One column per parameter other than Mach that the sweep varies, named by its key: the
-/// value of each row's run (`of`: the run of each row, indices into `specs`).
-fn parameter_columns(t: &mut Table, kind: &Kind, specs: &[&PlannedRun], of: &[usize]) {
+/// The columns every per-run and per-point table begins with, for the run of each row
+/// (`of`: indices into the piece's runs): `run_id`, `mach`, and one column per parameter
+/// other than Mach that the sweep varies, named by its key.
+fn run_columns(kind: &Kind, a: &Assembled, of: &[usize]) -> Table {
+    let mut t = Table::new()
+        .column("run_id", Column::U64(of.iter().map(|&i| a.specs[i].run_id).collect()))
+        .column("mach", Column::F64(of.iter().map(|&i| a.specs[i].mach).collect()));
     for p in kind.varied_parameters() {
-        t.push(p.name(), Column::F64(of.iter().map(|&i| specs[i].value(p).unwrap_or(f64::NAN)).collect()));
+        t.push(p.name(), Column::F64(of.iter().map(|&i| a.specs[i].value(p).unwrap_or(f64::NAN)).collect()));
     }
+    t
 }
 
 fn states(t: &mut Table, rows: &[[f64; 16]]) {
@@ -138,9 +143,7 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
     let u = |g: &dyn Fn(usize) -> u64| Column::U64((0..s.len()).map(g).collect());
     let ou = |g: &dyn Fn(usize) -> Option<u64>| Column::OptU64((0..s.len()).map(g).collect());
     let st = |g: &dyn Fn(usize) -> String| Column::Str((0..s.len()).map(g).collect());
-    let per_cycle = |n: u64, i: usize| if r[i].cycles() > 0 { Some(n as f64 / r[i].cycles() as f64) } else { None };
-    let mut t = Table::new().column("run_id", u(&|i| s[i].run_id)).column("mach", f(&|i| s[i].mach));
-    parameter_columns(&mut t, &spec.kind, s, &(0..s.len()).collect::<Vec<_>>());
+    let mut t = run_columns(&spec.kind, a, &(0..s.len()).collect::<Vec<_>>());
     if let Kind::Bifurcation { axis: Some(axis), .. } = &spec.kind {
         t.push("parameter", st(&|_| axis.parameter.name().to_string()));
         t.push("value", f(&|i| s[i].value(axis.parameter).unwrap_or(f64::NAN)));
@@ -171,13 +174,7 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         .column("class", st(&|i| r[i].class.name()))
         .column("attractor_id", ou(&|i| a.ids[i]))
         .column("attractor_type", st(&|i| attractor_type(r[i])))
-        .column(
-            "period_k",
-            ou(&|i| match r[i].class {
-                lbsweep::sweep::Class::Periodic(k) => Some(k as u64),
-                _ => None,
-            }),
-        )
+        .column("period_k", ou(&|i| r[i].class.period()))
         .column("period_s", of(&|i| r[i].period_s))
         .column("amplitude_deg", of(&|i| finite(0.5 * (r[i].alpha_max - r[i].alpha_min).to_degrees())))
         .column("alpha_max_deg", of(&|i| finite(r[i].alpha_max.to_degrees())))
@@ -185,8 +182,8 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         .column("cycles", u(&|i| r[i].cycles() as u64))
         .column("x9_crossings", u(&|i| r[i].x9_crossings))
         .column("x10_crossings", u(&|i| r[i].x10_crossings))
-        .column("x9_crossings_per_cycle", of(&|i| per_cycle(r[i].x9_crossings, i)))
-        .column("x10_crossings_per_cycle", of(&|i| per_cycle(r[i].x10_crossings, i)))
+        .column("x9_crossings_per_cycle", of(&|i| r[i].per_cycle(r[i].x9_crossings)))
+        .column("x10_crossings_per_cycle", of(&|i| r[i].per_cycle(r[i].x10_crossings)))
         .column("lyapunov", of(&|i| r[i].lyapunov))
         .column("lyapunov_rhs_evals", u(&|i| r[i].lyapunov_rhs_evals))
         .column("linear_margin", of(&|i| r[i].linear_margin))
@@ -222,43 +219,32 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
     t
 }
 
-/// A float column value, or null where the run has none: NaN (and ±∞) never reach the
-/// runs table, so `IS NULL` finds every missing value.
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
-}
-
 fn maxima_table(kind: &Kind, a: &Assembled) -> Table {
-    let (mut id, mut m, mut s, mut al, mut att, mut of) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut of, mut s, mut al, mut att) = (vec![], vec![], vec![], vec![]);
     for (i, r) in a.results.iter().enumerate() {
         for (sv, av) in &r.maxima {
             of.push(i);
-            id.push(r.run_id);
-            m.push(a.specs[i].mach);
             s.push(*sv);
             al.push(av.to_degrees());
             att.push(a.ids[i]);
         }
     }
-    let mut t = Table::new().column("run_id", Column::U64(id)).column("mach", Column::F64(m));
-    parameter_columns(&mut t, kind, &a.specs, &of);
-    t.column("s", Column::F64(s)).column("alpha_deg", Column::F64(al)).column("attractor_id", Column::OptU64(att))
+    run_columns(kind, a, &of)
+        .column("s", Column::F64(s))
+        .column("alpha_deg", Column::F64(al))
+        .column("attractor_id", Column::OptU64(att))
 }
 
 fn poincare_table(kind: &Kind, a: &Assembled) -> Table {
-    let (mut id, mut m, mut s, mut x, mut of) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut of, mut s, mut x) = (vec![], vec![], vec![]);
     for (i, r) in a.results.iter().enumerate() {
         for (sv, y) in &r.section {
             of.push(i);
-            id.push(r.run_id);
-            m.push(a.specs[i].mach);
             s.push(*sv);
             x.push(*y);
         }
     }
-    let mut t = Table::new().column("run_id", Column::U64(id)).column("mach", Column::F64(m));
-    parameter_columns(&mut t, kind, &a.specs, &of);
-    t.push("s", Column::F64(s));
+    let mut t = run_columns(kind, a, &of).column("s", Column::F64(s));
     states(&mut t, &x);
     t
 }

@@ -20,6 +20,14 @@ pub enum Class {
 }
 
 impl Class {
+    /// k of a period-k class (the tables' `period_k`); None for every other class.
+    pub fn period(&self) -> Option<u64> {
+        match self {
+            Class::Periodic(k) => Some(u64::from(*k)),
+            _ => None,
+        }
+    }
+
     /// Stable name for tables: `fixed_point`, `period_3`, `nonperiodic`, ...
     pub fn name(&self) -> String {
         match self {

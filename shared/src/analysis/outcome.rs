@@ -112,6 +112,11 @@ impl RunResult {
     pub fn cycles(&self) -> usize {
         self.maxima.len()
     }
+
+    /// `count` (crossings of a surface in the record) per cycle; None without a cycle.
+    pub fn per_cycle(&self, count: u64) -> Option<f64> {
+        (self.cycles() > 0).then(|| count as f64 / self.cycles() as f64)
+    }
 }
 
 /// The results of a task, in run order.

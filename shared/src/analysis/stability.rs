@@ -166,46 +166,48 @@ pub fn hopf_mach(base: &ModelOptions, m_lo: f64, m_hi: f64) -> Result<Option<f64
 /// Mach steps of the scan of [`first_hopf`]: 0.0025 across Table 1 (200 linearisations).
 pub const HOPF_SCAN_STEPS: usize = 200;
 
+/// The first loss of stability of the fixed point along Mach ([`first_hopf`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstHopf {
+    /// The largest real part at Table 1's lowest Mach number (M = 0.30): < 0 stable there,
+    /// so no crossing means stable throughout; > 0 unstable from the start; None: no
+    /// equilibrium there.
+    pub margin_at_lowest: Option<f64>,
+    /// The Mach number of the crossing and the frequency |Im λ| of the critical pair there.
+    pub crossing: Option<(f64, f64)>,
+}
+
 /// The first loss of stability of the fixed point along Mach, from M = 0.30 up through
-/// Table 1's range: the Mach number where the largest real part first changes from
-/// negative to positive (scanned in [`HOPF_SCAN_STEPS`] steps, then bisected to
-/// 1e-12 in Mach), and the frequency |Im λ| of the critical pair there. None when the
-/// fixed point is stable across the whole range, unstable from its start, or has no
-/// equilibrium at some Mach number of the scan before a crossing. This is the Hopf curve of
-/// a two-parameter map: one call per value of the other parameter (the κ calibration's
-/// bisection, in Mach instead of κ).
-pub fn first_hopf(opts: &ModelOptions) -> Result<Option<(f64, f64)>, StabilityError> {
+/// Table 1's range: the largest real part is scanned in [`HOPF_SCAN_STEPS`] steps, and the
+/// first step where it turns from negative to non-negative is bisected by [`hopf_mach`]
+/// (the κ calibration's bisection, in Mach instead of κ). No crossing when the fixed point
+/// is stable across the whole range, unstable from its start, or has no equilibrium at a
+/// Mach number of the scan before a crossing. This is the Hopf curve of a two-parameter
+/// map: one call per value of the other parameter.
+pub fn first_hopf(opts: &ModelOptions) -> Result<FirstHopf, StabilityError> {
     use crate::model::table1::MACH_COLUMNS;
     let (lo, hi) = (MACH_COLUMNS[0], MACH_COLUMNS[MACH_COLUMNS.len() - 1]);
     let at = |i: usize| lo + (hi - lo) * i as f64 / HOPF_SCAN_STEPS as f64;
-    let margin_at = |m: f64| -> Result<Option<f64>, StabilityError> {
-        match linearise(m, opts) {
-            Ok(l) => Ok(Some(l.max_real_part)),
-            Err(StabilityError::NoEquilibrium { .. }) => Ok(None),
-            Err(e) => Err(e),
-        }
+    let margin_at = |m: f64| match linearise(m, opts) {
+        Ok(l) => Ok(Some(l.max_real_part)),
+        Err(StabilityError::NoEquilibrium { .. }) => Ok(None),
+        Err(e) => Err(e),
     };
-    let Some(first) = margin_at(lo)? else { return Ok(None) };
-    if first >= 0.0 {
-        return Ok(None);
+    let first = margin_at(lo)?;
+    let none = FirstHopf { margin_at_lowest: first, crossing: None };
+    if !first.is_some_and(|g| g < 0.0) {
+        return Ok(none);
     }
     for i in 1..=HOPF_SCAN_STEPS {
-        let (a0, b0) = (at(i - 1), at(i));
-        let Some(g) = margin_at(b0)? else { return Ok(None) };
+        let Some(g) = margin_at(at(i))? else { return Ok(none) };
         if g >= 0.0 {
-            let (mut a, mut b) = (a0, b0);
-            while b - a > 1e-12 {
-                let c = 0.5 * (a + b);
-                match margin_at(c)? {
-                    Some(g) if g < 0.0 => a = c,
-                    Some(_) => b = c,
-                    None => return Ok(None),
-                }
-            }
-            let m = 0.5 * (a + b);
-            let lin = linearise(m, opts)?;
-            return Ok(Some((m, lin.eigenvalues[0].1.abs())));
+            let m = match hopf_mach(opts, at(i - 1), at(i)) {
+                Err(StabilityError::NoEquilibrium { .. }) => None,
+                other => other?,
+            };
+            let crossing = m.map(|m| linearise(m, opts).map(|l| (m, l.eigenvalues[0].1.abs()))).transpose()?;
+            return Ok(FirstHopf { margin_at_lowest: first, crossing });
         }
     }
-    Ok(None)
+    Ok(none)
 }

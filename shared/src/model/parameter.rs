@@ -86,23 +86,6 @@ impl Parameter {
             Parameter::ZetaXi => s.zeta_xi = value,
         }
     }
-
-    /// The value `options` hold (NaN for the Mach number, which they do not).
-    pub fn get(self, options: &ModelOptions) -> f64 {
-        let s = &options.structure;
-        match self {
-            Parameter::Mach => f64::NAN,
-            Parameter::Kappa => options.airspeed.kappa(),
-            Parameter::CM0 => options.c_m0,
-            Parameter::Mu => s.mu,
-            Parameter::XAlpha => s.x_alpha,
-            Parameter::AH => s.a_h,
-            Parameter::RAlpha => s.r_alpha,
-            Parameter::OmegaBar => s.omega_bar,
-            Parameter::ZetaAlpha => s.zeta_alpha,
-            Parameter::ZetaXi => s.zeta_xi,
-        }
-    }
 }
 
 /// `base` with every value of `overrides` written over it.
@@ -119,16 +102,33 @@ mod tests {
     use super::*;
     use crate::model::Params;
 
+    /// The value `options` hold for `p` (NaN for the Mach number, which they do not).
+    fn get(p: Parameter, options: &ModelOptions) -> f64 {
+        let s = &options.structure;
+        match p {
+            Parameter::Mach => f64::NAN,
+            Parameter::Kappa => options.airspeed.kappa(),
+            Parameter::CM0 => options.c_m0,
+            Parameter::Mu => s.mu,
+            Parameter::XAlpha => s.x_alpha,
+            Parameter::AH => s.a_h,
+            Parameter::RAlpha => s.r_alpha,
+            Parameter::OmegaBar => s.omega_bar,
+            Parameter::ZetaAlpha => s.zeta_alpha,
+            Parameter::ZetaXi => s.zeta_xi,
+        }
+    }
+
     #[test]
     fn names_round_trip_and_set_what_get_reads() {
         for p in Parameter::ALL {
             assert_eq!(Parameter::parse(p.name()), Some(p));
             if p != Parameter::Mach {
                 let o = with_overrides(&ModelOptions::default(), &[(p, 0.123)]);
-                assert_eq!(p.get(&o), 0.123, "{}", p.name());
+                assert_eq!(get(p, &o), 0.123, "{}", p.name());
                 // Only that parameter moved.
                 for q in Parameter::ALL.into_iter().filter(|q| *q != p && *q != Parameter::Mach) {
-                    assert_eq!(q.get(&o), q.get(&ModelOptions::default()), "{} moved {}", p.name(), q.name());
+                    assert_eq!(get(q, &o), get(q, &ModelOptions::default()), "{} moved {}", p.name(), q.name());
                 }
             }
         }

@@ -9,7 +9,7 @@ use super::base_ref::BaseResolver;
 use super::check::{self, Ctx, REST};
 use super::check_points::{self, BaseGiven};
 use super::file::{BaseKeys, MapAxisKeys, MapKeys};
-use super::spec::{Kind, MapStart, ParamAxis, Seed, SpecError};
+use super::spec::{Kind, MapStart, ParamAxis, Seed, SpecError, map_point};
 use crate::model::{AeroStart, ModelOptions, Parameter};
 
 fn axis(cx: &Ctx, a: &MapAxisKeys, name: &'static str) -> Result<ParamAxis, SpecError> {
@@ -38,14 +38,14 @@ pub(super) fn map(
     }
     let has_mach = x.parameter == Parameter::Mach || y.parameter == Parameter::Mach;
     let mach = match (k.mach, has_mach) {
-        (Some(m), false) => cx.mach(&["map", "mach"], None, m)?,
+        (Some(m), false) => Some(cx.mach(&["map", "mach"], None, m)?),
         (None, false) => {
             return Err(cx.err(&["map"], None, "neither axis is Mach: give the Mach number of the map, mach = M"));
         }
         (Some(_), true) => return Err(cx.err(&["map", "mach"], None, "one axis is already Mach: remove mach")),
-        (None, true) => f64::NAN,
+        (None, true) => None,
     };
-    check_points(cx, &x, &y, mach, model)?;
+    every_point(cx, &x, &y, mach, model)?;
     let seed = k.seed.as_ref().map(|s| check::seed(cx, s, &["map", "seed"], None, REST)).transpose()?;
     let along_x = match k.continuation.as_deref().unwrap_or("none") {
         "none" => None,
@@ -72,9 +72,8 @@ pub(super) fn map(
         }
         (Some(_), None) => {
             // A base is one state for the whole map: resolved once (at any Mach number of it).
-            let m =
-                if has_mach { [&x, &y].iter().find(|a| a.parameter == Parameter::Mach).map(|a| a.values[0]) } else { Some(mach) };
-            match check_points::base(cx, "map", &k.base, &[m.expect("a Mach number")], model, resolve)? {
+            let m = map_point(&x, &y, mach, x.values[0], y.values[0]).0;
+            match check_points::base(cx, "map", &k.base, &[m], model, resolve)? {
                 BaseGiven::Seed { seed, .. } => MapStart::Seed(seed),
                 BaseGiven::States(mut v) => {
                     check_points::no_steady_aero(cx, aero, "the base state gives them")?;
@@ -91,20 +90,18 @@ pub(super) fn map(
 
 /// The model must make sense at every point of the plane: an error names the axis whose
 /// value alone is at fault, or the map when only the pair is (x_α against r_α).
-fn check_points(cx: &Ctx, x: &ParamAxis, y: &ParamAxis, mach: f64, model: &ModelOptions) -> Result<(), SpecError> {
-    let split =
-        |a: &ParamAxis, v: f64, m: f64| if a.parameter == Parameter::Mach { (v, None) } else { (m, Some((a.parameter, v))) };
+fn every_point(cx: &Ctx, x: &ParamAxis, y: &ParamAxis, mach: Option<f64>, model: &ModelOptions) -> Result<(), SpecError> {
     for &yv in &y.values {
         for &xv in &x.values {
-            let (m, ox) = split(x, xv, mach);
-            let (m, oy) = split(y, yv, m);
-            let both: Vec<_> = ox.into_iter().chain(oy).collect();
+            let (m, both) = map_point(x, y, mach, xv, yv);
             if let Err(e) = check::point_problem(m, model, &both) {
-                let alone =
-                    |o: Option<(Parameter, f64)>| check::point_problem(m, model, &o.into_iter().collect::<Vec<_>>()).is_err();
-                let key: &[&str] = if alone(ox) {
+                let alone = |a: &ParamAxis| {
+                    let one: Vec<_> = both.iter().filter(|o| o.0 == a.parameter).copied().collect();
+                    check::point_problem(m, model, &one).is_err()
+                };
+                let key: &[&str] = if alone(x) {
                     &["map", "x"]
-                } else if alone(oy) {
+                } else if alone(y) {
                     &["map", "y"]
                 } else {
                     &["map"]

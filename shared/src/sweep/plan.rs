@@ -29,7 +29,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::component::Component;
-use super::spec::{ClassifyConfig, Continuation, Coordinates, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec};
+use super::spec::{ClassifyConfig, Continuation, Coordinates, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec, map_point};
 use super::start::{BaseState, PlannedStart, SampleDesign};
 use crate::analysis::library::Library;
 use crate::analysis::section::Section;
@@ -184,20 +184,9 @@ impl Plan {
             }
             Kind::Map { x, y, mach, start, block } => {
                 // Row-major (y outer, x inner); a chain along one axis is one task per line.
-                // Results keep a basin grid's section points (a fixed point's record holds
-                // thousands of noise-level α maxima, each a full state).
                 let (nx, ny) = (x.values.len(), y.values.len());
-                if !spec.output.tables.poincare {
-                    b.section_keep = Some(2 * spec.classify.max_period as usize);
-                }
-                let at = |i: usize, j: usize| {
-                    let mut m = *mach;
-                    let mut overrides = Vec::new();
-                    for (a, v) in [(x, x.values[i]), (y, y.values[j])] {
-                        if a.parameter == Parameter::Mach { m = v } else { overrides.push((a.parameter, v)) }
-                    }
-                    (m, overrides.into_boxed_slice())
-                };
+                b.keep_last_periods();
+                let at = |i: usize, j: usize| map_point(x, y, *mach, x.values[i], y.values[j]);
                 let meta = |i: usize, j: usize, dir: &str| RunMeta {
                     grid: Some((i as u32, j as u32)),
                     direction: Some(dir.to_string()),
@@ -277,9 +266,7 @@ impl Plan {
                     }
                 }
                 discovery_tasks = b.tasks.len();
-                if !spec.output.tables.poincare {
-                    b.section_keep = Some(2 * spec.classify.max_period as usize);
-                }
+                b.keep_last_periods();
                 let block = block.unwrap_or_else(|| basin_block(rest.len()));
                 for k in 0..mach.len() {
                     for part in rest.chunks(block) {
@@ -325,9 +312,7 @@ impl Plan {
                     }
                 }
                 discovery_tasks = b.tasks.len();
-                if !spec.output.tables.poincare {
-                    b.section_keep = Some(2 * spec.classify.max_period as usize);
-                }
+                b.keep_last_periods();
                 for k in 0..mach.len() {
                     for r in 0..*replicates as usize {
                         let from = if r == 0 { d } else { 0 };
@@ -431,6 +416,16 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
+    /// Without the `poincare` table, the results of a grid (basins, samples, maps) keep
+    /// only their last 2 × `max_period` section points: what their attractor ids need (a
+    /// million cells' sections would fill the journal, and a fixed point's record holds
+    /// thousands of noise-level α maxima, each a full state).
+    fn keep_last_periods(&mut self) {
+        if !self.spec.output.tables.poincare {
+            self.section_keep = Some(2 * self.spec.classify.max_period as usize);
+        }
+    }
+
     fn task(&mut self, runs: Vec<(At, PlannedStart, RunMeta)>) {
         let sp = self.spec;
         let runs = runs

@@ -133,15 +133,26 @@ pub enum Kind {
         cost_base: Option<String>,
     },
     /// A two-parameter map: one run per point of `x` × `y` (row-major, y outer), at the
-    /// Mach number of the axis that is Mach, or at `mach` when neither is (`mach` is NaN
-    /// when an axis is Mach).
+    /// Mach number of the axis that is Mach, or at `mach` when neither is (then only is
+    /// `mach` given): [`map_point`].
     Map {
         x: ParamAxis,
         y: ParamAxis,
-        mach: f64,
+        mach: Option<f64>,
         start: MapStart,
         block: Option<usize>,
     },
+}
+
+/// The Mach number and the parameter overrides (x's first) of the point (`xv`, `yv`) of a
+/// map over `x` × `y`: the Mach number from the axis that is Mach, else `mach`.
+pub fn map_point(x: &ParamAxis, y: &ParamAxis, mach: Option<f64>, xv: f64, yv: f64) -> (f64, Box<[(Parameter, f64)]>) {
+    let mut m = mach;
+    let mut overrides = Vec::with_capacity(2);
+    for (a, v) in [(x, xv), (y, yv)] {
+        if a.parameter == Parameter::Mach { m = Some(v) } else { overrides.push((a.parameter, v)) }
+    }
+    (m.expect("a checked map has a Mach number"), overrides.into_boxed_slice())
 }
 
 /// What every run integrates.
@@ -259,10 +270,10 @@ impl Kind {
             Kind::Bifurcation { mach, .. } => mach.clone(),
             Kind::Basins { mach, .. } | Kind::Samples { mach, .. } => mach.clone(),
             Kind::List { runs, .. } => runs.iter().map(|r| r.mach).collect(),
-            Kind::Map { x, y, mach, .. } => match (x.parameter, y.parameter) {
-                (Parameter::Mach, _) => x.values.clone(),
-                (_, Parameter::Mach) => y.values.clone(),
-                _ => vec![*mach],
+            Kind::Map { x, y, mach, .. } => match (x.parameter, y.parameter, mach) {
+                (Parameter::Mach, _, _) => x.values.clone(),
+                (_, Parameter::Mach, _) => y.values.clone(),
+                (_, _, m) => m.iter().copied().collect(),
             },
         }
     }
@@ -289,7 +300,7 @@ impl Kind {
     pub fn fixed_mach(&self) -> Option<f64> {
         match self {
             Kind::Bifurcation { mach, axis: Some(_), .. } => Some(mach[0]),
-            Kind::Map { x, y, mach, .. } if x.parameter != Parameter::Mach && y.parameter != Parameter::Mach => Some(*mach),
+            Kind::Map { mach, .. } => *mach,
             _ => None,
         }
     }
