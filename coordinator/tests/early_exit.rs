@@ -70,6 +70,16 @@ fn early_exit_agrees_with_full_runs_except_on_basin_boundaries() {
     let kinds: std::collections::BTreeSet<&str> = e.values().map(|c| c.0.as_str()).collect();
     assert!(kinds.contains("period_1") && kinds.contains("nonperiodic"), "{kinds:?}");
     let (re, rf) = (read(&early.join("runs.parquet")), read(&full.join("runs.parquet")));
+    // Run ids are the cells' places on the grid (j · 30 + i), with the early exit or
+    // without: the two tables join on run_id, although the discovery pass comes first in
+    // the rows of one.
+    let place = |b: &RecordBatch| -> BTreeMap<u64, (u64, u64)> {
+        let (id, i, j) = (col::<UInt64Array>(b, "run_id"), col::<UInt64Array>(b, "grid_i"), col::<UInt64Array>(b, "grid_j"));
+        (0..b.num_rows()).map(|k| (id.value(k), (i.value(k), j.value(k)))).collect()
+    };
+    assert_eq!(place(&re), place(&rf));
+    assert!(place(&re).iter().all(|(id, (i, j))| *id == j * 30 + i));
+    assert_ne!(col::<UInt64Array>(&re, "run_id").value(0), 0, "the first row is a discovery cell");
     let stopped = col::<BooleanArray>(&re, "stopped_early");
     let n_stopped = (0..re.num_rows()).filter(|k| stopped.value(*k)).count();
     assert!(n_stopped > 450, "{n_stopped} of 900 runs stopped early");

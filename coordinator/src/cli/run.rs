@@ -82,7 +82,7 @@ pub fn summary(f: &session::Finished, ran: usize, wall: f64, on: &str) {
     if let Some((n, mean_s)) = f.stopped_early {
         crate::outln!("early exit: {n} runs stopped on a known attractor, at s = {mean_s:.0} on average");
     }
-    for line in f.basin_summary.iter().chain(&f.hopf_summary) {
+    for line in f.basin_summary.iter().chain(&f.hopf_summary).chain(&f.grazing_summary) {
         crate::outln!("{line}");
     }
     let rate = if wall > 0.0 { ran as f64 / wall } else { f64::NAN };

@@ -27,7 +27,7 @@ use crate::error::Error;
 use crate::progress::Report;
 
 /// The library of the discovery pass (tasks `0..plan.discovery_tasks`), read back from
-/// the journal: its runs in run-id order, so the attractor ids are those the tables give.
+/// the journal: its runs in plan order, so the attractor ids are those the tables give.
 pub fn discovery_library(plan: &Plan, journal: &Journal) -> Result<Library, Error> {
     let d = plan.discovery_tasks;
     let results = plan.tasks[..d].iter().map(|t| journal.index.read(t.id, plan)).collect::<Result<Vec<_>, _>>()?;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
-use lbsweep::analysis::attractors::AttractorIds;
+use lbsweep::analysis::attractors::{AttractorIds, Coordinates};
 use lbsweep::sweep::{Plan, RunStatus, SweepSpec};
 
 use super::journal::{self, Journal, Writer};
@@ -19,6 +19,7 @@ use crate::figures;
 use crate::output::folder::OutputFolder;
 use crate::tables::assembled::{assemble, piece_runs};
 use crate::tables::runs::{Tables, metadata};
+use crate::tables::margins::grazing_summary;
 use crate::tables::{branches, map, measures};
 
 /// A sweep ready to compute.
@@ -88,7 +89,12 @@ pub struct Finished {
     pub basin_summary: Vec<String>,
     /// The Hopf curve of a map, as summary lines (maps with a Mach axis).
     pub hopf_summary: Vec<String>,
+    /// The attractors that graze a switching surface, as summary lines (none: no line).
+    pub grazing_summary: Vec<String>,
 }
+
+/// Grazing attractors the summary names one by one (the rest are counted).
+const GRAZING_LINES: usize = 10;
 
 /// Reads the sweep's results back from its journal, in task order and a piece at a time
 /// (memory holds one piece), writes the tables, the basin measures computed from the
@@ -151,6 +157,12 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         measures::Measures::default()
     };
     written.extend(basins.tables.iter().cloned());
+    let (axis, line) = (p.spec.kind.axis_parameter(), p.spec.kind.line_parameter());
+    let at = |c: Coordinates| match line {
+        Some(l) => format!("{} = {}, {} = {}", axis.name(), c.axis, l.name(), c.line),
+        None => format!("{} = {}", axis.name(), c.axis),
+    };
+    let grazing = grazing_summary(ids.attractors().map(|(id, c, r)| (id, at(c), r)), GRAZING_LINES);
     let hopf_summary = map::write_hopf_curve(&p.folder, &meta, &p.spec)?;
     if hopf_summary.is_some() {
         written.push("hopf_curve".into());
@@ -169,6 +181,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         failed_runs,
         stopped_early: p.spec.classify.early_exit.map(|_| (stopped, stop_s / stopped.max(1) as f64)),
         basin_summary: measures::summary_lines(&basins),
+        grazing_summary: grazing,
         hopf_summary: hopf_summary.unwrap_or_default(),
     })
 }

@@ -1,13 +1,14 @@
 //! A piece of a finished sweep as the tables read it: runs of consecutive tasks joined
-//! with their specs, in run-id order, with their attractor ids. Every table writer
+//! with their specs, in plan order (the discovery pass of the early exit first, whose
+//! attractor ids the library carries), with their attractor ids. Every table writer
 //! ([`super::runs`], [`super::points`]) takes one; none depends on another.
 
 use lbsweep::analysis::attractors::AttractorIds;
 use lbsweep::sweep::spec::Kind;
 use lbsweep::sweep::{PlannedRun, RunResult, SweepSpec, Task, TaskResult};
 
-/// A piece of a sweep: runs of consecutive tasks joined with their specs, in run-id
-/// order, and their attractor ids.
+/// A piece of a sweep: runs of consecutive tasks joined with their specs, in plan order,
+/// and their attractor ids.
 pub struct Assembled<'a> {
     pub specs: Vec<&'a PlannedRun>,
     pub results: Vec<&'a RunResult>,
@@ -23,7 +24,6 @@ pub fn assemble<'a>(kind: &Kind, tasks: &'a [Task], results: &'a [TaskResult], i
         assert_eq!(t.id, r.id, "results are read in task order");
         pairs.extend(t.runs.iter().zip(&r.runs));
     }
-    pairs.sort_by_key(|(s, _)| s.run_id);
     let specs: Vec<&PlannedRun> = pairs.iter().map(|p| p.0).collect();
     let results: Vec<&RunResult> = pairs.iter().map(|p| p.1).collect();
     let ids = specs.iter().zip(&results).map(|(s, r)| ids.assign_at(r, s.coordinates(kind))).collect();

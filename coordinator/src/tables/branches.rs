@@ -1,5 +1,5 @@
 //! `attractors.parquet`: every attractor of a sweep (one per id and Mach number, with its
-//! representative run's class, crossing signature and α range) and the *branch* it
+//! representative run's class, crossing signature, α range and grazing margins) and the *branch* it
 //! belongs to across Mach ([`lbsweep::analysis::continuation`]), so a bifurcation
 //! diagram or a table of basin fractions can follow one attractor along Mach. Written for
 //! every sweep; a sweep at one Mach number has one branch per attractor.
@@ -11,6 +11,7 @@ use lbsweep::analysis::continuation::branches;
 use lbsweep::model::Parameter;
 use lbsweep::sweep::spec::Kind;
 
+use super::margins::margin_columns;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::table::{Column, Table, TableWriter};
@@ -56,7 +57,7 @@ pub fn write(
     for p in kind.varied_parameters() {
         t.push(p.name(), col(&|k| value(p, k)));
     }
-    let t = t
+    let mut t = t
         .column("branch_id", Column::U64(order.iter().map(|&k| branch[k]).collect()))
         .column("class", Column::Str(order.iter().map(|&k| reps[k].2.class.name()).collect()))
         .column("attractor_type", Column::Str(order.iter().map(|&k| attractor_type(reps[k].2)).collect()))
@@ -65,7 +66,9 @@ pub fn write(
         .column("period_k", Column::OptU64(order.iter().map(|&k| reps[k].2.class.period()).collect()))
         .column("period_s", Column::OptF64(order.iter().map(|&k| reps[k].2.period_s).collect()))
         .column("alpha_min_deg", col(&|k| reps[k].2.alpha_min.to_degrees()))
-        .column("alpha_max_deg", col(&|k| reps[k].2.alpha_max.to_degrees()))
+        .column("alpha_max_deg", col(&|k| reps[k].2.alpha_max.to_degrees()));
+    margin_columns(&mut t, &order.iter().map(|&k| reps[k].2).collect::<Vec<_>>());
+    let t = t
         .column("representative_run", Column::U64(order.iter().map(|&k| reps[k].2.run_id).collect()))
         .column("runs", Column::U64(order.iter().map(|&k| runs.get(&reps[k].0).copied().unwrap_or(0)).collect()));
     let mut w = TableWriter::create(&folder.claim("attractors.parquet")?, metadata.to_vec());

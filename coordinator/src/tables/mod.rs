@@ -3,15 +3,17 @@
 //! basins, map, events, trajectories; the initial states of runs from points of the state space
 //! in [`points`], the rows of a two-parameter map in [`map`]); then the attractors and their branches across Mach ([`branches`]) and
 //! the basin fractions and boundary measures computed from the basins table
-//! ([`measures`]). [`base`] reads a base state from another sweep's `runs.parquet` (its
+//! ([`measures`]); the grazing-margin columns of both and the summary's words on them
+//! are [`margins`]'s. [`base`] reads a base state from another sweep's `runs.parquet` (its
 //! checksum verified first); a map's Hopf curve is [`map`]'s too. Layers: `assembled` ←
-//! `points`, `map` ← `runs`; `branches` ←
+//! `points`, `map`, `margins` ← `runs`; `margins` ← `branches` ←
 //! `measures`; none of them reads the engine or the figures.
 
 pub mod assembled;
 pub mod base;
 pub mod branches;
 pub mod map;
+pub mod margins;
 pub mod measures;
 pub mod points;
 pub mod runs;

@@ -15,6 +15,7 @@ use lbsweep::sweep::{Plan, PlannedStart, SweepSpec};
 
 use super::assembled::Assembled;
 use super::map;
+use super::margins::margin_columns;
 use super::points;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
@@ -171,6 +172,8 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         .column("atol", f(&|i| s[i].settings.atol))
         .column("transient", f(&|i| s[i].transient))
         .column("record", f(&|i| s[i].record))
+        .column("transient_s", f(&|i| r[i].transient_s()))
+        .column("record_s", f(&|i| r[i].record_s()))
         .column("class", st(&|i| r[i].class.name()))
         .column("attractor_id", ou(&|i| a.ids[i]))
         .column("attractor_type", st(&|i| attractor_type(r[i])))
@@ -186,7 +189,9 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
         .column("x10_crossings_per_cycle", of(&|i| r[i].per_cycle(r[i].x10_crossings)))
         .column("lyapunov", of(&|i| r[i].lyapunov))
         .column("lyapunov_rhs_evals", u(&|i| r[i].lyapunov_rhs_evals))
-        .column("linear_margin", of(&|i| r[i].linear_margin))
+        .column("linear_margin", of(&|i| r[i].linear_margin));
+    margin_columns(&mut t, r);
+    let mut t = t
         .column("steps", u(&|i| r[i].stats.accepted))
         .column("rejected", u(&|i| r[i].stats.rejected))
         .column("rhs_evals", u(&|i| r[i].stats.rhs_evals))

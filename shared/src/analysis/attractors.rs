@@ -89,7 +89,7 @@ pub struct Coordinates {
     pub line: f64,
 }
 
-/// Attractor ids handed out run by run, in run-id order: each run is compared with the
+/// Attractor ids handed out run by run, in plan order: each run is compared with the
 /// first run of every attractor seen so far at its Mach number, so a sweep's ids can be
 /// assigned while its results stream past, holding one representative per attractor.
 #[derive(Debug, Clone)]
@@ -107,7 +107,7 @@ impl AttractorIds {
 
     /// The id of run `r` at Mach number `mach` (None: diverged, unconverged, failed). A run
     /// stopped early has its library attractor's id: the discovery runs that built the
-    /// library come first in run-id order, so they were given the same ids here.
+    /// library come first in plan order, so they were given the same ids here.
     pub fn assign(&mut self, r: &RunResult, mach: f64) -> Option<u64> {
         self.assign_at(r, Coordinates { axis: mach, line: 0.0 })
     }

@@ -62,8 +62,9 @@ pub fn distance(a: &[f64; 16], b: &[f64; 16]) -> f64 {
 /// - period-k: the smallest k ≤ `max_period` for which every point of the second half of
 ///   the record (at least the last 4k) is within `tolerance` of the last point of its phase
 ///   (k returns repeat, and nothing drifts across the window);
-/// - unconverged: fewer than 4 returns, or α at the section drifting one way in every
-///   phase of some k ≤ `max_period` (a period-k approach still under way);
+/// - unconverged: fewer than 4 returns, or α at the section drifting one way at a steady
+///   rate in every phase of some k ≤ `max_period` (a period-k approach still under way,
+///   see `drifts_in_phase`);
 /// - nonperiodic otherwise.
 pub fn classify(
     points: &[(f64, [f64; 16])],
@@ -118,9 +119,21 @@ pub fn envelope_shrinking(maxima: &[(f64, f64)], minima: &[(f64, f64)], s_mid: f
     matches!((range(false), range(true)), (Some(first), Some(second)) if second < first)
 }
 
-/// Does α at the section move one way in every phase of k returns, over the tail (at least
-/// four steps per phase)? That is an approach still under way — to a fixed point, a
-/// period-k cycle or a drifting orbit — not nonperiodic motion, whose phases wander.
+/// Largest spread (largest over smallest) of the ratios of consecutive in-phase steps that
+/// an approach may show: a linear approach to a cycle is dominated by one multiplier λ of
+/// its return map, so each step is about λ times the one before; 2 leaves room for a
+/// second, faster multiplier still fading. Measured on fig4-ours (M = 0.3228): the 83
+/// records of chaotic motion that drift one way in every phase of 3 returns over their
+/// last 15 have spreads of 2.45 to 110 (sweeps/README.md, "Labels").
+pub const APPROACH_RATIO_SPREAD: f64 = 2.0;
+
+/// Is the record still approaching (or leaving) a cycle? Over the tail (at least four steps
+/// per phase of k returns), α at the section moves one way in every phase, each step about
+/// a fixed multiple of the one before (their ratios within [`APPROACH_RATIO_SPREAD`]).
+/// That is an approach under way — to a fixed point, a period-k cycle or away from an
+/// unstable one — not nonperiodic motion. A chaotic record can move one way in every phase
+/// for a while too, when it passes near an unstable cycle (it spirals out of it), but its
+/// steps do not shrink or grow at a steady rate.
 fn drifts_in_phase(points: &[(f64, [f64; 16])], k: usize) -> bool {
     let n = points.len();
     let window = (5 * k).max(11);
@@ -131,8 +144,16 @@ fn drifts_in_phase(points: &[(f64, [f64; 16])], k: usize) -> bool {
     (0..k).all(|r| {
         let a: Vec<f64> = tail.iter().skip(r).step_by(k).map(|p| p.1[12]).collect();
         let d: Vec<f64> = a.windows(2).map(|w| w[1] - w[0]).collect();
-        d.len() >= 4 && (d.iter().all(|x| *x > 0.0) || d.iter().all(|x| *x < 0.0))
+        let one_way = d.iter().all(|x| *x > 0.0) || d.iter().all(|x| *x < 0.0);
+        d.len() >= 4 && one_way && steady(&d)
     })
+}
+
+/// Do the steps `d` (all of one sign) change by about the same factor each time?
+fn steady(d: &[f64]) -> bool {
+    let q = d.windows(2).map(|w| w[1] / w[0]);
+    let (lo, hi) = q.fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    hi <= APPROACH_RATIO_SPREAD * lo
 }
 
 #[cfg(test)]
@@ -170,6 +191,16 @@ mod tests {
         let p2: Vec<f64> =
             (0..16).map(|i| if i % 2 == 0 { 0.3 + 1e-3 * 0.8f64.powi(i) } else { 0.2 - 1e-3 * 0.8f64.powi(i) }).collect();
         assert_eq!(classify(&pts(&p2), 0.2, 8, 1e-6, 1e-4).class, Class::Unconverged);
+        // Chaotic motion passing near an unstable period-3 cycle (the last 20 α maxima of
+        // fig4-ours's cell (97, 44), rad): every phase of 3 returns moves one way over the
+        // last 15, spiralling out, but the steps do not change at a steady rate.
+        let chaotic = [
+            0.29563, 0.27424, 0.29361, 0.30017, 0.26794, 0.28543, 0.30247, 0.27564, 0.27740, 0.29921, 0.28998, 0.27607,
+            0.29629, 0.29654, 0.27266, 0.29237, 0.30129, 0.26626, 0.28377, 0.30170,
+        ];
+        let phase = |r: usize| chaotic[5..].iter().skip(r).step_by(3).copied().collect::<Vec<f64>>();
+        assert!((0..3).all(|r| phase(r).windows(2).all(|w| w[1] > w[0]) || phase(r).windows(2).all(|w| w[1] < w[0])));
+        assert_eq!(c(&chaotic), Class::Nonperiodic);
         let p2 = classify(&pts(&[0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]), 0.2, 8, 1e-6, 1e-4);
         assert_eq!(p2.period_s, Some(20.0));
     }

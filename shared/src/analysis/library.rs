@@ -117,7 +117,7 @@ pub struct Library {
 }
 
 impl Library {
-    /// Builds the library from the discovery runs (`(Mach, run)` in run-id order): ids as
+    /// Builds the library from the discovery runs (`(Mach, run)` in plan order): ids as
     /// [`AttractorIds`] hands them out, each attractor described by its first run, a
     /// nonperiodic one by the section points of all its runs (at most
     /// [`MAX_CLOUD`] of them, evenly strided). A cloud's scale per state is its extent,

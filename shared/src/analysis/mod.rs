@@ -3,8 +3,9 @@
 //! ([`library`]), attractors followed across Mach ([`continuation`]), the largest
 //! Lyapunov exponent ([`lyapunov`]), linear stability, the Hopf point and the κ
 //! calibration ([`stability`]), basin fractions of sampled sweeps and their standard
-//! errors ([`sampling`]), and basin fractions and boundary measures of grids
-//! ([`basin_measures`]); [`outcome`] is what a finished run is (its class, record and
+//! errors ([`sampling`]), basin fractions and boundary measures of grids
+//! ([`basin_measures`]) and grazing margins of a record to the switching surfaces
+//! ([`margins`]); [`outcome`] is what a finished run is (its class, record and
 //! cost), read by the library and the attractor ids. Nothing here imports the sweep
 //! layer above.
 
@@ -13,6 +14,7 @@ pub mod basin_measures;
 pub mod classify;
 pub mod continuation;
 pub mod library;
+pub mod margins;
 pub mod lyapunov;
 pub mod outcome;
 pub mod sampling;

@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::classify::Class;
+use super::margins::Margins;
 use crate::ode::stats::Stats;
 
 /// Where a run stopped early ([`super::library`]'s early exit), and on what.
@@ -45,6 +46,10 @@ pub struct RunResult {
     pub run_id: u64,
     /// Started from the previous run's final state (continuation).
     pub continued: bool,
+    /// The s at which the record began: the end of the transient, later by a record per
+    /// extension of an undecided run (`[classify] extend_max`). The record (maxima,
+    /// section, crossings, α range, events, trajectory) is what came after.
+    pub record_from: f64,
     pub status: RunStatus,
     pub class: Class,
     pub period_s: Option<f64>,
@@ -63,6 +68,11 @@ pub struct RunResult {
     pub lyapunov_rhs_evals: u64,
     /// Largest real part of the linearisation at the fixed point of this Mach number.
     pub linear_margin: Option<f64>,
+    /// Grazing margins of the record to the switching surfaces ([`super::margins`], in
+    /// the order of [`super::margins::Surface::ALL`]); None for a run stopped early (its
+    /// short record is not its attractor: the attractor's are in its discovery run) and
+    /// for runs that did not end `ok`.
+    pub margins: Option<Margins>,
     pub stats: Stats,
     pub wall_s: f64,
     pub s_end: f64,
@@ -85,6 +95,7 @@ impl RunResult {
         RunResult {
             run_id,
             continued: false,
+            record_from: 0.0,
             status,
             class,
             period_s: None,
@@ -97,6 +108,7 @@ impl RunResult {
             lyapunov: None,
             lyapunov_rhs_evals: 0,
             linear_margin: None,
+            margins: None,
             stats: Stats::default(),
             wall_s: 0.0,
             s_end: 0.0,
@@ -106,6 +118,18 @@ impl RunResult {
             trajectory: Vec::new(),
             early: None,
         }
+    }
+
+    /// The span recorded: the record, shorter if the run stopped early or failed (0 if that
+    /// was before the record began).
+    pub fn record_s(&self) -> f64 {
+        (self.s_end - self.record_from).max(0.0)
+    }
+
+    /// The transient integrated before the record: the sweep's, plus a record per
+    /// extension; the whole run if it stopped before its record began.
+    pub fn transient_s(&self) -> f64 {
+        self.record_from.min(self.s_end)
     }
 
     /// Cycles in the record: local maxima of α.

@@ -258,8 +258,28 @@ pub(super) fn entropy_box(cx: &Ctx, k: &OutputKeys, kind: &Kind) -> Result<usize
     Ok(e)
 }
 
-pub(super) fn classify_config(cx: &Ctx, k: &ClassifyKeys, basins: bool) -> Result<ClassifyConfig, SpecError> {
+/// `[classify]`; `run`: the `[run]` section (an extension adds to its record, within the
+/// same memory bound), `events`: the events table is written.
+pub(super) fn classify_config(
+    cx: &Ctx,
+    k: &ClassifyKeys,
+    basins: bool,
+    run: &RunConfig,
+    events: bool,
+) -> Result<ClassifyConfig, SpecError> {
     let p = |key: &'static str| ["classify", key];
+    let extend_max = match k.extend_max {
+        None => None,
+        Some(e) if !(e.is_finite() && e >= 0.0) => {
+            return Err(cx.err(&p("extend_max"), None, format!("must be finite and >= 0 s (got {e})")));
+        }
+        Some(e) => {
+            if let Some(why) = limits::record_problem(run.record + e, events) {
+                return Err(cx.err(&p("extend_max"), None, format!("record + extend_max: {why}")));
+            }
+            Some(e)
+        }
+    };
     let max_period = k.max_period.unwrap_or(8);
     if !(1..=64).contains(&max_period) {
         return Err(cx.err(&p("max_period"), None, format!("must be in 1..=64 (got {max_period})")));
@@ -314,6 +334,7 @@ pub(super) fn classify_config(cx: &Ctx, k: &ClassifyKeys, basins: bool) -> Resul
         lyapunov,
         early_exit,
         continuation_tolerance: cx.positive(&p("continuation_tolerance"), k.continuation_tolerance.unwrap_or(0.25))?,
+        extend_max,
     })
 }
 

@@ -120,6 +120,7 @@ pub struct ClassifyKeys {
     pub discovery: Option<usize>,
     pub early_exit_nonperiodic: Option<bool>,
     pub continuation_tolerance: Option<f64>,
+    pub extend_max: Option<f64>,
 }
 
 /// `[bifurcation]`.

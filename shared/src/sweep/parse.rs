@@ -26,11 +26,12 @@ impl SweepSpec {
         let raw: SweepFile = toml::from_str(text).map_err(|e| cx.toml_error(&e))?;
         let model = check::model_options(&cx, &raw.model)?;
         let settings = check::settings(&cx, &raw.integrator, &["integrator"])?;
-        let run = check::run_config(&cx, &raw.run, raw.output.tables.as_ref().is_some_and(|t| t.iter().any(|n| n == "events")))?;
+        let events = raw.output.tables.as_ref().is_some_and(|t| t.iter().any(|n| n == "events"));
+        let run = check::run_config(&cx, &raw.run, events)?;
         let basin_like = raw.basins.is_some() || raw.samples.is_some();
         // A map is a grid too: its per-point tables (maxima, poincare) are opt-in.
         let output = check::output_config(&cx, &raw.output, basin_like || raw.map.is_some())?;
-        let classify = check::classify_config(&cx, &raw.classify, basin_like)?;
+        let classify = check::classify_config(&cx, &raw.classify, basin_like, &run, events)?;
         let kinds =
             [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some(), raw.map.is_some()]
                 .iter()

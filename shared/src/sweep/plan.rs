@@ -19,10 +19,23 @@
 //! pass: tasks `0..discovery_tasks` hold the discovery runs (a centred subgrid of the basin
 //! grid with the strides of [`discovery_strides`], the first samples of a sampled sweep,
 //! or seed 0 of a fresh bifurcation sweep at every
-//! Mach), numbered first, so their run ids precede every other run's and the tables (in
-//! run-id order) hand out the library's attractor ids first. The scheduler leases the
-//! remaining tasks only once the discovery pass is done, each carrying the library built
-//! from it.
+//! Mach), planned first, so the tables (written in plan order) hand out the library's
+//! attractor ids first. The scheduler leases the remaining tasks only once the discovery
+//! pass is done, each carrying the library built from it.
+//!
+//! Run ids are a function of the sweep's points alone, never of settings that only
+//! schedule (the early exit's discovery pass, `chunk`, `block`, a map's continuation), so
+//! tables of the same points computed with other settings join on `run_id`:
+//! - basins: `k · nx·ny + j · nx + i` (Mach index k, grid point (i, j): row-major);
+//! - samples: `(k · replicates + r) · n + i` (Mach index k, replicate r, sample i);
+//! - bifurcation, fresh: `m · seeds + s` (index m of the axis value as the file lists it,
+//!   seed s); continued: numbered along the chains (direction, seed, then the values in
+//!   the chain's order);
+//! - map: `j · nx + i`, whatever the start or continuation;
+//! - list: the run's place in the list.
+//!
+//! Tasks, and so the rows of the tables, come in plan order: with the early exit the
+//! discovery runs first, their ids spread over the grid.
 
 use std::sync::Arc;
 
@@ -121,7 +134,7 @@ pub struct Plan {
 
 impl Plan {
     pub fn new(spec: &SweepSpec) -> Plan {
-        let mut b = Builder { spec, section_keep: None, tasks: Vec::new(), next_run: 0 };
+        let mut b = Builder { spec, section_keep: None, tasks: Vec::new(), count: 0 };
         let early = spec.classify.early_exit.is_some();
         let mut discovery_tasks = 0;
         match &spec.kind {
@@ -143,13 +156,15 @@ impl Plan {
                         }
                         _ => vec![seeds.iter().copied().enumerate().collect()],
                     };
+                    let (n, per_value) = (keys.len(), seeds.len() as u64);
                     for (pass, seeds) in passes.iter().enumerate() {
-                        let n = keys.len();
                         let c = chunk.unwrap_or(8);
                         for start in (0..n).step_by(c) {
                             let runs: Vec<_> = (start..(start + c).min(n))
                                 .flat_map(|i| seeds.iter().map(move |(k, s)| (i, *k, *s)))
-                                .map(|(i, k, s)| (at(i), PlannedStart::Seed(s), bif_meta(k, "fresh")))
+                                .map(|(i, k, s)| {
+                                    (i as u64 * per_value + k as u64, at(i), PlannedStart::Seed(s), bif_meta(k, "fresh"))
+                                })
                                 .collect();
                             b.task(runs);
                         }
@@ -167,6 +182,7 @@ impl Plan {
                         _ => vec![("up", false), ("down", true)],
                     };
                     let n = asc.len();
+                    let mut id = 0u64;
                     for (dir, down) in dirs {
                         let nth = |i: usize| if down { asc[n - 1 - i] } else { asc[i] };
                         for (k, s) in seeds.iter().enumerate() {
@@ -174,7 +190,10 @@ impl Plan {
                             for start in (0..n).step_by(c) {
                                 b.task(
                                     (start..(start + c).min(n))
-                                        .map(|i| (at(nth(i)), PlannedStart::Continue(*s), bif_meta(k, dir)))
+                                        .map(|i| {
+                                            id += 1;
+                                            (id - 1, at(nth(i)), PlannedStart::Continue(*s), bif_meta(k, dir))
+                                        })
                                         .collect(),
                                 );
                             }
@@ -187,6 +206,7 @@ impl Plan {
                 let (nx, ny) = (x.values.len(), y.values.len());
                 b.keep_last_periods();
                 let at = |i: usize, j: usize| map_point(x, y, *mach, x.values[i], y.values[j]);
+                let id = |i: usize, j: usize| (j * nx + i) as u64;
                 let meta = |i: usize, j: usize, dir: &str| RunMeta {
                     grid: Some((i as u32, j as u32)),
                     direction: Some(dir.to_string()),
@@ -201,7 +221,7 @@ impl Plan {
                             b.task(
                                 (0..len)
                                     .map(cell)
-                                    .map(|(i, j)| (at(i, j), PlannedStart::Continue(*seed), meta(i, j, dir)))
+                                    .map(|(i, j)| (id(i, j), at(i, j), PlannedStart::Continue(*seed), meta(i, j, dir)))
                                     .collect(),
                             );
                         }
@@ -219,7 +239,7 @@ impl Plan {
                         };
                         let cells: Vec<(usize, usize)> = (0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).collect();
                         for part in cells.chunks(block.unwrap_or_else(|| basin_block(cells.len()))) {
-                            b.task(part.iter().map(|&(i, j)| (at(i, j), fresh.clone(), meta(i, j, "fresh"))).collect());
+                            b.task(part.iter().map(|&(i, j)| (id(i, j), at(i, j), fresh.clone(), meta(i, j, "fresh"))).collect());
                         }
                     }
                 }
@@ -253,7 +273,8 @@ impl Plan {
                         }
                         (None, GridBase::States(_)) => unreachable!("a full-state base is shared above"),
                     };
-                    ((mach[k], Box::default()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
+                    let id = (k * total + n) as u64;
+                    (id, (mach[k], Box::default()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
                 };
                 // The discovery subgrid of every Mach value first (unless it would be the
                 // whole grid), in blocks sized for it; then the rest of every grid.
@@ -300,6 +321,7 @@ impl Plan {
                 let d = if d == n && *replicates == 1 { 0 } else { d };
                 let sample = |k: usize, r: usize, i: usize| {
                     (
+                        ((k * *replicates as usize + r) * n + i) as u64,
                         (mach[k], Box::default()),
                         PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 },
                         RunMeta::default(),
@@ -326,8 +348,8 @@ impl Plan {
             Kind::List { runs, .. } => {
                 for r in runs {
                     let meta = RunMeta { label: Some(r.label.clone()), ..RunMeta::default() };
-                    let id = b.next_run;
-                    b.next_run += 1;
+                    let id = b.count;
+                    b.count += 1;
                     let run = PlannedRun {
                         run_id: id,
                         mach: r.mach,
@@ -343,7 +365,7 @@ impl Plan {
                 }
             }
         }
-        let runs = b.next_run as usize;
+        let runs = b.count as usize;
         Plan { tasks: b.tasks, runs, discovery_tasks, fingerprint: std::sync::OnceLock::new() }
     }
 
@@ -412,7 +434,8 @@ struct Builder<'a> {
     spec: &'a SweepSpec,
     section_keep: Option<usize>,
     tasks: Vec<Task>,
-    next_run: u64,
+    /// Runs planned so far.
+    count: u64,
 }
 
 impl Builder<'_> {
@@ -426,13 +449,13 @@ impl Builder<'_> {
         }
     }
 
-    fn task(&mut self, runs: Vec<(At, PlannedStart, RunMeta)>) {
+    /// A task of `runs`, each with its run id ([`run_ids`]).
+    fn task(&mut self, runs: Vec<(u64, At, PlannedStart, RunMeta)>) {
         let sp = self.spec;
+        self.count += runs.len() as u64;
         let runs = runs
             .into_iter()
-            .map(|((mach, overrides), start, meta)| {
-                let id = self.next_run;
-                self.next_run += 1;
+            .map(|(id, (mach, overrides), start, meta)| {
                 PlannedRun {
                     run_id: id,
                     mach,

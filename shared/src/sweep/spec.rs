@@ -213,7 +213,16 @@ pub struct ClassifyConfig {
     /// Largest distance between the section points of an attractor and its continuation
     /// at the neighbouring Mach value ([`crate::analysis::continuation`]).
     pub continuation_tolerance: f64,
+    /// How much longer (s) than its record an undecided run goes on, a record at a time
+    /// (whole records: rounded down), until it is decided (None: [`DEFAULT_EXTEND_RECORDS`]
+    /// times the run's record; 0: never).
+    pub extend_max: Option<f64>,
 }
+
+/// An undecided run is extended by up to this many times its record by default: enough
+/// for the slow approaches of fig4-ours (see sweeps/README.md, "Labels"), a bounded cost
+/// on the few runs that need it.
+pub const DEFAULT_EXTEND_RECORDS: f64 = 3.0;
 
 /// The early exit of [`crate::analysis::library`]: `discovery` runs (a coarse subgrid, or
 /// the first seed of a bifurcation sweep at each Mach) are integrated in full first and

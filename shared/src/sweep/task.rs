@@ -8,15 +8,18 @@ use std::time::Instant;
 pub use crate::analysis::classify::Class;
 use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::library::Matcher;
+use crate::analysis::margins::Extremes;
 use crate::analysis::lyapunov::largest_lyapunov;
 pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
 use crate::model::{Aeroelastic, Guard, Motion, Switching};
-use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Stats};
+use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Outcome, Stats, StopReason, integrate};
 use crate::run::{RunError, TrajectorySpec, trajectory};
 
+use super::limits;
 use super::plan::{PlannedRun, Task};
+use super::spec::{ClassifyConfig, DEFAULT_EXTEND_RECORDS};
 use super::start::run_start;
 
 /// Watches one run after its transient (and, with the early exit, from its start).
@@ -43,6 +46,8 @@ struct RunObserver<'a> {
     /// section (recorded from s = 0 while the early exit watches) it has seen.
     early: Option<(usize, Matcher<'a>)>,
     stopped: Option<EarlyStop>,
+    /// Extremes of the surfaces' states over the record (the grazing margins).
+    extremes: Extremes,
 }
 
 /// The points recorded after `s_from` (a recorder watching for the early exit keeps those
@@ -66,6 +71,28 @@ impl RunObserver<'_> {
     /// α maxima after the transient.
     fn maxima(&self) -> &[(f64, [f64; 16])] {
         after(&self.maxima.points, self.s_from)
+    }
+
+    /// The α range over the record: step ends and the located extrema (between step ends).
+    fn alpha_extent(&self) -> (f64, f64) {
+        let a_max = self.maxima().iter().map(|p| p.1[12]).fold(self.a_max, f64::max);
+        let a_min = after(&self.minima.points, self.s_from).iter().map(|p| p.1[12]).fold(self.a_min, f64::min);
+        (a_min, a_max)
+    }
+
+    /// An extension: what was recorded so far becomes transient, and the record starts
+    /// again at `s` (the recorders keep their points; [`after`] leaves those before out).
+    fn restart_record(&mut self, s: f64) {
+        self.s_from = s;
+        (self.x9, self.x10) = (0, 0);
+        (self.a_min, self.a_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        if let Some(e) = &mut self.events {
+            e.clear();
+        }
+        if let Some(t) = &mut self.trajectory {
+            t.clear();
+        }
+        self.extremes = Extremes::default();
     }
 
     fn section_points(&self) -> u64 {
@@ -131,6 +158,9 @@ impl Observer<Aeroelastic, 16> for RunObserver<'_> {
         if let Some(sec) = &mut self.section {
             sec.step(sys, dense, s, y, cut);
         }
+        if s > self.s_from {
+            self.extremes.step(dense, s, y);
+        }
         self.watch(s, y)
     }
 
@@ -182,6 +212,52 @@ pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "panic".into())
+}
+
+/// What a run's record says so far: its class and period, and whether a longer record
+/// can still decide it.
+struct Verdict {
+    class: Class,
+    period_s: Option<f64>,
+    /// Undecided, and more record can decide it: the run is extended.
+    extend: bool,
+}
+
+/// Classifies the record of `obs` (from its start, `obs.s_from`, to `s_end`).
+///
+/// - [`classify`] decides from the section points and the α range; its `unconverged`
+///   (too few returns, or an approach still under way) is extended;
+/// - a fixed point must be an attractor: an unstable one that the run has not left yet
+///   (the growth time 1/σ can exceed the span near the Hopf point) is unconverged, and
+///   extended (the run leaves it, or the linear margin is wrong);
+/// - a run still shrinking toward a stable fixed point (linear margin < 0) has not reached
+///   its attractor: unconverged, not nonperiodic (see [`envelope_shrinking`]), and
+///   extended (its α range over a later record falls below the fixed-point amplitude).
+fn judge(obs: &RunObserver, cfg: &ClassifyConfig, linear_margin: Option<f64>, s_end: f64) -> Verdict {
+    let (a_min, a_max) = obs.alpha_extent();
+    let range = if a_max >= a_min { a_max - a_min } else { 0.0 };
+    let c = classify(obs.recorded(), range, cfg.max_period, cfg.tolerance, cfg.fixed_point_amplitude);
+    let alpha_of = |p: &[(f64, [f64; 16])]| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();
+    let minima = after(&obs.minima.points, obs.s_from);
+    let decaying = || envelope_shrinking(&alpha_of(obs.maxima()), &alpha_of(minima), 0.5 * (obs.s_from + s_end));
+    let undecided = |extend: bool| Verdict { class: Class::Unconverged, period_s: c.period_s, extend };
+    match (c.class, linear_margin) {
+        (Class::Unconverged, _) => undecided(true),
+        (Class::FixedPoint, Some(m)) if m > 0.0 => undecided(true),
+        (Class::Nonperiodic, Some(m)) if m < 0.0 && decaying() => undecided(true),
+        (class, _) => Verdict { class, period_s: c.period_s, extend: false },
+    }
+}
+
+/// How many records an undecided run may add to its own: `extend_max` in whole records
+/// (rounded down), by default [`DEFAULT_EXTEND_RECORDS`], within what a run may keep in
+/// memory ([`limits::record_problem`]: its recorders keep every point from the first
+/// transient's end on).
+fn extensions(cfg: &ClassifyConfig, record: f64, events: bool) -> u32 {
+    let room = (limits::MAX_SAMPLES_PER_RUN / limits::samples_per_s(events) - record).max(0.0);
+    let span = cfg.extend_max.unwrap_or(DEFAULT_EXTEND_RECORDS * record).min(room);
+    // (A tolerance for the rounding of an extend_max given as a multiple of the record.)
+    (span / record * (1.0 + 1e-12)).floor() as u32
 }
 
 /// Executes every run of `task` in order.
@@ -237,8 +313,31 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         trajectory: r.trajectory.then(Vec::new),
         early: matcher.map(|m| (0, m)),
         stopped: None,
+        extremes: Extremes::default(),
     };
-    let result = trajectory(&spec, &mut obs);
+    let linear_margin = linearise(r.mach, &model).ok().map(|l| l.max_real_part);
+    let mut result = trajectory(&spec, &mut obs);
+    // An undecided run goes on from where it stopped, a record at a time, until it is
+    // decided or out of extensions (see `judge`): what it recorded so far becomes part of
+    // its transient, and it is judged on its new record.
+    let cfg = &task.classify;
+    let mut extensions = extensions(cfg, r.record, task.record_events);
+    while let Ok((out, sys)) = &mut result {
+        let more = out.stop == StopReason::SpanEnd && obs.diverged.is_none() && obs.stopped.is_none() && extensions > 0;
+        if !(more && judge(&obs, cfg, linear_margin, out.s).extend) {
+            break;
+        }
+        extensions -= 1;
+        obs.restart_record(out.s);
+        match integrate(sys, out.s, &out.y, out.s + r.record, &r.settings.options(), &mut obs) {
+            Ok(o) => {
+                let mut stats = out.stats;
+                stats += o.stats;
+                *out = Outcome { stats, ..o };
+            }
+            Err(e) => result = Err(e.into()),
+        }
+    }
     let (status, stats, s_end, y_end, sys) = match result {
         Ok((out, sys)) => (RunStatus::Ok, out.stats, out.s, out.y, Some(sys)),
         Err(RunError::Integration(IntegrationError::StepSizeTooSmall { s, h })) => {
@@ -257,35 +356,20 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         }
         v
     };
-    // The α range over the record: step ends and the located extrema (between step ends).
-    let a_max = obs.maxima().iter().map(|p| p.1[12]).fold(obs.a_max, f64::max);
-    let a_min = obs.minima.points.iter().map(|p| p.1[12]).fold(obs.a_min, f64::min);
-    let range = if a_max >= a_min { a_max - a_min } else { 0.0 };
-    let cfg = &task.classify;
+    let (a_min, a_max) = obs.alpha_extent();
     let known = obs.stopped.and_then(|e| task.library.as_ref()?.attractors.iter().find(|k| k.id == e.attractor));
+    // (A run stopped early has the library attractor's class, which passed every check of
+    // `judge` in its discovery run; its own short record says nothing more.)
     let (class, period_s) = match &status {
-        RunStatus::Ok if known.is_some() => known.map(|k| (k.class, k.period_s)).expect("known"),
-        RunStatus::Ok => {
-            let c = classify(&section, range, cfg.max_period, cfg.tolerance, cfg.fixed_point_amplitude);
-            (c.class, c.period_s)
-        }
+        RunStatus::Ok => match known {
+            Some(k) => (k.class, k.period_s),
+            None => {
+                let v = judge(&obs, cfg, linear_margin, s_end);
+                (v.class, v.period_s)
+            }
+        },
         RunStatus::Diverged(_) => (Class::Diverged, None),
         RunStatus::Failed(_) => (Class::Failed, None),
-    };
-    // A fixed point must be an attractor: an unstable one that the run has not left yet
-    // (the growth time 1/σ can exceed the span near the Hopf point) is unconverged.
-    let linear_margin = linearise(r.mach, &model).ok().map(|l| l.max_real_part);
-    // A run still shrinking toward a stable fixed point has not reached its attractor:
-    // it is unconverged, not nonperiodic (see `envelope_shrinking`).
-    let alpha_of = |p: &[(f64, [f64; 16])]| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();
-    let decaying = || envelope_shrinking(&alpha_of(obs.maxima()), &alpha_of(&obs.minima.points), 0.5 * (r.transient + s_end));
-    // (A run stopped early has the library attractor's class, which passed these checks
-    // in its discovery run; its own short record says nothing more.)
-    let class = match (class, linear_margin) {
-        _ if known.is_some() => class,
-        (Class::FixedPoint, Some(m)) if m > 0.0 => Class::Unconverged,
-        (Class::Nonperiodic, Some(m)) if m < 0.0 && decaying() => Class::Unconverged,
-        (c, _) => c,
     };
     let mut lyapunov = None;
     let mut lyapunov_stats = Stats::default();
@@ -301,12 +385,14 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
     let final_tau_v = sys.as_ref().map(|s| s.tau_v(s_end)).filter(|t| t.is_finite());
     let (alpha_min, alpha_max) = match known {
         Some(k) => (k.alpha_min, k.alpha_max),
-        None if range > 0.0 => (a_min, a_max),
+        None if a_max > a_min => (a_min, a_max),
         None => (y_end[12], y_end[12]),
     };
+    let margins = obs.extremes.margins(cn1).filter(|_| status == RunStatus::Ok && known.is_none());
     RunResult {
         run_id: r.run_id,
         continued,
+        record_from: obs.s_from,
         status,
         class,
         period_s,
@@ -319,6 +405,7 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         lyapunov,
         lyapunov_rhs_evals: lyapunov_stats.rhs_evals,
         linear_margin,
+        margins,
         stats,
         wall_s: t0.elapsed().as_secs_f64(),
         s_end,
@@ -366,14 +453,81 @@ mod tests {
     fn a_decaying_oscillation_below_the_hopf_point_is_never_nonperiodic() {
         // M = 0.30: the fixed point is stable (linear margin < 0) and the motion decays to
         // it slowly; short records see only a few irregular-looking returns of the decay.
+        // Undecided, it is extended by default: still decaying, or at the fixed point.
         for record in [200.0, 250.0, 300.0, 400.0, 1000.0] {
-            let toml = format!("[run]\ntransient = 0.0\nrecord = {record}\n[bifurcation]\nmach_values = [0.30]\n");
-            let r = run_with(&toml, f64::INFINITY);
-            assert!(r.linear_margin.unwrap() < 0.0);
-            assert!(matches!(r.class, Class::Unconverged | Class::FixedPoint), "record {record}: {:?}", r.class);
+            for extend in [Some(0.0), None] {
+                let toml = format!(
+                    "[run]\ntransient = 0.0\nrecord = {record}\n[bifurcation]\nmach_values = [0.30]\n{}",
+                    extend.map_or(String::new(), |e| format!("[classify]\nextend_max = {e:?}\n"))
+                );
+                let r = run_with(&toml, f64::INFINITY);
+                assert!(r.linear_margin.unwrap() < 0.0);
+                assert!(matches!(r.class, Class::Unconverged | Class::FixedPoint), "record {record}: {:?}", r.class);
+                let extended = (r.record_from / record).round();
+                assert_eq!(r.record_from, extended * record, "extended by whole records");
+                assert_eq!(r.s_end, r.record_from + record);
+                let most = if extend.is_some() { 0.0 } else { DEFAULT_EXTEND_RECORDS };
+                assert!(extended <= most);
+                assert!(r.class == Class::FixedPoint || extended == most, "an undecided run uses every extension");
+            }
         }
         // The nonperiodic attractor at M = 0.3245 (fig5-ours) stays nonperiodic.
         let toml = "[run]\ntransient = 1000.0\nrecord = 3000.0\n[bifurcation]\nmach_values = [0.3245]\nseeds = [{ alpha0 = 0.3, xi0 = 0.1 }]\n";
         assert_eq!(run_with(toml, f64::INFINITY).class, Class::Nonperiodic);
+    }
+
+    #[test]
+    fn the_grazing_margins_of_a_fixed_point_are_its_distances_to_the_surfaces() {
+        // A run started exactly on the fixed point of M = 0.30 stays there: its margins
+        // are the distances of x9, x10 and α at the fixed point to ±C_N1, 0.7 and 0.
+        use crate::analysis::margins::margin;
+        use crate::analysis::stability::equilibrium;
+        use crate::model::{ModelOptions, Params};
+        use crate::sweep::start::BaseState;
+        let mut plan =
+            Plan::new(&SweepSpec::parse("[run]\ntransient = 0.0\nrecord = 300.0\n[bifurcation]\nmach_values = [0.30]\n", "t.toml").unwrap());
+        let p = Params::at_mach(0.30, &ModelOptions::default()).unwrap();
+        let (_, y) = equilibrium(&p).unwrap();
+        let base = BaseState { source: "explicit".into(), state: y, tau_v0: None, aero: None };
+        plan.tasks[0].runs[0].start = crate::sweep::PlannedStart::Point {
+            base: std::sync::Arc::new(base),
+            axes: [crate::sweep::component::Component::ALPHA, crate::sweep::component::Component::XI],
+            values: [y[12], y[14]],
+        };
+        let r = execute(&plan.tasks[0]).runs.remove(0);
+        assert_eq!(r.class, Class::FixedPoint);
+        let m = r.margins.expect("an ok run has margins");
+        let cn1 = crate::model::table1::Table1Row::at_mach(0.30).unwrap().c_n1;
+        let want = [margin(y[8], y[8], cn1), margin(y[8], y[8], -cn1), margin(y[9], y[9], 0.7), margin(y[12], y[12], 0.0)];
+        for (k, (got, want)) in m.iter().zip(want).enumerate() {
+            assert!(want > 0.0, "the fixed point crosses no surface");
+            assert!((got - want).abs() < 1e-9, "surface {k}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn grazing_margins_find_the_extremes_between_step_ends() {
+        // The upper cycle of M = 0.3228: its x9, x10 and α extremes from the dense output of
+        // steps of ~0.3 agree with the step ends of a run held to steps of 0.005.
+        let toml = "[run]\ntransient = 2000.0\nrecord = 200.0\n[bifurcation]\nmach_values = [0.3228]\nseeds = [{ alpha0 = 0.3, xi0 = 0.1 }]\n[classify]\nextend_max = 0.0\n";
+        let coarse = run_with(toml, f64::INFINITY);
+        let mut plan = Plan::new(&SweepSpec::parse(toml, "t.toml").unwrap());
+        plan.tasks[0].runs[0].settings.h_max = 0.005;
+        plan.tasks[0].runs[0].trajectory = true;
+        let fine = execute(&plan.tasks[0]).runs.remove(0);
+        assert_eq!((coarse.class, fine.class), (Class::Periodic(1), Class::Periodic(1)));
+        let cn1 = crate::model::table1::Table1Row::at_mach(0.3228).unwrap().c_n1;
+        let ext = |i: usize| {
+            let v = fine.trajectory.iter().map(|p| p.1[i]);
+            (v.clone().fold(f64::INFINITY, f64::min), v.fold(f64::NEG_INFINITY, f64::max))
+        };
+        let ((x9l, x9h), (x10l, x10h), (al, ah)) = (ext(8), ext(9), ext(12));
+        use crate::analysis::margins::margin;
+        let want = [margin(x9l, x9h, cn1), margin(x9l, x9h, -cn1), margin(x10l, x10h, 0.7), margin(al, ah, 0.0)];
+        let got = coarse.margins.unwrap();
+        for k in 0..4 {
+            assert!((got[k] - want[k]).abs() < 2e-6, "surface {k}: {} vs {}", got[k], want[k]);
+        }
+        assert!(got[0] < 0.0 && got[3] < 0.0, "the cycle crosses x9 = C_N1 and alpha = 0: {got:?}");
     }
 }
