@@ -23,6 +23,9 @@ const LONG: &str = "[run]\ntransient = 60000.0\nrecord = 1000.0\n[bifurcation]\n
 const MAP: &str = "[run]\ntransient = 1500.0\nrecord = 500.0\n[map]\nx = { parameter = \"mach\", from = 0.318, to = 0.326, points = 4 }\ny = { parameter = \"zeta_xi\", from = 0.0, to = 0.02, points = 3 }\nseed = { alpha0 = 0.1 }\nblock = 3\n[output]\ntables = [\"runs\", \"maxima\"]\n";
 /// A map over two parameters other than Mach, continued along y (one chain per column).
 const MAP_CHAINS: &str = "[run]\ntransient = 1500.0\nrecord = 500.0\n[map]\nx = { parameter = \"omega_bar\", from = 0.7, to = 0.9, points = 3 }\ny = { parameter = \"mu\", from = 90.0, to = 110.0, points = 3 }\nmach = 0.3228\ncontinuation = \"y\"\n";
+/// Orbits growing slowly out of the unstable fixed point at M = 0.318: most runs are still
+/// undecided after their record and are extended (issue 14 §2).
+const GROWING: &str = "[run]\ntransient = 1000.0\nrecord = 1000.0\n[basins]\nmach = 0.318\nx = { component = \"alpha0\", from = 0.01, to = 0.05, points = 4 }\ny = { component = \"xi0\", from = 0.0, to = 0.01, points = 3 }\nblock = 2\n";
 /// A tiny sweep for the refusal tests.
 const TINY: &str =
     "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
@@ -161,6 +164,23 @@ fn a_map_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
         // The Hopf curve needs a Mach axis.
         assert_eq!(out.join("hopf_curve.parquet").exists(), name == "map", "{name}");
     }
+}
+
+#[test]
+fn extended_runs_are_the_same_on_one_and_two_threads_and_served_to_two_workers() {
+    let d = tmp("dist-extended");
+    let f = file(&d, "growing.toml", GROWING);
+    let two = run_local(&d, &f, "growing-local");
+    let one = d.join("growing-one");
+    let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same_tables(&two, &one);
+    let (out, _) = served_by_two_workers(&d, "growing", &f);
+    same_tables(&two, &out);
+    let runs = common::read(&out.join("runs.parquet"));
+    let t = common::col::<arrow_array::Float64Array>(&runs, "transient_s");
+    let extended = t.values().iter().filter(|v| **v > 1000.0).count();
+    assert!(extended >= 6, "{extended} of 12 runs extended");
 }
 
 #[test]

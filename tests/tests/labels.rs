@@ -16,8 +16,7 @@ fn one_run(toml: &str) -> RunResult {
 /// phase of 3 returns over the last 15: the drift test of the former classifier called it
 /// `unconverged`. Rerun over 30,000 s it is nonperiodic, crossing x10 = 0.7 hundreds of
 /// times.
-const CHAOTIC: &str =
-    "[bifurcation]\nmach_values = [0.3228]\nseeds = [{ alpha0 = 0.393939393939, xi0 = 0.094444444444 }]\n";
+const CHAOTIC: &str = "[bifurcation]\nmach_values = [0.3228]\nseeds = [{ alpha0 = 0.393939393939, xi0 = 0.094444444444 }]\n";
 
 #[test]
 fn a_chaotic_record_of_1500_s_is_nonperiodic() {
@@ -34,7 +33,8 @@ fn a_chaotic_record_of_1500_s_is_nonperiodic() {
 /// Above the Hopf point (M = 0.318, margin +1.8e-3/s) a small disturbance of the unstable
 /// fixed point grows into the period-1 cycle over thousands of s: after a 1000 s transient
 /// the α maxima of a 1000 s record still rise at a steady rate.
-const GROWING: &str = "[run]\ntransient = 1000.0\nrecord = 1000.0\n[bifurcation]\nmach_values = [0.318]\nseeds = [{ alpha0 = 0.02, xi0 = 0.0 }]\n";
+const GROWING: &str =
+    "[run]\ntransient = 1000.0\nrecord = 1000.0\n[bifurcation]\nmach_values = [0.318]\nseeds = [{ alpha0 = 0.02, xi0 = 0.0 }]\n";
 
 #[test]
 fn a_slow_approach_to_a_cycle_is_extended_from_where_it_stopped_until_it_is_period_1() {

@@ -121,9 +121,10 @@ fn the_discovery_subgrid_comes_first_and_the_grid_is_covered_once() {
     assert_eq!(first.len(), 20 * 12);
     assert!(first.iter().all(|r| r.meta.grid.is_some_and(|(i, j)| is_discovery(i as usize, j as usize, (5, 5)))));
     assert!(first.iter().any(|r| r.meta.grid == Some((2, 2))) && first.iter().any(|r| r.meta.grid == Some((97, 57))));
-    // Run ids: the discovery pass first, then the rest in row-major order; every cell once.
+    // The discovery pass first, then the rest in row-major order; every cell once. Run ids
+    // are the cells' places on the grid (j · nx + i), with the early exit or without.
     let all: Vec<_> = p.tasks.iter().flat_map(|t| &t.runs).collect();
-    assert!(all.iter().enumerate().all(|(k, r)| r.run_id == k as u64));
+    assert!(all.iter().all(|r| r.meta.grid.is_some_and(|(i, j)| r.run_id == u64::from(j) * 100 + u64::from(i))));
     let mut cells: Vec<(u32, u32)> = all.iter().map(|r| r.meta.grid.unwrap()).collect();
     let rest = cells[first.len()..].to_vec();
     assert!(rest.windows(2).all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)), "row-major after discovery");
@@ -143,7 +144,7 @@ fn the_discovery_subgrid_comes_first_and_the_grid_is_covered_once() {
             .iter()
             .flat_map(|t| &t.runs)
             .enumerate()
-            .all(|(k, r)| r.meta.grid == Some(((k % 100) as u32, (k / 100) as u32)))
+            .all(|(k, r)| r.meta.grid == Some(((k % 100) as u32, (k / 100) as u32)) && r.run_id == k as u64)
     );
 }
 

@@ -18,8 +18,8 @@ use crate::error::Error;
 use crate::figures;
 use crate::output::folder::OutputFolder;
 use crate::tables::assembled::{assemble, piece_runs};
-use crate::tables::runs::{Tables, metadata};
 use crate::tables::margins::grazing_summary;
+use crate::tables::runs::{Tables, metadata};
 use crate::tables::{branches, map, measures};
 
 /// A sweep ready to compute.

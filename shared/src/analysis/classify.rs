@@ -195,8 +195,8 @@ mod tests {
         // fig4-ours's cell (97, 44), rad): every phase of 3 returns moves one way over the
         // last 15, spiralling out, but the steps do not change at a steady rate.
         let chaotic = [
-            0.29563, 0.27424, 0.29361, 0.30017, 0.26794, 0.28543, 0.30247, 0.27564, 0.27740, 0.29921, 0.28998, 0.27607,
-            0.29629, 0.29654, 0.27266, 0.29237, 0.30129, 0.26626, 0.28377, 0.30170,
+            0.29563, 0.27424, 0.29361, 0.30017, 0.26794, 0.28543, 0.30247, 0.27564, 0.27740, 0.29921, 0.28998, 0.27607, 0.29629,
+            0.29654, 0.27266, 0.29237, 0.30129, 0.26626, 0.28377, 0.30170,
         ];
         let phase = |r: usize| chaotic[5..].iter().skip(r).step_by(3).copied().collect::<Vec<f64>>();
         assert!((0..3).all(|r| phase(r).windows(2).all(|w| w[1] > w[0]) || phase(r).windows(2).all(|w| w[1] < w[0])));

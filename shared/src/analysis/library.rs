@@ -30,7 +30,12 @@
 //! two full periods of a period-k one, and only if the switching surfaces the run crossed
 //! meanwhile are those the attractor crosses (x9 = ±C_N1, x10 = 0.7): the discontinuity
 //! signature is part of an attractor's identity (a streak that crosses a surface the
-//! attractor never crosses starts again).
+//! attractor never crosses starts again). A nonperiodic attractor must moreover still be
+//! crossing its surfaces: each was crossed within the last `matches` section points. The
+//! chaotic set of fig4-ours crosses x10 = 0.7 about once a cycle, while a slow spiral onto
+//! the stable cycle inside the set's extent crosses it once, early, and then never: 13
+//! cells of a 300 × 300 grid were stopped as nonperiodic on such spirals before this rule
+//! (sweeps/README.md, "The early exit").
 
 use serde::{Deserialize, Serialize};
 
@@ -197,6 +202,9 @@ pub struct Matcher<'a> {
     /// Per attractor of `known`: consecutive matching section points, and x9, x10 crossed
     /// since its streak began.
     streaks: Vec<(u32, bool, bool)>,
+    /// Section points since x9 = ±C_N1 and since x10 = 0.7 were last crossed (u32::MAX:
+    /// never).
+    since: (u32, u32),
 }
 
 impl<'a> Matcher<'a> {
@@ -206,7 +214,7 @@ impl<'a> Matcher<'a> {
         let known: Vec<&Known> =
             library.at(mach).into_iter().filter(|k| nonperiodic || !matches!(k.shape, Shape::Cloud { .. })).collect();
         let streaks = vec![(0, false, false); known.len()];
-        Matcher { known, tolerance, matches, streaks }
+        Matcher { known, tolerance, matches, streaks, since: (u32::MAX, u32::MAX) }
     }
 
     /// Is there anything to match against?
@@ -216,6 +224,12 @@ impl<'a> Matcher<'a> {
 
     /// Switching surfaces crossed since the last section point.
     pub fn crossed(&mut self, x9: bool, x10: bool) {
+        if x9 {
+            self.since.0 = 0;
+        }
+        if x10 {
+            self.since.1 = 0;
+        }
         for (k, st) in self.known.iter().zip(&mut self.streaks) {
             st.1 |= x9;
             st.2 |= x10;
@@ -230,11 +244,18 @@ impl<'a> Matcher<'a> {
     /// once: a cycle or fixed point before a nonperiodic attractor, then the first).
     pub fn point(&mut self, s: f64, y: &[f64; 16]) -> Option<EarlyStop> {
         let tol = self.tolerance;
+        self.since = (self.since.0.saturating_add(1), self.since.1.saturating_add(1));
         for (k, st) in self.known.iter().zip(&mut self.streaks) {
             *st = if k.closeness(y, tol).is_some() { (st.0 + 1, st.1, st.2) } else { (0, false, false) };
         }
-        let matches = self.matches;
-        let done = |(k, st): &(&&Known, &(u32, bool, bool))| st.0 >= k.needed(matches) && st.1 == k.x9 && st.2 == k.x10;
+        let (matches, since) = (self.matches, self.since);
+        // A nonperiodic attractor's crossings go on: each surface it crosses was crossed
+        // within the last `matches` section points (a slow spiral onto a cycle inside the
+        // chaotic set's extent crossed x10 = 0.7 once, early, and never again).
+        let recent = |k: &Known| (!k.x9 || since.0 <= matches) && (!k.x10 || since.1 <= matches);
+        let going_on = |k: &Known| !matches!(k.shape, Shape::Cloud { .. }) || recent(k);
+        let done =
+            |(k, st): &(&&Known, &(u32, bool, bool))| st.0 >= k.needed(matches) && st.1 == k.x9 && st.2 == k.x10 && going_on(k);
         let ready = || self.known.iter().zip(&self.streaks).filter(done);
         let k = ready().find(|(k, _)| !matches!(k.shape, Shape::Cloud { .. })).or_else(|| ready().next()).map(|(k, _)| *k)?;
         Some(EarlyStop { s, attractor: k.id, x9: k.x9, x10: k.x10 })
@@ -309,12 +330,21 @@ mod tests {
         let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
         let mut stop = None;
         for i in 0..9 {
-            m.crossed(i == 4, i == 5);
+            // The surfaces crossed every other return, as on the chaotic set.
+            m.crossed(i % 2 == 0, i % 2 == 1);
             // Between recorded points, within 3 % of the extent: a recurrence.
             stop = m.point(i as f64, &state(0.1005 + 0.01 * i as f64, 0.05 + 0.02));
             assert_eq!(stop.is_some(), i == 8, "3 x 3 matches: {i}");
         }
         assert_eq!(stop.unwrap().attractor, 1);
+        // The same points with the surfaces crossed only at the start (a run spiralling
+        // onto something inside the cloud's extent): no stop until they are crossed again.
+        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
+        for i in 0..12 {
+            m.crossed(i == 0 || i == 10, i == 1 || i == 11);
+            let stop = m.point(i as f64, &state(0.1005 + 0.01 * (i % 9) as f64, 0.05 + 0.02));
+            assert_eq!(stop.is_some(), i == 11, "crossings not recent: {i}");
+        }
         // Far off the cloud in ξ (0.05 absolute when the extent is zero): no match.
         let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
         assert!((0..20).all(|i| m.point(i as f64, &state(0.12, 0.2)).is_none()));
@@ -391,7 +421,7 @@ mod tests {
         on[11] = 1.0;
         let stops: Vec<bool> = (0..9)
             .map(|i| {
-                m.crossed(i == 1, i == 2);
+                m.crossed(i % 3 == 1, i % 3 == 2);
                 m.point(i as f64, &on).is_some()
             })
             .collect();

@@ -16,7 +16,6 @@
 //! the parabola through the samples around an interior extreme), so they do not depend
 //! on where the steps happen to end.
 
-
 use crate::ode::Dense;
 
 /// The surfaces, as (state index, level sign): the level is `sign · c` with c = C_N1 for

@@ -311,7 +311,7 @@ pub(super) fn classify_config(
                 k.early_exit_tolerance.unwrap_or(EARLY_EXIT_CAPTURE * attractor_tolerance),
             )?,
             discovery,
-            nonperiodic: k.early_exit_nonperiodic.unwrap_or(false),
+            nonperiodic: k.early_exit_nonperiodic.unwrap_or(true),
         })
     } else {
         for (key, set) in [

@@ -455,18 +455,16 @@ impl Builder<'_> {
         self.count += runs.len() as u64;
         let runs = runs
             .into_iter()
-            .map(|(id, (mach, overrides), start, meta)| {
-                PlannedRun {
-                    run_id: id,
-                    mach,
-                    overrides,
-                    start,
-                    settings: sp.settings.clone(),
-                    transient: sp.run.transient,
-                    record: sp.run.record,
-                    trajectory: false,
-                    meta,
-                }
+            .map(|(id, (mach, overrides), start, meta)| PlannedRun {
+                run_id: id,
+                mach,
+                overrides,
+                start,
+                settings: sp.settings.clone(),
+                transient: sp.run.transient,
+                record: sp.run.record,
+                trajectory: false,
+                meta,
             })
             .collect();
         self.push(runs);

@@ -219,9 +219,10 @@ pub struct ClassifyConfig {
     pub extend_max: Option<f64>,
 }
 
-/// An undecided run is extended by up to this many times its record by default: enough
-/// for the slow approaches of fig4-ours (see sweeps/README.md, "Labels"), a bounded cost
-/// on the few runs that need it.
+/// An undecided run is extended by up to this many of its records by default: the orbit
+/// growing out of the fixed point at M = 0.318 (1000 s records after a 1000 s transient,
+/// `tests/tests/labels.rs`) is decided after three; a bounded cost, paid only by the runs
+/// still undecided (none of fig4-ours's 10,000 cells, sweeps/README.md "Labels").
 pub const DEFAULT_EXTEND_RECORDS: f64 = 3.0;
 
 /// The early exit of [`crate::analysis::library`]: `discovery` runs (a coarse subgrid, or

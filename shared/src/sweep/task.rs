@@ -8,8 +8,8 @@ use std::time::Instant;
 pub use crate::analysis::classify::Class;
 use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::library::Matcher;
-use crate::analysis::margins::Extremes;
 use crate::analysis::lyapunov::largest_lyapunov;
+use crate::analysis::margins::Extremes;
 pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
@@ -484,8 +484,9 @@ mod tests {
         use crate::analysis::stability::equilibrium;
         use crate::model::{ModelOptions, Params};
         use crate::sweep::start::BaseState;
-        let mut plan =
-            Plan::new(&SweepSpec::parse("[run]\ntransient = 0.0\nrecord = 300.0\n[bifurcation]\nmach_values = [0.30]\n", "t.toml").unwrap());
+        let mut plan = Plan::new(
+            &SweepSpec::parse("[run]\ntransient = 0.0\nrecord = 300.0\n[bifurcation]\nmach_values = [0.30]\n", "t.toml").unwrap(),
+        );
         let p = Params::at_mach(0.30, &ModelOptions::default()).unwrap();
         let (_, y) = equilibrium(&p).unwrap();
         let base = BaseState { source: "explicit".into(), state: y, tau_v0: None, aero: None };
