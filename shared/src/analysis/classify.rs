@@ -1,5 +1,6 @@
 //! Attractor classification of one run from its section points after the transient:
-//! fixed point, period-k, nonperiodic, or unconverged (still drifting), with the period.
+//! fixed point, period-k, nonperiodic, or unconverged (still on its way: an approach at a
+//! steady rate, too few returns), with the period.
 //! Diverged and failed runs are classified by the task runner before this is called.
 
 use serde::{Deserialize, Serialize};
@@ -13,7 +14,9 @@ pub enum Class {
     Nonperiodic,
     /// Non-finite or |α| beyond the bound.
     Diverged,
-    /// Still drifting at the end of the record (slow transient): rerun longer.
+    /// Still on its way at the end of the record (a slow transient, too few returns): the
+    /// task runner extends such a run up to `[classify] extend_max`, and a run still
+    /// undecided then keeps this label.
     Unconverged,
     /// The integration failed for another reason (see the status).
     Failed,
