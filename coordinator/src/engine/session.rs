@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
-use lbsweep::analysis::attractors::{AttractorIds, Coordinates};
+use lbsweep::analysis::attractors::AttractorIds;
 use lbsweep::sweep::{Plan, RunStatus, SweepSpec};
 
 use super::journal::{self, Journal, Writer};
@@ -93,9 +93,6 @@ pub struct Finished {
     pub grazing_summary: Vec<String>,
 }
 
-/// Grazing attractors the summary names one by one (the rest are counted).
-const GRAZING_LINES: usize = 10;
-
 /// Reads the sweep's results back from its journal, in task order and a piece at a time
 /// (memory holds one piece), writes the tables, the basin measures computed from the
 /// basins table, and (if `plots`) the figures. Each record is found through the index
@@ -157,12 +154,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
         measures::Measures::default()
     };
     written.extend(basins.tables.iter().cloned());
-    let (axis, line) = (p.spec.kind.axis_parameter(), p.spec.kind.line_parameter());
-    let at = |c: Coordinates| match line {
-        Some(l) => format!("{} = {}, {} = {}", axis.name(), c.axis, l.name(), c.line),
-        None => format!("{} = {}", axis.name(), c.axis),
-    };
-    let grazing = grazing_summary(ids.attractors().map(|(id, c, r)| (id, at(c), r)), GRAZING_LINES);
+    let grazing = grazing_summary(&p.spec.kind, &ids);
     let hopf_summary = map::write_hopf_curve(&p.folder, &meta, &p.spec)?;
     if hopf_summary.is_some() {
         written.push("hopf_curve".into());

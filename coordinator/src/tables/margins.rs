@@ -2,8 +2,10 @@
 //! ([`lbsweep::analysis::margins`]), and the summary line naming the attractors that
 //! graze a switching surface.
 
+use lbsweep::analysis::attractors::{AttractorIds, Coordinates};
 use lbsweep::analysis::margins::{GRAZING_TOLERANCE, Surface, grazed};
 use lbsweep::sweep::RunResult;
+use lbsweep::sweep::spec::Kind;
 
 use crate::output::table::{Column, Table};
 
@@ -15,16 +17,25 @@ pub fn margin_columns(t: &mut Table, r: &[&RunResult]) {
     }
 }
 
-/// The summary's lines on attractors `(id, where, representative run)` closer than
+/// Grazing attractors the summary names one by one (the rest are counted).
+const GRAZING_LINES: usize = 10;
+
+/// The summary's lines on the attractors of `ids` (a sweep of `kind`) closer than
 /// [`GRAZING_TOLERANCE`] to a switching surface: a heading and one line per attractor, at
-/// most `most` of them (then how many more); none when no attractor is.
-pub fn grazing_summary<'a>(attractors: impl Iterator<Item = (u64, String, &'a RunResult)>, most: usize) -> Vec<String> {
-    let near: Vec<String> = attractors
-        .filter_map(|(id, at, r)| {
+/// most [`GRAZING_LINES`] of them (then how many more); none when no attractor is.
+pub fn grazing_summary(kind: &Kind, ids: &AttractorIds) -> Vec<String> {
+    let (axis, line) = (kind.axis_parameter(), kind.line_parameter());
+    let at = |c: Coordinates| match line {
+        Some(l) => format!("{} = {}, {} = {}", axis.name(), c.axis, l.name(), c.line),
+        None => format!("{} = {}", axis.name(), c.axis),
+    };
+    let near: Vec<String> = ids
+        .attractors()
+        .filter_map(|(id, c, r)| {
             let g = grazed(&r.margins?, GRAZING_TOLERANCE);
             (!g.is_empty()).then(|| {
                 let what: Vec<String> = g.iter().map(|(s, m)| format!("{} (margin {m:+.2e})", s.name())).collect();
-                format!("  attractor {id} at {at} ({}): {}", r.class.name(), what.join(", "))
+                format!("  attractor {id} at {} ({}): {}", at(c), r.class.name(), what.join(", "))
             })
         })
         .collect();
@@ -35,9 +46,9 @@ pub fn grazing_summary<'a>(attractors: impl Iterator<Item = (u64, String, &'a Ru
         "grazing: {} attractor(s) within {GRAZING_TOLERANCE:e} of a switching surface (brute force is least reliable there):",
         near.len()
     )];
-    lines.extend(near.iter().take(most).cloned());
-    if near.len() > most {
-        lines.push(format!("  ... and {} more (attractors.parquet, margin_* columns)", near.len() - most));
+    lines.extend(near.iter().take(GRAZING_LINES).cloned());
+    if near.len() > GRAZING_LINES {
+        lines.push(format!("  ... and {} more (attractors.parquet, margin_* columns)", near.len() - GRAZING_LINES));
     }
     lines
 }

@@ -18,8 +18,7 @@
 
 use crate::ode::Dense;
 
-/// The surfaces, as (state index, level sign): the level is `sign · c` with c = C_N1 for
-/// x9 and the fixed levels below.
+/// The switching surfaces that are levels of one state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Surface {
     X9Upper,
@@ -51,13 +50,13 @@ impl Surface {
         }
     }
 
-    /// The 0-based state index and level of the surface, at C_N1 = `cn1`.
+    /// The surface's state, as its place in [`TRACKED`], and its level at C_N1 = `cn1`.
     fn level(&self, cn1: f64) -> (usize, f64) {
         match self {
-            Surface::X9Upper => (8, cn1),
-            Surface::X9Lower => (8, -cn1),
-            Surface::X10 => (9, 0.7),
-            Surface::Alpha => (12, 0.0),
+            Surface::X9Upper => (0, cn1),
+            Surface::X9Lower => (0, -cn1),
+            Surface::X10 => (1, 0.7),
+            Surface::Alpha => (2, 0.0),
         }
     }
 }
@@ -126,8 +125,7 @@ impl Extremes {
     pub fn margins(&self, cn1: f64) -> Option<Margins> {
         (self.lo[0] <= self.hi[0]).then(|| {
             Surface::ALL.map(|sf| {
-                let (i, level) = sf.level(cn1);
-                let k = TRACKED.iter().position(|t| *t == i).expect("tracked");
+                let (k, level) = sf.level(cn1);
                 margin(self.lo[k], self.hi[k], level)
             })
         })

@@ -449,7 +449,7 @@ impl Builder<'_> {
         }
     }
 
-    /// A task of `runs`, each with its run id ([`run_ids`]).
+    /// A task of `runs`, each with its run id (the module doc says how ids are made).
     fn task(&mut self, runs: Vec<(u64, At, PlannedStart, RunMeta)>) {
         let sp = self.spec;
         self.count += runs.len() as u64;

@@ -320,11 +320,17 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
     // An undecided run goes on from where it stopped, a record at a time, until it is
     // decided or out of extensions (see `judge`): what it recorded so far becomes part of
     // its transient, and it is judged on its new record.
+    // The last verdict is kept: a run that is not extended is judged once.
     let cfg = &task.classify;
     let mut extensions = extensions(cfg, r.record, task.record_events);
+    let mut verdict = None;
     while let Ok((out, sys)) = &mut result {
-        let more = out.stop == StopReason::SpanEnd && obs.diverged.is_none() && obs.stopped.is_none() && extensions > 0;
-        if !(more && judge(&obs, cfg, linear_margin, out.s).extend) {
+        if out.stop != StopReason::SpanEnd || obs.diverged.is_some() || obs.stopped.is_some() {
+            break;
+        }
+        let v = judge(&obs, cfg, linear_margin, out.s);
+        if !v.extend || extensions == 0 {
+            verdict = Some(v);
             break;
         }
         extensions -= 1;
@@ -364,7 +370,7 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         RunStatus::Ok => match known {
             Some(k) => (k.class, k.period_s),
             None => {
-                let v = judge(&obs, cfg, linear_margin, s_end);
+                let v = verdict.unwrap_or_else(|| judge(&obs, cfg, linear_margin, s_end));
                 (v.class, v.period_s)
             }
         },
