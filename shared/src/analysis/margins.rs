@@ -96,7 +96,9 @@ impl Default for Extremes {
 
 impl Extremes {
     /// Takes in the step that ends at (s, y), its dense output `dense` (from `dense.s0`).
-    pub fn step(&mut self, dense: &Dense<16>, s: f64, y: &[f64; 16]) {
+    /// The model's 16 states come first in `y` (an augmented state, as in the variational
+    /// flow of [`crate::analysis::orbit`], carries more after them).
+    pub fn step<const N: usize>(&mut self, dense: &Dense<N>, s: f64, y: &[f64; N]) {
         let s0 = dense.s0;
         let h = (s - s0) / (SAMPLES + 1) as f64;
         for (k, &i) in TRACKED.iter().enumerate() {
@@ -119,6 +121,11 @@ impl Extremes {
                 self.hi[k] = self.hi[k].max(hi);
             }
         }
+    }
+
+    /// The range [lo, hi] of α (x13) over the record so far (rad).
+    pub fn alpha_range(&self) -> (f64, f64) {
+        (self.lo[2], self.hi[2])
     }
 
     /// The margins of the record so far at C_N1 = `cn1` (None before any step).

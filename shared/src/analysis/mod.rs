@@ -5,7 +5,8 @@
 //! calibration ([`stability`]), basin fractions of sampled sweeps and their standard
 //! errors ([`sampling`]), basin fractions and boundary measures of grids
 //! ([`basin_measures`]) and grazing margins of a record to the switching surfaces
-//! ([`margins`]); [`outcome`] is what a finished run is (its class, record and
+//! ([`margins`]); periodic orbits by shooting, their Floquet multipliers, their branches
+//! in Mach and the bifurcations on them ([`orbit`]); [`outcome`] is what a finished run is (its class, record and
 //! cost), read by the library and the attractor ids. Nothing here imports the sweep
 //! layer above.
 
@@ -16,6 +17,7 @@ pub mod continuation;
 pub mod library;
 pub mod lyapunov;
 pub mod margins;
+pub mod orbit;
 pub mod outcome;
 pub mod sampling;
 pub mod section;

@@ -1,0 +1,228 @@
+//! Bifurcations on a branch, located: between two points whose test function differs in
+//! sign ([`super::branch`]), the arclength from the first is bracketed by the Illinois
+//! variant of regula falsi on the test function of orbits corrected at that arclength,
+//! until the bracket's two orbits are within `mach_tol` of each other in Mach. Where the
+//! corrector fails inside the bracket (past a grazing the orbit may not exist) the point
+//! counts as on the far side, so the bracket still closes on the last orbit that exists.
+
+use nalgebra::Complex;
+
+use super::branch::{BranchPoint, scale, step};
+use super::shoot::MACH;
+use super::flow::Point;
+use super::shoot::{ParamsAt, Solver};
+use crate::analysis::margins::Surface;
+
+/// What happens at a located point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A turning point in Mach: a multiplier through +1, two orbits merge.
+    Fold,
+    /// A multiplier through −1.
+    PeriodDoubling,
+    /// A complex pair through the unit circle.
+    NeimarkSacker,
+    /// The orbit touches a switching surface: from there on it crosses it (or stops).
+    Grazing(Surface),
+}
+
+impl Kind {
+    /// The kinds of [`BranchPoint::tests`], in its order.
+    pub const DETECTED: [Kind; 7] = [
+        Kind::Fold,
+        Kind::PeriodDoubling,
+        Kind::NeimarkSacker,
+        Kind::Grazing(Surface::X9Upper),
+        Kind::Grazing(Surface::X9Lower),
+        Kind::Grazing(Surface::X10),
+        Kind::Grazing(Surface::Alpha),
+    ];
+
+    /// The table's name of the kind.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kind::Fold => "fold",
+            Kind::PeriodDoubling => "period_doubling",
+            Kind::NeimarkSacker => "neimark_sacker",
+            Kind::Grazing(Surface::X9Upper | Surface::X9Lower) => "grazing_x9",
+            Kind::Grazing(Surface::X10) => "grazing_x10",
+            Kind::Grazing(Surface::Alpha) => "grazing_alpha",
+        }
+    }
+
+    /// The surface of a grazing.
+    pub fn surface(&self) -> Option<Surface> {
+        match self {
+            Kind::Grazing(s) => Some(*s),
+            _ => None,
+        }
+    }
+}
+
+/// A located bifurcation.
+#[derive(Clone, Debug)]
+pub struct Bifurcation {
+    pub kind: Kind,
+    pub mach: f64,
+    /// Half the bracket's width in Mach.
+    pub mach_error: f64,
+    pub period_s: f64,
+    /// The multiplier that crosses (fold: nearest +1, period doubling: nearest −1,
+    /// Neimark–Sacker: the complex one nearest the unit circle).
+    pub multiplier: Option<Complex<f64>>,
+    /// The orbit's point on the section at the bracket's end before the point.
+    pub point: Point,
+    /// Bisection steps taken.
+    pub iterations: usize,
+}
+
+fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
+    let m = p.solution.multipliers();
+    let nearest = |target: Complex<f64>, pool: &mut dyn Iterator<Item = Complex<f64>>| {
+        pool.min_by(|a, b| (a - target).norm().total_cmp(&(b - target).norm()))
+    };
+    match kind {
+        Kind::Fold => nearest(Complex::new(1.0, 0.0), &mut m.others.iter().copied()),
+        Kind::PeriodDoubling => nearest(Complex::new(-1.0, 0.0), &mut m.others.iter().copied()),
+        Kind::NeimarkSacker => {
+            m.others.iter().copied().filter(|z| z.im > 1e-9).min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
+        }
+        Kind::Grazing(_) => None,
+    }
+}
+
+/// The two orbits that close a bracket: the last one on the side of `a` (at arclength
+/// `s_near` from it) and the first one past the point, if the corrector found one.
+pub struct Bracket {
+    pub s_near: f64,
+    pub near: BranchPoint,
+    pub far: Option<BranchPoint>,
+}
+
+/// Locates the point of `kind` (test function `k` of [`BranchPoint::tests`]) between `a`
+/// and `b`, which lies `ds` from `a` along its tangent.
+#[allow(clippy::too_many_arguments)]
+pub fn locate(
+    params_at: ParamsAt,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    kind: Kind,
+    k: usize,
+    ds: f64,
+    solver: &Solver,
+    mach_tol: f64,
+) -> (Bifurcation, Bracket) {
+    let test = |p: &BranchPoint| p.tests()[k];
+    // The bracket's ends: arclength, test value, Mach number, orbit (the far end may have
+    // none: the corrector failed there, and its Mach number is the predictor's).
+    let predicted = |s: f64| a.solution.mach + s * a.tangent[MACH] / scale(MACH);
+    let (mut lo, mut hi) = ((0.0, test(a), a.solution.mach, a.clone()), (ds, test(b), b.solution.mach, Some(b.clone())));
+    let side_a = lo.1 > 0.0;
+    let mut stale = 0i8;
+    let mut iterations = 0;
+    while (hi.2 - lo.2).abs() > 2.0 * mach_tol && iterations < 60 {
+        iterations += 1;
+        let (fa, fb) = (lo.1, hi.1);
+        let mut s = if fa.is_finite() && fb.is_finite() && fa != fb { lo.0 - fa * (hi.0 - lo.0) / (fb - fa) } else { 0.5 * (lo.0 + hi.0) };
+        // Keep regula falsi inside and off the ends; bisect when one end is stuck.
+        let width = hi.0 - lo.0;
+        if !(s > lo.0 + 0.01 * width && s < hi.0 - 0.01 * width) || stale.abs() > 2 {
+            s = 0.5 * (lo.0 + hi.0);
+            stale = 0;
+        }
+        match step(params_at, a, s, solver) {
+            Ok(p) if (test(&p) > 0.0) == side_a => {
+                lo = (s, test(&p), p.solution.mach, p);
+                hi.1 *= if stale < 0 { 0.5 } else { 1.0 };
+                stale = if stale < 0 { stale - 1 } else { -1 };
+            }
+            Ok(p) => {
+                hi = (s, test(&p), p.solution.mach, Some(p));
+                lo.1 *= if stale > 0 { 0.5 } else { 1.0 };
+                stale = if stale > 0 { stale + 1 } else { 1 };
+            }
+            Err(_) => {
+                hi = (s, f64::NAN, predicted(s), None);
+                stale = 0;
+            }
+        }
+    }
+    let best = match &hi.3 {
+        Some(h) if hi.1.abs() < lo.1.abs() => h,
+        _ => &lo.3,
+    };
+    let (ma, mb) = (lo.2, hi.2);
+    let bif = Bifurcation {
+        kind,
+        mach: 0.5 * (ma + mb),
+        mach_error: 0.5 * (ma - mb).abs(),
+        period_s: best.orbit.period_s,
+        multiplier: crossing_multiplier(kind, best),
+        point: best.solution.start,
+        iterations,
+    };
+    (bif, Bracket { s_near: lo.0, near: lo.3, far: hi.3 })
+}
+
+/// A branch that ends at a grazing: the orbits approach a surface (their margin falls
+/// towards 0 over the last two points `prev`, `last`) and none exists past it, so the
+/// arclength step cannot cross. The grazing is then located in Mach: secant steps on the
+/// margin from the side where the orbits exist, and regula falsi (bisection where no
+/// orbit is found) once an orbit fails or crosses. None when the margin is not falling
+/// towards 0.
+pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, surface: Surface, solver: &Solver, mach_tol: f64) -> Option<Bifurcation> {
+    use super::shoot::{Constraint, correct};
+    use super::summary::Orbit;
+    let margin = |o: &Orbit| o.margin(surface);
+    let (m1, g1) = (prev.solution.mach, margin(&prev.orbit));
+    let (m2, g2) = (last.solution.mach, margin(&last.orbit));
+    if !(g2 > 0.0 && g2 < g1 && m1 != m2) {
+        return None;
+    }
+    // lo: the last orbit that exists with a positive margin; hi: the nearest Mach number
+    // past it where none does (or it crosses).
+    let mut lo = (m2, g2, last.orbit.clone(), last.solution.start);
+    let mut before = (m1, g1);
+    let mut hi: Option<(f64, f64)> = None;
+    let mut iterations = 0;
+    while iterations < 40 {
+        iterations += 1;
+        let m = match hi {
+            None => {
+                let slope = (lo.1 - before.1) / (lo.0 - before.0);
+                let m = lo.0 - lo.1 / slope;
+                // At most twice the last step beyond, so a flat margin cannot run away.
+                let cap = 2.0 * (lo.0 - before.0).abs();
+                lo.0 + (m - lo.0).clamp(-cap, cap)
+            }
+            Some((mh, gh)) if gh.is_finite() => lo.0 - lo.1 * (mh - lo.0) / (gh - lo.1),
+            Some((mh, _)) => 0.5 * (lo.0 + mh),
+        };
+        match correct(params_at, &lo.3, m, solver, Constraint::Mach, false).map(|s| (Orbit::of(&s), s.start)) {
+            Ok((o, start)) if margin(&o) > 0.0 => {
+                before = (lo.0, lo.1);
+                lo = (m, margin(&o), o, start);
+            }
+            Ok((o, _)) => hi = Some((m, margin(&o))),
+            Err(_) => hi = Some((m, f64::NAN)),
+        }
+        let closed = hi.is_some_and(|(mh, _)| (mh - lo.0).abs() <= 2.0 * mach_tol);
+        if closed || lo.1 < 1e-12 {
+            break;
+        }
+    }
+    let mach_error = match hi {
+        Some((mh, _)) => 0.5 * (mh - lo.0).abs(),
+        None => (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs(),
+    };
+    let mach = hi.map_or(lo.0, |(mh, _)| 0.5 * (mh + lo.0));
+    Some(Bifurcation {
+        kind: Kind::Grazing(surface),
+        mach,
+        mach_error,
+        period_s: lo.2.period_s,
+        multiplier: None,
+        point: lo.3,
+        iterations,
+    })
+}

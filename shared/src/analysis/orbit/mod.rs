@@ -1,0 +1,26 @@
+//! Periodic orbits of the switching system as solutions of their own equation, stable or
+//! not: shooting on the Poincaré map with the monodromy matrix from the variational
+//! equations and the saltation matrices of every event ([`variational`], [`flow`]),
+//! Newton's method with the Mach number fixed or free ([`shoot`]), Floquet multipliers
+//! ([`floquet`]), the first orbit of a branch ([`seed`]), pseudo-arclength continuation in
+//! Mach with the bifurcations on the branch located ([`branch`], [`locate`]), and the
+//! report of one orbit ([`summary`]).
+//!
+//! Layers inside: `watched` (the model and its section as one hybrid system) ←
+//! `variational` ← `flow` ← `shoot` ← `seed`, `branch` ← `locate`; `floquet` and
+//! `summary` read a solution.
+
+pub mod branch;
+pub mod floquet;
+pub mod flow;
+pub mod locate;
+pub mod seed;
+pub mod shoot;
+pub mod summary;
+pub mod variational;
+pub mod watched;
+
+pub use floquet::Multipliers;
+pub use flow::{FlowOptions, OrbitError, Point};
+pub use shoot::{Constraint, Solution, Solver, correct};
+pub use summary::Orbit;

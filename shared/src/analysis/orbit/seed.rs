@@ -1,0 +1,79 @@
+//! Where a branch starts: the small orbit of the Hopf point, or any state (the end of a
+//! run of a sweep, or one given), carried onto the section.
+//!
+//! **From the Hopf point.** At the first loss of stability along Mach, M_H
+//! ([`crate::analysis::stability::first_hopf`]), the critical pair ±iω of the frozen-mode
+//! Jacobian at the fixed point has eigenvector v (inverse iteration). Near M_H the orbit
+//! is x_eq + a Re(v e^{iωs}) to first order; with v turned so that its α component is
+//! real and positive, the phase 0 is an α maximum, on the section α' = 0 falling. The
+//! first orbit is then solved with its α at the section fixed to α_eq + a and the Mach
+//! number free (an amplitude, not a Mach number, is what is known near a Hopf point, and
+//! the equation stays regular there).
+
+use nalgebra::{Complex, DMatrix};
+
+use super::flow::{FlowOptions, OrbitError, Point, return_map};
+use super::shoot::{BranchVector, Constraint, LEN, ParamsAt, Solution, Solver, correct};
+use crate::analysis::section::Section;
+use crate::analysis::stability::{equilibrium, first_hopf, jacobian};
+use crate::model::{ModelOptions, Params};
+
+/// α amplitude of the first orbit from the Hopf point (rad): small enough for the linear
+/// guess, large enough that its α maxima are clear of the fixed point's (0.06°).
+pub const HOPF_AMPLITUDE: f64 = 1e-3;
+
+/// The Hopf point and the first orbit of its branch.
+pub struct HopfSeed {
+    pub mach_hopf: f64,
+    pub frequency: f64,
+    pub solution: Solution,
+}
+
+/// The eigenvector of the eigenvalue nearest `lambda` (two steps of inverse iteration).
+fn eigenvector(j: &DMatrix<f64>, lambda: Complex<f64>) -> Vec<Complex<f64>> {
+    let n = j.nrows();
+    let shift = lambda * (1.0 + 1e-9);
+    let a = DMatrix::from_fn(n, n, |r, c| Complex::new(j[(r, c)], 0.0) - if r == c { shift } else { Complex::new(0.0, 0.0) });
+    let lu = a.lu();
+    let mut v = nalgebra::DVector::from_element(n, Complex::new(1.0, 0.0));
+    for _ in 0..3 {
+        if let Some(w) = lu.solve(&v) {
+            let norm = w.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            v = w / Complex::new(norm, 0.0);
+        }
+    }
+    v.iter().copied().collect()
+}
+
+/// The first orbit of the Hopf branch (module doc); `options` are the model options.
+pub fn hopf(options: &ModelOptions, params_at: ParamsAt, solver: &Solver, amplitude: f64) -> Result<HopfSeed, OrbitError> {
+    let hopf = first_hopf(options).map_err(|e| OrbitError::Seed(e.to_string()))?;
+    let Some((mach_hopf, frequency)) = hopf.crossing else {
+        return Err(OrbitError::Seed("the fixed point does not lose stability in Table 1's Mach range: no Hopf point to start from".into()));
+    };
+    let p = params_at(mach_hopf)?;
+    let (sys, y_eq) = equilibrium(&p).map_err(|e| OrbitError::Seed(e.to_string()))?;
+    let j = jacobian(&sys, &y_eq);
+    let v = eigenvector(&j, Complex::new(0.0, frequency));
+    let turn = v[12].conj() / v[12].norm();
+    let mut y = y_eq;
+    for i in 0..16 {
+        y[i] += amplitude * (v[i] * turn).re / v[12].norm();
+    }
+    let start = Point { y, tau_v: None };
+    let mut w: BranchVector = [0.0; LEN];
+    w[12] = 1.0;
+    let constraint = Constraint::Linear { w, c: y_eq[12] + amplitude };
+    let solution = correct(params_at, &start, mach_hopf, solver, constraint, true)?;
+    Ok(HopfSeed { mach_hopf, frequency, solution })
+}
+
+/// The first point of `section` reached from (y, τ_v) at the parameters `p`: a state
+/// anywhere (a run's final state) becomes a guess on the section.
+pub fn onto_section(p: &Params, y: &[f64; 16], tau_v: Option<f64>, section: Section, opts: &FlowOptions) -> Result<Point, OrbitError> {
+    let start = Point { y: *y, tau_v };
+    if start.y[section.index] == section.level {
+        return Ok(start);
+    }
+    Ok(return_map(p, &start, section, 1, opts)?.end)
+}

@@ -1,0 +1,72 @@
+//! What one periodic orbit is, as the tables and the `orbit` command report it: period,
+//! extremes of α, Floquet multipliers and stability, crossings per period and grazing
+//! margins, the Newton solve's cost, and its point on the section.
+
+use nalgebra::Complex;
+
+use super::flow::Point;
+use super::shoot::Solution;
+use crate::analysis::margins::{Margins, Surface};
+
+/// One orbit, reported.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orbit {
+    pub mach: f64,
+    /// Returns to the section per period (period-k).
+    pub returns: usize,
+    pub period_s: f64,
+    pub alpha_max_deg: f64,
+    pub alpha_min_deg: f64,
+    pub stable: bool,
+    /// All multipliers, the trivial one first ([`super::floquet::Multipliers::listed`]).
+    pub multipliers: Vec<Complex<f64>>,
+    pub max_abs_multiplier: f64,
+    pub x9_crossings: u32,
+    pub x10_crossings: u32,
+    pub sheddings: u32,
+    /// Signed margins to the surfaces of [`Surface::ALL`] over one period.
+    pub margins: Margins,
+    pub newton_iterations: usize,
+    pub residual: f64,
+    pub point: Point,
+}
+
+impl Orbit {
+    pub fn of(sol: &Solution) -> Orbit {
+        let mult = sol.multipliers();
+        let (lo, hi) = sol.flow.extremes.alpha_range();
+        Orbit {
+            mach: sol.mach,
+            returns: sol.flow.returns,
+            period_s: sol.flow.period,
+            alpha_max_deg: hi.to_degrees(),
+            alpha_min_deg: lo.to_degrees(),
+            stable: mult.stable(),
+            multipliers: mult.listed(),
+            max_abs_multiplier: mult.max_abs(),
+            x9_crossings: sol.flow.x9_crossings,
+            x10_crossings: sol.flow.x10_crossings,
+            sheddings: sol.flow.sheddings,
+            margins: sol.flow.extremes.margins(sol.flow.c_n1).expect("a flow has steps"),
+            newton_iterations: sol.iterations,
+            residual: sol.residual,
+            point: sol.start,
+        }
+    }
+
+    /// The orbit's smallest distance to x9 = ±C_N1 over the surfaces it does not cross
+    /// (None when it crosses both).
+    pub fn grazing_margin_x9(&self) -> Option<f64> {
+        let m = [self.margin(Surface::X9Upper), self.margin(Surface::X9Lower)];
+        m.into_iter().filter(|v| *v > 0.0).reduce(f64::min)
+    }
+
+    /// Its distance to x10 = 0.7 (None when it crosses it).
+    pub fn grazing_margin_x10(&self) -> Option<f64> {
+        Some(self.margin(Surface::X10)).filter(|v| *v > 0.0)
+    }
+
+    pub fn margin(&self, s: Surface) -> f64 {
+        self.margins[Surface::ALL.iter().position(|x| *x == s).expect("a surface of ALL")]
+    }
+}
