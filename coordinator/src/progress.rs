@@ -97,3 +97,31 @@ impl Report for Quiet {
     fn line(&self, _: &str) {}
     fn finish(&self) {}
 }
+
+/// The orbits of an `[orbits]` sweep as they are computed: a counter (a branch's length is
+/// known only at its end), the elapsed time and the last Mach number reached.
+pub struct OrbitBar(ProgressBar);
+
+impl OrbitBar {
+    pub fn new() -> OrbitBar {
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        bar.set_style(ProgressStyle::with_template("{msg} [{elapsed_precise}] {pos} orbits {per_sec}").expect("static template"));
+        bar.set_message("orbits");
+        OrbitBar(bar)
+    }
+
+    pub fn orbit(&self, mach: f64) {
+        self.0.inc(1);
+        self.0.set_message(format!("orbits, M = {mach:.6}"));
+    }
+
+    pub fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl Default for OrbitBar {
+    fn default() -> Self {
+        OrbitBar::new()
+    }
+}

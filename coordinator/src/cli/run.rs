@@ -28,8 +28,11 @@ pub struct RunArgs {
 
 pub fn run(a: RunArgs) -> Result<(), Error> {
     let t = &a.target;
-    let spec = session::read_spec(&t.sweep)?;
     let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(Error::Input)?;
+    if let Some(spec) = session::read_orbits_spec(&t.sweep)? {
+        return run_orbits(&a, &spec, threads);
+    }
+    let spec = session::read_spec(&t.sweep)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
     // Only local threads compute here, and their leases never expire.
     let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
@@ -43,6 +46,32 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
     let f = session::finish(&p, !t.no_plots)?;
     summary(&f, p.pending_runs, wall, &format!("{threads} threads"));
     written(&out, &f)
+}
+
+/// An `[orbits]` sweep (periodic orbits continued in Mach): computed at once, no journal.
+fn run_orbits(a: &RunArgs, spec: &lbsweep::sweep::orbits::OrbitsSpec, threads: usize) -> Result<(), Error> {
+    let t = &a.target;
+    let out = t.out.clone().unwrap_or_else(|| std::path::Path::new("out").join(&spec.name));
+    let branches: usize = spec.seeds.iter().map(|s| s.directions.len()).sum();
+    crate::outln!("sweep {}: orbits, {} seeds ({branches} branches before period doublings), {threads} threads", spec.name, spec.seeds.len());
+    let done = crate::engine::orbits::run(spec, &out, t.force, threads, !t.no_plots)?;
+    for line in crate::engine::orbits::summary(spec, &done) {
+        crate::outln!("{line}");
+    }
+    let orbits: usize = done.branches.iter().map(|b| b.orbits.len()).sum();
+    crate::outln!("computed {orbits} orbits in {:.2} s on {threads} threads", done.wall_s);
+    crate::outln!("wall_s = {:.3}", done.wall_s);
+    crate::outln!(
+        "wrote {}: {}.parquet{}",
+        out.display(),
+        done.tables.join(".parquet, "),
+        if done.figures.is_empty() { String::new() } else { format!("; figures {}", done.figures.join(", ")) }
+    );
+    let failed = done.branches.iter().filter(|b| b.failed.is_some()).count();
+    if failed > 0 {
+        return Err(Error::Internal(format!("{failed} seeds or branches failed (see above)")));
+    }
+    Ok(())
 }
 
 /// The line naming what was written; failed runs make the command fail (after the tables

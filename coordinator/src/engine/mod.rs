@@ -6,6 +6,7 @@
 
 pub mod journal;
 pub mod local;
+pub mod orbits;
 pub mod scheduler;
 pub mod serve;
 pub mod session;

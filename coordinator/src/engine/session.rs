@@ -46,6 +46,16 @@ pub fn read_spec(path: &Path) -> Result<SweepSpec, Error> {
     SweepSpec::parse_with(&text, &file, &crate::tables::base::resolve).map_err(Error::input)
 }
 
+/// The `[orbits]` sweep in `path`, if that is what it is (None: another kind).
+pub fn read_orbits_spec(path: &Path) -> Result<Option<lbsweep::sweep::orbits::OrbitsSpec>, Error> {
+    let file = path.display().to_string();
+    let text = lbsweep::sweep::read_sweep_file(path).map_err(Error::input)?;
+    if !lbsweep::sweep::orbits::declares_orbits(&text) {
+        return Ok(None);
+    }
+    lbsweep::sweep::orbits::OrbitsSpec::parse(&text, &file, &crate::tables::base::resolve_seed).map(Some).map_err(Error::input)
+}
+
 /// Plans `spec`, opens `out` (locked; another plan's results refused unless `force`) and
 /// loads its journal.
 pub fn prepare(

@@ -124,6 +124,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool, axis: &Axis) -> Result
                     points,
                     color: b.map_or(plotters::style::RGBColor(150, 150, 150), |b| PALETTE[b as usize % PALETTE.len()]),
                     scatter: true,
+                    dashed: false,
                 })
                 .collect();
             let fig = Figure {

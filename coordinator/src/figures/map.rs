@@ -31,6 +31,7 @@ pub fn figure(out: &Path, name: &str) -> Result<Figure, Error> {
             points,
             color: plotters::style::RGBColor(0, 0, 0),
             scatter: false,
+            dashed: false,
         });
     }
     Ok(Figure { title: format!("{name}: attractor type over the plane"), x_label, y_label, raster, series, ..Figure::default() })

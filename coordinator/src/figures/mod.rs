@@ -1,7 +1,8 @@
 //! The figures of a sweep folder, drawn from its Parquet tables (so `lbsweep plot OUTDIR`
 //! redraws them without recomputing): the bifurcation diagram (Mach vs α maxima, coloured
 //! by attractor type), the basin maps and sample projections ([`basins`]), the plane of a
-//! two-parameter map with its Hopf curve ([`map`]),
+//! two-parameter map with its Hopf curve ([`map`]), the continued periodic orbits of an
+//! `[orbits]` sweep ([`orbits`]),
 //! the Poincaré map
 //! (α against ξ at the section), and for runs with a recorded trajectory the x9–x10
 //! phase plot with the discontinuity lines and the α time history.
@@ -47,6 +48,14 @@ fn save(folder: &OutputFolder, drawn: &mut Vec<String>, stem: String, figure: Fi
 /// Draws every figure the folder's tables allow; returns the file stems written.
 pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
     let out: &Path = &folder.path;
+    if let Some(t) = open_columns(out, "orbits", Some(&["branch_id"]))? {
+        let name = t.meta("sweep_name").unwrap_or("orbits").to_string();
+        let mut drawn = Vec::new();
+        if let Some(f) = orbits::figure(out, &name)? {
+            save(folder, &mut drawn, "orbits".into(), f)?;
+        }
+        return Ok(drawn);
+    }
     let runs = open_columns(out, "runs", Some(&["run_id", "attractor_type", "label", "mach"]))?
         .ok_or_else(|| Error::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
     let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
@@ -144,7 +153,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 title: format!("{label}: x9-x10 phase plane, M = {mach}"),
                 x_label: "x9 = C'_N".into(),
                 y_label: "x10 = f'".into(),
-                series: vec![Series { label: type_of(id), points: phase, color: PALETTE[0], scatter: false }],
+                series: vec![Series { label: type_of(id), points: phase, color: PALETTE[0], scatter: false, dashed: false }],
                 vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
                 hlines: vec![(0.7, "x10 = 0.7".into())],
                 raster: None,
@@ -155,7 +164,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
                 y_label: "alpha (deg)".into(),
-                series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false }],
+                series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false, dashed: false }],
                 ..Figure::default()
             };
             save(folder, &mut drawn, format!("alpha_{stem}"), history)?;
@@ -167,4 +176,5 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
 pub mod basins;
 pub mod branches;
 pub mod map;
+pub mod orbits;
 pub mod plot;

@@ -32,6 +32,8 @@ pub struct Series {
     pub color: RGBColor,
     /// Draw as points instead of a line.
     pub scatter: bool,
+    /// Draw the line dashed (an unstable orbit). A line breaks at non-finite points.
+    pub dashed: bool,
 }
 
 /// A 2-D chart with optional reference lines (the discontinuity surfaces).
@@ -124,6 +126,11 @@ const MAX_POINTS: usize = 60_000;
 fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let stride = points.len().div_ceil(MAX_POINTS).max(1);
     points.iter().step_by(stride).copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect()
+}
+
+/// The pieces of a line between its non-finite points, thinned.
+fn pieces(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    points.split(|(x, y)| !(x.is_finite() && y.is_finite())).filter(|p| !p.is_empty()).map(thin).collect()
 }
 
 impl Figure {
@@ -221,12 +228,17 @@ impl Figure {
             chart.draw_series(LineSeries::new([(x0, *v), (x1, *v)], REFERENCE_H.stroke_width(1))).map_err(e)?;
         }
         for s in &self.series {
-            let pts = thin(&s.points);
             let c = s.color;
             if s.scatter {
-                chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled()))).map_err(e)?;
+                chart.draw_series(thin(&s.points).iter().map(|p| Circle::new(*p, 2, c.filled()))).map_err(e)?;
             } else {
-                chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map_err(e)?;
+                for pts in pieces(&s.points) {
+                    if s.dashed {
+                        chart.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(1))).map_err(e)?;
+                    } else {
+                        chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map_err(e)?;
+                    }
+                }
             }
         }
         for (k, (label, marker, c)) in self.legend().into_iter().enumerate() {
@@ -349,5 +361,5 @@ pub fn color(k: usize) -> plotters::style::RGBColor {
 
 /// Groups points by a key, in key order, as coloured scatter series.
 pub fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
-    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true }).collect()
+    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true, dashed: false }).collect()
 }

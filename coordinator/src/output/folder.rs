@@ -77,8 +77,10 @@ struct FoundTable {
 }
 
 /// The tables lbsweep writes (sweeps and `simulate`).
-pub const TABLE_NAMES: [&str; 11] = [
+pub const TABLE_NAMES: [&str; 13] = [
     "runs",
+    "orbits",
+    "bifurcations",
     "maxima",
     "poincare",
     "basins",
@@ -116,9 +118,21 @@ fn lbsweep_tables(out: &Path) -> Vec<FoundTable> {
 /// The sweep tables, and the figures whose names do not depend on the runs: the names a
 /// user's file may not hold in a sweep's folder (the per-run `phase_*`/`alpha_*` figures
 /// are checked when claimed).
-const SWEEP_TABLES: [&str; 10] =
-    ["runs", "maxima", "poincare", "basins", "events", "trajectories", "attractors", "fractions", "boundary", "uncertainty"];
-const SWEEP_FIGURES: [&str; 6] = ["bifurcation", "poincare", "basins", "samples", "branches", "fractions_mach"];
+const SWEEP_TABLES: [&str; 12] = [
+    "runs",
+    "maxima",
+    "poincare",
+    "basins",
+    "events",
+    "trajectories",
+    "attractors",
+    "fractions",
+    "boundary",
+    "uncertainty",
+    "orbits",
+    "bifurcations",
+];
+const SWEEP_FIGURES: [&str; 7] = ["bifurcation", "poincare", "basins", "samples", "branches", "fractions_mach", "orbits"];
 
 /// Whether `name` is one a sweep may write into its folder.
 pub fn is_sweep_output(name: &str) -> bool {

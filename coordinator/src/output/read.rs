@@ -4,7 +4,7 @@
 use std::fs::File;
 use std::path::Path;
 
-use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, RecordBatchReader, StringArray, UInt64Array};
+use arrow_array::{Array, BooleanArray, Float64Array, ListArray, RecordBatch, RecordBatchReader, StringArray, UInt64Array};
 use arrow_schema::SchemaRef;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
@@ -99,6 +99,19 @@ impl ReadTable {
                     .ok_or_else(|| format!("{}: column {name} has an unexpected type", self.path))
             })
             .collect()
+    }
+
+    /// A column of lists of floats (an orbit's multipliers, its α at each return).
+    pub fn list_f64(&self, name: &str) -> Result<Vec<Vec<f64>>, String> {
+        let mut out = Vec::new();
+        for a in self.column::<ListArray>(name)? {
+            for i in 0..a.len() {
+                let v = a.value(i);
+                let v = v.as_any().downcast_ref::<Float64Array>().ok_or_else(|| format!("{}: column {name} is not a list of floats", self.path))?;
+                out.push((0..v.len()).map(|j| if v.is_null(j) { f64::NAN } else { v.value(j) }).collect());
+            }
+        }
+        Ok(out)
     }
 
     pub fn f64(&self, name: &str) -> Result<Vec<f64>, String> {

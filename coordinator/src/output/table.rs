@@ -12,7 +12,8 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
+use arrow_array::types::Float64Type;
+use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, ListArray, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -32,6 +33,8 @@ pub enum Column {
     OptU64(Vec<Option<u64>>),
     Bool(Vec<bool>),
     Str(Vec<String>),
+    /// A list of floats per row (an orbit's Floquet multipliers).
+    ListF64(Vec<Vec<f64>>),
 }
 
 impl Column {
@@ -43,6 +46,7 @@ impl Column {
             Column::OptU64(v) => v.len(),
             Column::Bool(v) => v.len(),
             Column::Str(v) => v.len(),
+            Column::ListF64(v) => v.len(),
         }
     }
 
@@ -54,6 +58,10 @@ impl Column {
             Column::OptU64(v) => (DataType::UInt64, true, Arc::new(UInt64Array::from(v.clone()))),
             Column::Bool(v) => (DataType::Boolean, false, Arc::new(BooleanArray::from(v.clone()))),
             Column::Str(v) => (DataType::Utf8, false, Arc::new(StringArray::from(v.clone()))),
+            Column::ListF64(v) => {
+                let a = ListArray::from_iter_primitive::<Float64Type, _, _>(v.iter().map(|r| Some(r.iter().map(|x| Some(*x)))));
+                (a.data_type().clone(), false, Arc::new(a))
+            }
         }
     }
 }

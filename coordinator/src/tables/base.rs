@@ -13,15 +13,26 @@
 use std::path::Path;
 
 use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
+use lbsweep::sweep::orbits::RunSeed;
 use lbsweep::sweep::spec::{RunFinal, RunKey, RunRef};
 
 use crate::output::read::{ReadTable, column, for_each_batch, key_value_metadata};
 
-/// A matching row: run id, status, Mach number, final state, final τ_v.
-type Found = (u64, String, f64, [Option<f64>; 16], Option<f64>);
+/// A matching row: run id, status, Mach number, final state, final τ_v, period.
+type Found = (u64, String, f64, [Option<f64>; 16], Option<f64>, Option<u64>);
 
 /// Finds the run `r` names and its final state.
 pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
+    find(r).map(|(f, _, _)| f)
+}
+
+/// The run `r` names as the seed of an `[orbits]` sweep: its final state, its Mach number
+/// and its period (`period_k`).
+pub fn resolve_seed(r: &RunRef) -> Result<RunSeed, String> {
+    find(r).map(|(run, mach, period_k)| RunSeed { run, mach, period_k })
+}
+
+fn find(r: &RunRef) -> Result<(RunFinal, f64, Option<u64>), String> {
     let path = Path::new(&r.sweep).join("runs.parquet");
     if !path.exists() {
         return Err(format!("{} does not exist (run that sweep first, or fix the path)", path.display()));
@@ -35,12 +46,17 @@ pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
     if has_tau {
         cols.push("tau_v");
     }
+    let has_period = schema.fields().iter().any(|f| f.name() == "period_k");
+    if has_period {
+        cols.push("period_k");
+    }
     let mut found: Vec<Found> = Vec::new();
     for_each_batch(&path, &cols, |b| {
         let (id, label) = (column::<UInt64Array>(b, "run_id")?, column::<StringArray>(b, "label")?);
         let (status, mach) = (column::<StringArray>(b, "status")?, column::<Float64Array>(b, "mach")?);
         let xs = states.iter().map(|n| column::<Float64Array>(b, n)).collect::<Result<Vec<_>, _>>()?;
         let tau = if has_tau { Some(column::<Float64Array>(b, "tau_v")?) } else { None };
+        let period = if has_period { Some(column::<UInt64Array>(b, "period_k")?) } else { None };
         for row in 0..b.num_rows() {
             let hit = match &r.run {
                 RunKey::Id(n) => id.value(row) == *n,
@@ -52,7 +68,8 @@ pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
                     y[k] = (!x.is_null(row)).then(|| x.value(row));
                 }
                 let t = tau.and_then(|t| (!t.is_null(row)).then(|| t.value(row)));
-                found.push((id.value(row), status.value(row).to_string(), mach.value(row), y, t));
+                let k = period.and_then(|k| (!k.is_null(row)).then(|| k.value(row)));
+                found.push((id.value(row), status.value(row).to_string(), mach.value(row), y, t, k));
             }
         }
         Ok(())
@@ -61,7 +78,7 @@ pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
         RunKey::Id(n) => format!("run_id {n}"),
         RunKey::Label(l) => format!("label \"{l}\""),
     };
-    let (id, status, mach, y, tau_v) = match found.len() {
+    let (id, status, mach, y, tau_v, period_k) = match found.len() {
         0 => return Err(format!("{} has no run with {what}", path.display())),
         1 => found.remove(0),
         n => return Err(format!("{} has {n} runs with {what}; name the run by run_id", path.display())),
@@ -76,5 +93,5 @@ pub fn resolve(r: &RunRef) -> Result<RunFinal, String> {
     let plan = key_value_metadata(&path)?.into_iter().find(|(k, _)| k == "plan_fingerprint").map(|(_, v)| v).unwrap_or_default();
     let by = if matches!(r.run, RunKey::Id(_)) { String::new() } else { format!(" ({what})") };
     let source = format!("{} run_id {id}{by}, M = {mach}, plan {plan}", r.sweep);
-    Ok(RunFinal { state, tau_v, source })
+    Ok((RunFinal { state, tau_v, source }, mach, period_k))
 }

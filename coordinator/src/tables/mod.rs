@@ -15,5 +15,6 @@ pub mod branches;
 pub mod map;
 pub mod margins;
 pub mod measures;
+pub mod orbits;
 pub mod points;
 pub mod runs;

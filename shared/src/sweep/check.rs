@@ -206,27 +206,26 @@ pub(super) fn output_config(cx: &Ctx, k: &OutputKeys, basins: bool) -> Result<Ou
         }
         t.runs = true; // the runs table is what every other table refers to
     }
-    let mut section = Section::ALPHA_MAXIMA;
-    if let Some(s) = &k.section {
-        let idx = s.component.strip_prefix('x').and_then(|n| n.parse::<usize>().ok()).filter(|n| (1..=16).contains(n));
-        let Some(n) = idx else {
-            return Err(cx.err(&["output", "section"], None, format!("component \"{}\" is not one of x1 .. x16", s.component)));
-        };
-        let level = cx.finite(&["output", "section"], s.level.unwrap_or(0.0))?;
-        let rising = match s.direction.as_deref().unwrap_or("down") {
-            "up" => true,
-            "down" => false,
-            other => {
-                return Err(cx.err(
-                    &["output", "section"],
-                    None,
-                    format!("direction \"{other}\" is not one of \"up\", \"down\""),
-                ));
-            }
-        };
-        section = Section { index: n - 1, level, rising };
-    }
+    let section = match &k.section {
+        Some(s) => section(cx, &["output", "section"], s)?,
+        None => Section::ALPHA_MAXIMA,
+    };
     Ok(OutputConfig { tables: t, section, plots: k.plots.unwrap_or(true), entropy_box: DEFAULT_ENTROPY_BOX })
+}
+
+/// A Poincaré section `{ component, level, direction }` at `path`.
+pub(super) fn section(cx: &Ctx, path: &[&str], s: &SectionKeys) -> Result<Section, SpecError> {
+    let idx = s.component.strip_prefix('x').and_then(|n| n.parse::<usize>().ok()).filter(|n| (1..=16).contains(n));
+    let Some(n) = idx else {
+        return Err(cx.err(path, None, format!("component \"{}\" is not one of x1 .. x16", s.component)));
+    };
+    let level = cx.finite(path, s.level.unwrap_or(0.0))?;
+    let rising = match s.direction.as_deref().unwrap_or("down") {
+        "up" => true,
+        "down" => false,
+        other => return Err(cx.err(path, None, format!("direction \"{other}\" is not one of \"up\", \"down\""))),
+    };
+    Ok(Section { index: n - 1, level, rising })
 }
 
 /// The basin-entropy box of Daza et al. (2016): 5 × 5 cells, their choice.

@@ -36,6 +36,35 @@ pub struct SweepFile {
     pub list: Option<ListKeys>,
     /// A two-parameter map: `[map]`.
     pub map: Option<MapKeys>,
+    /// Periodic orbits continued in Mach: `[orbits]` ([`super::orbits`]).
+    pub orbits: Option<OrbitsKeys>,
+}
+
+/// `[orbits]`: periodic orbits of the switching system, solved by shooting and continued
+/// in Mach. A seed is `"hopf"`, `{ sweep, run_id }`, `{ sweep, label }` or
+/// `{ state = [16 numbers], mach }` (with optional `tau_v`, `returns`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitsKeys {
+    pub mach: OrbitsMachKeys,
+    pub seed: Option<toml::Value>,
+    pub seeds: Option<Vec<toml::Value>>,
+    pub section: Option<SectionKeys>,
+    pub returns: Option<usize>,
+    pub step: Option<f64>,
+    pub max_step: Option<f64>,
+    pub max_points: Option<usize>,
+    pub branch_switch: Option<bool>,
+    pub direction: Option<String>,
+}
+
+/// `mach = { from, to }` of `[orbits]`: the range a branch is continued in.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[serde(expecting = "a table such as { from = 0.3107, to = 0.324 }")]
+pub struct OrbitsMachKeys {
+    pub from: f64,
+    pub to: f64,
 }
 
 /// `[model]`: overrides of the model's defaults (docs/model.md).

@@ -20,6 +20,8 @@ pub mod file;
 pub mod filename;
 pub mod limits;
 mod locate;
+pub mod orbits;
+pub mod orbits_run;
 mod parse;
 pub mod plan;
 pub mod read;

@@ -33,7 +33,7 @@ impl SweepSpec {
         let output = check::output_config(&cx, &raw.output, basin_like || raw.map.is_some())?;
         let classify = check::classify_config(&cx, &raw.classify, basin_like, &run, events)?;
         let kinds =
-            [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some(), raw.map.is_some()]
+            [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some(), raw.map.is_some(), raw.orbits.is_some()]
                 .iter()
                 .filter(|b| **b)
                 .count();
@@ -43,9 +43,16 @@ impl SweepSpec {
                 line: None,
                 key: String::new(),
                 message: format!(
-                    "a sweep has exactly one of [bifurcation], [basins], [samples], [map] or [[runs]] (found {kinds}); see sweeps/README.md"
+                    "a sweep has exactly one of [bifurcation], [basins], [samples], [map], [[runs]] or [orbits] (found {kinds}); see sweeps/README.md"
                 ),
             });
+        }
+        if raw.orbits.is_some() {
+            return Err(cx.err(
+                &["orbits"],
+                None,
+                "an [orbits] sweep continues periodic orbits and has no runs to plan: `lbsweep run` computes it (super::orbits::OrbitsSpec); `serve` does not",
+            ));
         }
         if raw.list.is_some() && raw.runs.is_none() {
             return Err(cx.err(&["list"], None, "[list] options need [[runs]]"));

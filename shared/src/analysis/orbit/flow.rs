@@ -77,6 +77,8 @@ pub struct Flow {
     pub x10_crossings: u32,
     pub sheddings: u32,
     pub returns: usize,
+    /// α (x13) at each return to the section, in order (the last is the end).
+    pub section_alpha: Vec<f64>,
     /// C_N1 at the flow's Mach number (the x9 surfaces' level).
     pub c_n1: f64,
     /// Integrator statistics; for the monodromy flow an RHS evaluation is one of the
@@ -146,7 +148,7 @@ fn run<S, const N: usize>(
     returns: usize,
     opts: &FlowOptions,
     mut jump: impl FnMut(&mut S, &mut [f64; N], &Aeroelastic, f64, &Crossing) -> Result<(), OrbitError>,
-) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats), OrbitError>
+) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>), OrbitError>
 where
     S: Sectioned<N>,
 {
@@ -157,6 +159,7 @@ where
     let mut since_return = 0.0;
     let mut tally = [0u32; 3];
     let mut stats = Stats::default();
+    let mut alphas = Vec::with_capacity(returns);
     let section_guard = sys.model().guard_count();
     while count < returns {
         *sys.returned() = false;
@@ -191,13 +194,14 @@ where
         if *sys.returned() {
             count += 1;
             since_return = 0.0;
+            alphas.push(z[12]);
         }
         o.h_initial = (w.last_h > 0.0).then_some(w.last_h);
     }
-    Ok((s, z, w, tally, stats))
+    Ok((s, z, w, tally, stats, alphas))
 }
 
-fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, tally: [u32; 3], stats: Stats, returns: usize) -> Flow {
+fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stats, section_alpha): ([u32; 3], Stats, Vec<f64>)) -> Flow {
     let tau = model.tau_v(period);
     Flow {
         period,
@@ -208,7 +212,8 @@ fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, tally: [u32;
         x9_crossings: tally[0],
         x10_crossings: tally[1],
         sheddings: tally[2],
-        returns,
+        returns: section_alpha.len(),
+        section_alpha,
         c_n1: model.params.table.c_n1,
         stats,
     }
@@ -218,8 +223,8 @@ fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, tally: [u32;
 pub fn return_map(params: &Params, start: &Point, section: Section, returns: usize, opts: &FlowOptions) -> Result<Flow, OrbitError> {
     let model = model_at(params, start)?;
     let mut sys = Watched { section: SectionGuard::new(section, &start.y), model, returned: false };
-    let (s, y, w, tally, stats) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
-    Ok(finish(s, y, &sys.model, w, tally, stats, returns))
+    let (s, y, w, tally, stats, alphas) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
+    Ok(finish(s, y, &sys.model, w, (tally, stats, alphas)))
 }
 
 /// P^k(start) and its monodromy matrix (Φ over the flow, saltations included).
@@ -233,13 +238,13 @@ pub fn monodromy(params: &Params, start: &Point, section: Section, returns: usiz
     for i in 0..16 {
         z0[16 + i * DIM + i] = 1.0;
     }
-    let (s, z, w, tally, stats) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
+    let (s, z, w, tally, stats, alphas) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
         let salt = variational::saltation(pre, &sys.model, s, head(z), c)?;
         let m = salt * variational::phi(z, &sys.clock_row);
         variational::set_phi(&m, z, &mut sys.clock_row);
         Ok(())
     })?;
-    let mut flow = finish(s, *head(&z), &sys.model, w, tally, stats, returns);
+    let mut flow = finish(s, *head(&z), &sys.model, w, (tally, stats, alphas));
     flow.monodromy = Some(variational::phi(&z, &sys.clock_row));
     Ok(flow)
 }

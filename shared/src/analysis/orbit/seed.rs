@@ -77,3 +77,42 @@ pub fn onto_section(p: &Params, y: &[f64; 16], tau_v: Option<f64>, section: Sect
     }
     Ok(return_map(p, &start, section, 1, opts)?.end)
 }
+
+/// The first orbit of the period-doubled branch (returns 2k) born at a period doubling
+/// of a period-k orbit at `mach`, from `point` near it: the flip eigenvector v of DP
+/// (the multiplier nearest −1) gives the doubled orbit x_PD + ε v to first order, solved
+/// with its component along v fixed to ε and the Mach number free. Checked to be a true
+/// 2k orbit (its k-th return is not its start): the k-orbit solves the 2k equation too.
+pub fn doubled(params_at: ParamsAt, point: &Point, mach: f64, solver: &Solver) -> Result<Solution, OrbitError> {
+    let pd = correct(params_at, point, mach, solver, Constraint::Mach, false)?;
+    let n = pd.free.len();
+    let shift = -1.0 + 1e-7;
+    let a = &pd.dp - DMatrix::identity(n, n) * shift;
+    let lu = a.lu();
+    let mut v = nalgebra::DVector::from_element(n, 1.0);
+    for _ in 0..4 {
+        let w = lu.solve(&v).ok_or(OrbitError::Singular)?;
+        v = &w / w.amax();
+    }
+    let eps = 1e-3;
+    let mut w: BranchVector = [0.0; LEN];
+    let mut guess = pd.start;
+    for (j, &i) in pd.free.iter().enumerate() {
+        w[i] = v[j];
+        if i == super::variational::CLOCK {
+            guess.tau_v = guess.tau_v.map(|t| t + eps * v[j]);
+        } else {
+            guess.y[i] += eps * v[j];
+        }
+    }
+    let z = super::shoot::vector(&pd.start, pd.mach);
+    let c = w.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() + eps * v.dot(&v);
+    let twice = Solver { returns: 2 * solver.returns, ..*solver };
+    let sol = correct(params_at, &guess, pd.mach, &twice, Constraint::Linear { w, c }, true)?;
+    let half = return_map(&params_at(sol.mach)?, &sol.start, solver.section, solver.returns, &solver.flow)?;
+    let gap = half.end.y.iter().zip(&sol.start.y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    if gap < 100.0 * solver.tol {
+        return Err(OrbitError::Seed(format!("the doubled orbit at M = {} is the period-{} orbit itself", sol.mach, solver.returns)));
+    }
+    Ok(sol)
+}

@@ -29,6 +29,9 @@ pub struct Orbit {
     pub newton_iterations: usize,
     pub residual: f64,
     pub point: Point,
+    /// α at each of the period's returns to the section, degrees (with the default
+    /// section: the orbit's k local maxima of α, as a bifurcation diagram draws them).
+    pub section_alpha_deg: Vec<f64>,
 }
 
 impl Orbit {
@@ -51,6 +54,7 @@ impl Orbit {
             newton_iterations: sol.iterations,
             residual: sol.residual,
             point: sol.start,
+            section_alpha_deg: sol.flow.section_alpha.iter().map(|a| a.to_degrees()).collect(),
         }
     }
 

@@ -1,0 +1,139 @@
+//! Computing an `[orbits]` sweep ([`super::orbits`]): each seed gives its first orbit and
+//! the branches continued from it — up its amplitude from the Hopf point, or up and down
+//! in Mach from a state — and, with `branch_switch`, the period-doubled branch born at
+//! every period doubling located on them (to [`MAX_DOUBLINGS`] levels). A seed is one
+//! independent unit of work: the coordinator runs seeds in parallel; the branches of
+//! one seed follow each other, in a fixed order, so the tables do not depend on threads.
+
+use std::time::Instant;
+
+use super::orbits::{OrbitSeed, OrbitsSpec, Start};
+use crate::analysis::orbit::branch::{self, BranchOptions, BranchPoint};
+use crate::analysis::orbit::flow::FlowOptions;
+use crate::analysis::orbit::locate::{Bifurcation, Kind};
+use crate::analysis::orbit::shoot::{LEN, MACH, ParamsAt, Solution};
+use crate::analysis::orbit::{Constraint, Orbit, OrbitError, Solver, correct, seed};
+use crate::model::Params;
+
+/// Period-doubled branches are followed from a branch, from those, and so on, this deep.
+pub const MAX_DOUBLINGS: usize = 3;
+
+/// One continued branch.
+#[derive(Clone, Debug)]
+pub struct BranchRecord {
+    pub seed: usize,
+    pub returns: usize,
+    /// +1: continued towards higher Mach (or up the Hopf branch), −1: lower.
+    pub direction: f64,
+    /// The branch of the same seed it was switched from at a period doubling.
+    pub parent: Option<usize>,
+    pub orbits: Vec<Orbit>,
+    pub bifurcations: Vec<Bifurcation>,
+    /// Why it ended.
+    pub end: String,
+    /// The seed's first orbit could not be found (then there are no orbits).
+    pub failed: Option<String>,
+    pub wall_s: f64,
+}
+
+impl OrbitsSpec {
+    pub fn solver(&self, returns: usize) -> Solver {
+        let mut s = Solver::new(returns, self.section);
+        s.flow = FlowOptions { rtol: self.rtol, atol: self.atol, ..FlowOptions::default() };
+        s
+    }
+
+    fn branch_options(&self) -> BranchOptions {
+        BranchOptions { mach: self.mach, ds: self.step, ds_max: self.max_step, max_points: self.max_points, ..BranchOptions::default() }
+    }
+}
+
+/// The first orbit of a seed, solved at the seed's Mach number, with ∂P/∂M.
+pub fn first_orbit(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed) -> Result<Solution, OrbitError> {
+    let solver = spec.solver(s.returns);
+    match &s.start {
+        Start::Hopf => Ok(seed::hopf(&spec.model, params_at, &solver, seed::HOPF_AMPLITUDE)?.solution),
+        Start::State { y, tau_v, mach } => {
+            let p = params_at(*mach)?;
+            let start = seed::onto_section(&p, y, *tau_v, spec.section, &solver.flow)?;
+            correct(params_at, &start, *mach, &solver, Constraint::Mach, true)
+        }
+    }
+}
+
+/// Every branch of seed `index`; `progress` hears of every orbit computed on them.
+pub fn run_seed(spec: &OrbitsSpec, index: usize, progress: &(dyn Fn(&Orbit) + Sync)) -> Vec<BranchRecord> {
+    let params_at = |m: f64| Params::at_mach(m, &spec.model);
+    let s = &spec.seeds[index];
+    let t0 = Instant::now();
+    let first = match first_orbit(spec, &params_at, s) {
+        Ok(f) => f,
+        Err(e) => {
+            return vec![BranchRecord {
+                seed: index,
+                returns: s.returns,
+                direction: 1.0,
+                parent: None,
+                orbits: Vec::new(),
+                bifurcations: Vec::new(),
+                end: "no first orbit".into(),
+                failed: Some(format!("{}: {e}", s.source)),
+                wall_s: t0.elapsed().as_secs_f64(),
+            }];
+        }
+    };
+    let mut out = Vec::new();
+    // (start, towards, returns, direction, parent, depth) still to follow, in order.
+    let mut todo: Vec<(Solution, [f64; LEN], usize, f64, Option<usize>, usize)> = Vec::new();
+    for &d in &s.directions {
+        let mut towards = [0.0; LEN];
+        if matches!(s.start, Start::Hopf) {
+            towards[12] = 1.0;
+        } else {
+            towards[MACH] = d;
+        }
+        todo.push((first.clone(), towards, s.returns, d, None, 0));
+    }
+    let mut next = 0;
+    while next < todo.len() {
+        let (sol, towards, returns, direction, parent, depth) = todo[next].clone();
+        next += 1;
+        let t = Instant::now();
+        let solver = spec.solver(returns);
+        let record = |orbits, bifurcations, end: String, failed| BranchRecord {
+            seed: index,
+            returns,
+            direction,
+            parent,
+            orbits,
+            bifurcations,
+            end,
+            failed,
+            wall_s: t.elapsed().as_secs_f64(),
+        };
+        let start = match branch::first(sol, &towards) {
+            Ok(p) => p,
+            Err(e) => {
+                out.push(record(Vec::new(), Vec::new(), "no tangent at the first orbit".into(), Some(e.to_string())));
+                continue;
+            }
+        };
+        let b = branch::follow(&params_at, start, &solver, &spec.branch_options(), |p: &BranchPoint| progress(&p.orbit));
+        let me = out.len();
+        if spec.branch_switch && depth < MAX_DOUBLINGS && 2 * returns <= super::orbits::MAX_RETURNS {
+            for bif in b.bifurcations.iter().filter(|b| b.kind == Kind::PeriodDoubling) {
+                // A failed switch leaves the doubled branch out; the point stays reported.
+                if let Ok(d) = seed::doubled(&params_at, &bif.point, bif.mach, &solver) {
+                    let mut towards = [0.0; LEN];
+                    for (i, v) in towards.iter_mut().enumerate().take(MACH) {
+                        *v = d.start.y.get(i).copied().unwrap_or(0.0) - bif.point.y.get(i).copied().unwrap_or(0.0);
+                    }
+                    todo.push((d, towards, 2 * returns, direction, Some(me), depth + 1));
+                }
+            }
+        }
+        let orbits = b.points.iter().map(|p| p.orbit.clone()).collect();
+        out.push(record(orbits, b.bifurcations, b.end.text(), None));
+    }
+    out
+}
