@@ -4,6 +4,7 @@
 mod args;
 mod bench;
 mod inspect;
+mod orbit;
 mod plot;
 mod run;
 mod serve;
@@ -52,6 +53,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Integrate one trajectory; write trajectory.parquet, events.parquet and figures.
     Simulate(simulate::SimulateArgs),
+    /// One periodic orbit by shooting: period, Floquet multipliers, stability, margins.
+    Orbit(orbit::OrbitArgs),
     /// Linear stability of the fixed point at one Mach number (eigenvalues, margin).
     Stability(stability::StabilityArgs),
     /// Recompute the default κ: the value that puts the Hopf point at M = 0.3107 ([D3], docs/model.md).
@@ -109,6 +112,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Plot(a) => plot::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Orbit(a) => orbit::run(a),
         Command::Stability(a) => stability::run_stability(a),
         Command::Calibrate(a) => stability::run_calibrate(a),
         Command::Bench(a) => bench::run(a),

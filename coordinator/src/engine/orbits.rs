@@ -12,7 +12,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use lbsweep::sweep::orbits::OrbitsSpec;
-use lbsweep::sweep::orbits_run::{BranchRecord, run_seed};
+use lbsweep::sweep::orbits_run::{BranchRecord, run_seed, units};
 use rayon::prelude::*;
 
 use crate::error::Error;
@@ -32,8 +32,9 @@ pub struct OrbitsDone {
 
 /// Computes `spec` on `threads` threads into `out`.
 pub fn run(spec: &OrbitsSpec, out: &Path, force: bool, threads: usize, plots: bool) -> Result<OrbitsDone, Error> {
-    let model = format!("{:016x}", lbsweep::protocol::build_fingerprint());
-    let (folder, warnings) = OutputFolder::for_sweep(out, &spec.fingerprint(), &model, spec.seeds.len(), force)?;
+    // No journal to resume, so no build to match: a rebuilt lbsweep recomputes the same
+    // sweep into the same folder.
+    let (folder, warnings) = OutputFolder::for_sweep(out, &spec.fingerprint(), "orbits", spec.seeds.len(), force)?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -44,11 +45,12 @@ pub fn run(spec: &OrbitsSpec, out: &Path, force: bool, threads: usize, plots: bo
         .map_err(Error::internal)?;
     let bar = OrbitBar::new();
     let t0 = Instant::now();
-    let per_seed: Vec<Vec<BranchRecord>> =
-        pool.install(|| (0..spec.seeds.len()).into_par_iter().map(|i| run_seed(spec, i, &|o| bar.orbit(o.mach))).collect());
+    let units = units(spec);
+    let per_unit: Vec<Vec<BranchRecord>> =
+        pool.install(|| units.par_iter().map(|&(i, d)| run_seed(spec, i, d, &|o| bar.orbit(o.mach))).collect());
     bar.finish();
     let wall_s = t0.elapsed().as_secs_f64();
-    let branches: Vec<BranchRecord> = per_seed.into_iter().flatten().collect();
+    let branches: Vec<BranchRecord> = per_unit.into_iter().flatten().collect();
     folder.forget_checksums()?;
     let mut meta = metadata(spec);
     let seed_folders: Vec<&str> = spec.seeds.iter().filter_map(|s| s.folder.as_deref()).collect();
@@ -80,7 +82,7 @@ pub fn summary(spec: &OrbitsSpec, done: &OrbitsDone) -> Vec<String> {
         let (lo, hi) = r.orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), o| (a.min(o.mach), c.max(o.mach)));
         let stable = r.orbits.iter().filter(|o| o.stable).count();
         let dir = if r.direction > 0.0 { "up" } else { "down" };
-        let parent = r.parent.map(|p| format!(", doubled from the seed's branch {p}")).unwrap_or_default();
+        let parent = r.parent.map(|p| format!(", doubled from branch {}", crate::tables::orbits::parent_id(&done.branches, b, p))).unwrap_or_default();
         lines.push(format!(
             "branch {b} (seed {}, {src}, period {}, {dir}{parent}): {} orbits over M {lo:.6} .. {hi:.6}, {stable} stable; {}",
             r.seed,

@@ -78,13 +78,15 @@ pub fn bifurcations_table(branches: &[BranchRecord]) -> Table {
         .column("branch_id", Column::U64(rows.iter().map(|r| r.0 as u64).collect()))
         .column("returns", Column::U64(rows.iter().map(|r| branches[r.0].returns as u64).collect()))
         .column("kind", Column::Str(rows.iter().map(|r| r.1.kind.name().to_string()).collect()))
-        .column("surface", Column::Str(rows.iter().map(|r| r.1.kind.surface().map(|s| s.name().to_string()).unwrap_or_default()).collect()))
+        .column("detail", Column::Str(rows.iter().map(|r| r.1.detail.clone()).collect()))
         .column("mach", Column::F64(rows.iter().map(|r| r.1.mach).collect()))
         .column("mach_error", Column::F64(rows.iter().map(|r| r.1.mach_error).collect()))
         .column("period_s", Column::F64(rows.iter().map(|r| r.1.period_s).collect()))
         .column("multiplier_re", Column::OptF64(rows.iter().map(|r| r.1.multiplier.map(|z| z.re)).collect()))
         .column("multiplier_im", Column::OptF64(rows.iter().map(|r| r.1.multiplier.map(|z| z.im)).collect()))
-        .column("location_steps", Column::U64(rows.iter().map(|r| r.1.iterations as u64).collect()));
+        .column("location_steps", Column::U64(rows.iter().map(|r| r.1.iterations as u64).collect()))
+        .column("test_value", Column::F64(rows.iter().map(|r| r.1.test_value).collect()))
+        .column("margin_extrapolated", Column::Bool(rows.iter().map(|r| r.1.extrapolated).collect()));
     for i in 0..16 {
         t.push(format!("x{}", i + 1), Column::F64(rows.iter().map(|r| r.1.point.y[i]).collect()));
     }
@@ -96,9 +98,10 @@ fn direction(d: f64) -> &'static str {
     if d > 0.0 { "up" } else { "down" }
 }
 
-/// The branch id of the parent of branch `b`: its seed's `p`-th branch.
-fn parent_id(branches: &[BranchRecord], b: usize, p: usize) -> u64 {
-    let seed = branches[b].seed;
-    let first = branches.iter().position(|r| r.seed == seed).expect("the branch's own seed");
+/// The branch id of the parent of branch `b`: the `p`-th branch of its unit (seed and
+/// direction).
+pub fn parent_id(branches: &[BranchRecord], b: usize, p: usize) -> u64 {
+    let (seed, dir) = (branches[b].seed, branches[b].direction);
+    let first = branches.iter().position(|r| r.seed == seed && r.direction == dir && r.parent.is_none()).expect("the unit's first branch");
     (first + p) as u64
 }

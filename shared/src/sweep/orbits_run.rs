@@ -1,9 +1,10 @@
 //! Computing an `[orbits]` sweep ([`super::orbits`]): each seed gives its first orbit and
 //! the branches continued from it — up its amplitude from the Hopf point, or up and down
 //! in Mach from a state — and, with `branch_switch`, the period-doubled branch born at
-//! every period doubling located on them (to [`MAX_DOUBLINGS`] levels). A seed is one
-//! independent unit of work: the coordinator runs seeds in parallel; the branches of
-//! one seed follow each other, in a fixed order, so the tables do not depend on threads.
+//! every period doubling located on them (to [`MAX_DOUBLINGS`] levels). A seed and one
+//! direction is one independent unit of work ([`units`]): the coordinator runs units in
+//! parallel; the branches of one unit follow each other, in a fixed order, so the tables
+//! do not depend on threads.
 
 use std::time::Instant;
 
@@ -25,7 +26,8 @@ pub struct BranchRecord {
     pub returns: usize,
     /// +1: continued towards higher Mach (or up the Hopf branch), −1: lower.
     pub direction: f64,
-    /// The branch of the same seed it was switched from at a period doubling.
+    /// The branch of the same unit (seed and direction) it was switched from at a period
+    /// doubling, counted from the unit's first branch.
     pub parent: Option<usize>,
     pub orbits: Vec<Orbit>,
     pub bifurcations: Vec<Bifurcation>,
@@ -61,8 +63,15 @@ pub fn first_orbit(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed) -> Res
     }
 }
 
-/// Every branch of seed `index`; `progress` hears of every orbit computed on them.
-pub fn run_seed(spec: &OrbitsSpec, index: usize, progress: &(dyn Fn(&Orbit) + Sync)) -> Vec<BranchRecord> {
+/// The independent units of work of a sweep: (seed, direction), in table order.
+pub fn units(spec: &OrbitsSpec) -> Vec<(usize, f64)> {
+    spec.seeds.iter().enumerate().flat_map(|(i, s)| s.directions.iter().map(move |d| (i, *d))).collect()
+}
+
+/// The branch of seed `index` in `direction` and the period-doubled branches born on it;
+/// `progress` hears of every orbit computed on them. (The seed's first orbit is solved
+/// by each of its directions: one solve, against the parallelism of two branches.)
+pub fn run_seed(spec: &OrbitsSpec, index: usize, direction: f64, progress: &(dyn Fn(&Orbit) + Sync)) -> Vec<BranchRecord> {
     let params_at = |m: f64| Params::at_mach(m, &spec.model);
     let s = &spec.seeds[index];
     let t0 = Instant::now();
@@ -72,7 +81,7 @@ pub fn run_seed(spec: &OrbitsSpec, index: usize, progress: &(dyn Fn(&Orbit) + Sy
             return vec![BranchRecord {
                 seed: index,
                 returns: s.returns,
-                direction: 1.0,
+                direction,
                 parent: None,
                 orbits: Vec::new(),
                 bifurcations: Vec::new(),
@@ -85,15 +94,13 @@ pub fn run_seed(spec: &OrbitsSpec, index: usize, progress: &(dyn Fn(&Orbit) + Sy
     let mut out = Vec::new();
     // (start, towards, returns, direction, parent, depth) still to follow, in order.
     let mut todo: Vec<(Solution, [f64; LEN], usize, f64, Option<usize>, usize)> = Vec::new();
-    for &d in &s.directions {
-        let mut towards = [0.0; LEN];
-        if matches!(s.start, Start::Hopf) {
-            towards[12] = 1.0;
-        } else {
-            towards[MACH] = d;
-        }
-        todo.push((first.clone(), towards, s.returns, d, None, 0));
+    let mut towards = [0.0; LEN];
+    if matches!(s.start, Start::Hopf) {
+        towards[12] = direction;
+    } else {
+        towards[MACH] = direction;
     }
+    todo.push((first, towards, s.returns, direction, None, 0));
     let mut next = 0;
     while next < todo.len() {
         let (sol, towards, returns, direction, parent, depth) = todo[next].clone();

@@ -5,7 +5,7 @@
 //! a point Z_a with unit tangent t_a (the null vector of [DP − I, ∂P/∂M], oriented like the
 //! previous one) the predictor is Z_a + Δσ t_a and the corrector solves the orbit equation
 //! with tᵀ(Z − Z_a − Δσ t_a) = 0 ([`super::shoot`], `Constraint::Linear`). Lengths are
-//! measured in scaled coordinates ([`SCALE`]): the Mach number ×10 (a branch moves its
+//! measured in scaled coordinates ([`scale`]): the Mach number ×10 (a branch moves its
 //! states by ~0.1–1 while Mach moves by ~0.01), the clock ×0.01 (seconds, not states).
 //!
 //! **The step** grows ×1.5 after a corrector of at most 3 iterations, halves after a
@@ -22,20 +22,12 @@ use nalgebra::{DMatrix, DVector};
 
 use super::floquet::Multipliers;
 use super::flow::OrbitError;
-use super::locate::{Bifurcation, Kind, locate};
+use super::locate::{Bifurcation, Bracket, Kind, grazing_end, locate, locate_sequence, same_cycle};
+pub use super::shoot::scale;
 use super::shoot::{BranchVector, Constraint, LEN, MACH, ParamsAt, Solution, Solver, correct};
 use super::summary::Orbit;
 use super::variational::CLOCK;
 use crate::analysis::margins::Surface;
-
-/// Scale of each branch-vector component in arclength (module doc).
-pub fn scale(i: usize) -> f64 {
-    match i {
-        MACH => 10.0,
-        CLOCK => 0.01,
-        _ => 1.0,
-    }
-}
 
 /// Settings of one continuation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +45,7 @@ pub struct BranchOptions {
 
 impl Default for BranchOptions {
     fn default() -> Self {
-        BranchOptions { mach: (0.30, 0.80), ds: 2e-3, ds_min: 1e-6, ds_max: 0.05, max_points: 400, mach_tol: 1e-7 }
+        BranchOptions { mach: (0.30, 0.80), ds: 2e-3, ds_min: 1e-6, ds_max: 0.05, max_points: 400, mach_tol: 5e-7 }
     }
 }
 
@@ -154,9 +146,34 @@ fn grazing_ahead(params_at: ParamsAt, points: &[BranchPoint], solver: &Solver, m
 /// A margin under which a branch that cannot go on is taken to end at that surface.
 pub const GRAZING_NEAR: f64 = 1e-2;
 
-/// Scaled distance between two branch vectors.
+/// Does a margin change sign between `a` and `b` (a grazing of a level)?
+fn margin_changes(a: &BranchPoint, b: &BranchPoint) -> bool {
+    Surface::ALL.iter().any(|s| (a.orbit.margin(*s) > 0.0) != (b.orbit.margin(*s) > 0.0))
+}
+
+/// The orbits either side of a corner are this close (scaled), or the "corner" was a jump.
+pub const CORNER_GAP: f64 = 1e-3;
+
+/// The fold, flip and torus points between `a` and the near end of a bracket (a grazing
+/// or a corner found on the step): located on the way to it.
+fn locate_others(params_at: ParamsAt, a: &BranchPoint, bracket: &Bracket, solver: &Solver, mach_tol: f64, out: &mut Vec<Bifurcation>) {
+    if bracket.s_near <= 0.0 {
+        return;
+    }
+    for (k, kind) in Kind::DETECTED.iter().enumerate().filter(|(_, kind)| kind.surface().is_none()) {
+        let (ta, tn) = (a.tests()[k], bracket.near.tests()[k]);
+        let comparable = *kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
+        if comparable && ta.is_finite() && tn.is_finite() && (ta > 0.0) != (tn > 0.0) {
+            out.push(locate(params_at, a, &bracket.near, *kind, k, bracket.s_near, solver, mach_tol).0);
+        }
+    }
+}
+
+/// Scaled distance between two branch vectors, without the clock: its reading at the
+/// section jumps by a period when the section slides past a shedding, while the orbit
+/// does not move.
 fn distance(a: &BranchVector, b: &BranchVector) -> f64 {
-    (0..LEN).map(|i| ((a[i] - b[i]) * scale(i)).powi(2)).sum::<f64>().sqrt()
+    (0..LEN).filter(|&i| i != CLOCK).map(|i| ((a[i] - b[i]) * scale(i)).powi(2)).sum::<f64>().sqrt()
 }
 
 /// The first orbit past a grazing of `surface`, with its tangent along the new piece
@@ -235,8 +252,36 @@ pub fn follow(
             break End::MaxPoints;
         }
         let a = points.last().expect("a branch has a first point");
-        let next = step(params_at, a, ds, solver).and_then(|b| {
-            // A jump to another branch, not a bend: the tangent turns sharply, or the
+        let next = step(params_at, a, ds, solver);
+        // A change of the switching sequence with no grazing of a level: a corner of the
+        // branch (the return map is continuous, its derivative jumps). Located, and the
+        // branch goes on from the first orbit past it, along the new piece.
+        if let Ok(b) = &next
+            && !same_cycle(&b.solution.flow.sequence, &a.solution.flow.sequence)
+            && !margin_changes(a, b)
+        {
+            let (bif, bracket) = locate_sequence(params_at, a, b, ds, solver, opts.mach_tol);
+            let continuous = bracket.far.as_ref().is_some_and(|f| distance(&f.solution.vector(), &bracket.near.solution.vector()) < CORNER_GAP);
+            if continuous {
+                let a = a.clone();
+                locate_others(params_at, &a, &bracket, solver, opts.mach_tol, &mut bifurcations);
+                bifurcations.push(bif);
+                if bracket.s_near > 0.0 {
+                    progress(&bracket.near);
+                    points.push(bracket.near);
+                }
+                let far = bracket.far.expect("continuous means found");
+                let m = far.solution.mach;
+                progress(&far);
+                points.push(far);
+                ds = opts.ds;
+                if !(opts.mach.0..=opts.mach.1).contains(&m) {
+                    break End::MachRange;
+                }
+                continue;
+            }
+        }
+        let next = next.and_then(|b| {            // A jump to another branch, not a bend: the tangent turns sharply, or the
             // corrector moves farther from the predictor than the step is long.
             let (zp, _) = predict(&a.solution.vector(), &a.tangent, ds);
             let moved = distance(&zp, &b.solution.vector());
@@ -280,13 +325,20 @@ pub fn follow(
             .filter(|(_, kind)| kind.surface().is_some())
             .map(|&(k, kind)| locate(params_at, a, &b, kind, k, ds, solver, opts.mach_tol))
             .min_by(|x, y| x.1.s_near.total_cmp(&y.1.s_near));
-        if let Some((bif, bracket)) = grazing {
+        if let Some((mut bif, bracket)) = grazing {
             let a = a.clone();
-            for &(k, kind) in changed.iter().filter(|(_, kind)| kind.surface().is_none()) {
-                if (a.tests()[k] > 0.0) != (bracket.near.tests()[k] > 0.0) {
-                    bifurcations.push(locate(params_at, &a, &bracket.near, kind, k, bracket.s_near, solver, opts.mach_tol).0);
+            // A bracket that did not close (the branch folds next to the grazing, and the
+            // arclength meets it twice): locate it in Mach from the orbits before it.
+            if bif.mach_error > 10.0 * opts.mach_tol {
+                let surface = bif.kind.surface().expect("a grazing");
+                let pair = if bracket.s_near > 0.0 { Some((&a, &bracket.near)) } else { points.iter().rev().nth(1).map(|p| (p, &a)) };
+                if let Some(better) = pair.and_then(|(p, q)| grazing_end(params_at, p, q, surface, solver, opts.mach_tol))
+                    && better.mach_error < bif.mach_error
+                {
+                    bif = better;
                 }
             }
+            locate_others(params_at, &a, &bracket, solver, opts.mach_tol, &mut bifurcations);
             let surface = bif.kind.surface().expect("a grazing");
             bifurcations.push(bif);
             if bracket.s_near > 0.0 {
@@ -300,7 +352,8 @@ pub fn follow(
                     ds = opts.ds;
                     continue;
                 }
-                None => break End::Stuck(format!("no orbit continues past the grazing of {}", surface.name())),
+                // No orbit past it: the branch ends at the grazing.
+                None => break End::Grazing(surface),
             }
         }
         for (k, kind) in changed {
@@ -315,4 +368,25 @@ pub fn follow(
         }
     };
     Branch { points, bifurcations, end }
+}
+
+/// The orbit of the branch through `start` at the Mach number `target`: the branch is
+/// followed from `start` towards it (in Mach, `opts.mach` narrowed to the way there) and
+/// the orbit solved at `target` with the Mach number fixed, from the branch's nearest
+/// point. An error names where the branch ended if it does not reach `target`.
+pub fn to_mach(params_at: ParamsAt, start: Solution, target: f64, solver: &Solver, opts: &BranchOptions) -> Result<Solution, OrbitError> {
+    if start.mach == target {
+        return Ok(start);
+    }
+    let mut towards = [0.0; LEN];
+    towards[MACH] = (target - start.mach).signum();
+    let (lo, hi) = (start.mach.min(target), start.mach.max(target));
+    let b = follow(params_at, first(start, &towards)?, solver, &BranchOptions { mach: (lo, hi), ..*opts }, |_| {});
+    let reached = b.points.iter().any(|p| (p.solution.mach - target) * towards[MACH] >= 0.0);
+    if !reached {
+        let last = b.points.last().map_or(f64::NAN, |p| p.solution.mach);
+        return Err(OrbitError::Seed(format!("the branch does not reach M = {target}: it {} at M = {last}", b.end.text())));
+    }
+    let near = b.points.iter().min_by(|x, y| (x.solution.mach - target).abs().total_cmp(&(y.solution.mach - target).abs())).expect("points");
+    correct(params_at, &near.solution.start, target, solver, Constraint::Mach, false)
 }

@@ -23,6 +23,15 @@ pub struct Point {
     pub tau_v: Option<f64>,
 }
 
+/// The variational matrix Φ is integrated with the states, in the same steps, its
+/// components in the error control at this many times the states' rtol (as both rtol and
+/// atol). Measured on the upper stall branch (sweeps/orbits-upper.toml): 1.6× faster than
+/// at the states' own tolerance, the same located points to 1e-8 in Mach; the monodromy
+/// still agrees with finite differences to 1.7e-6 and the trivial multiplier is 1 to
+/// 2e-7 on a period-7 orbit at rtol 1e-10 (tests/tests/orbits.rs). With Φ out of the
+/// error control (the trajectory's steps alone) the agreement is only 1.2e-5.
+pub const PHI_TOLERANCE: f64 = 10.0;
+
 /// Tolerances of the flows of the orbit solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowOptions {
@@ -79,6 +88,11 @@ pub struct Flow {
     pub returns: usize,
     /// α (x13) at each return to the section, in order (the last is the end).
     pub section_alpha: Vec<f64>,
+    /// The switches of the flow in order: (guard index, rising). Two orbits of a branch
+    /// with different sequences are separated by a nonsmooth point of the return map.
+    pub sequence: Vec<(u8, bool)>,
+    /// When each switch of `sequence` happened (s from the start).
+    pub switch_times: Vec<f64>,
     /// C_N1 at the flow's Mach number (the x9 surfaces' level).
     pub c_n1: f64,
     /// Integrator statistics; for the monodromy flow an RHS evaluation is one of the
@@ -148,11 +162,16 @@ fn run<S, const N: usize>(
     returns: usize,
     opts: &FlowOptions,
     mut jump: impl FnMut(&mut S, &mut [f64; N], &Aeroelastic, f64, &Crossing) -> Result<(), OrbitError>,
-) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>), OrbitError>
+) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>)), OrbitError>
 where
     S: Sectioned<N>,
 {
     let mut o = Options::<N>::new(opts.rtol, opts.atol);
+    // Φ shares the error control at a tolerance [`PHI_TOLERANCE`] times looser.
+    for i in 16..N {
+        o.rtol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
+        o.atol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
+    }
     let mut w = Watch { extremes: Extremes::default(), pre: None, event: None, last_h: 0.0 };
     let (mut s, mut z) = (0.0, z0);
     let mut count = 0;
@@ -160,6 +179,7 @@ where
     let mut tally = [0u32; 3];
     let mut stats = Stats::default();
     let mut alphas = Vec::with_capacity(returns);
+    let (mut sequence, mut times) = (Vec::new(), Vec::new());
     let section_guard = sys.model().guard_count();
     while count < returns {
         *sys.returned() = false;
@@ -177,6 +197,10 @@ where
         let pre = w.pre.take().expect("an event ends a step");
         let (model, _) = super::watched::split(&crossings, section_guard);
         for c in &model {
+            if c.guard < Guard::SWITCHING {
+                sequence.push((c.guard as u8, c.rising));
+                times.push(s);
+            }
             match Guard::from_index(c.guard) {
                 Guard::X9Upper | Guard::X9Lower => tally[0] += 1,
                 Guard::X10 => tally[1] += 1,
@@ -198,10 +222,10 @@ where
         }
         o.h_initial = (w.last_h > 0.0).then_some(w.last_h);
     }
-    Ok((s, z, w, tally, stats, alphas))
+    Ok((s, z, w, tally, stats, alphas, (sequence, times)))
 }
 
-fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stats, section_alpha): ([u32; 3], Stats, Vec<f64>)) -> Flow {
+fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stats, section_alpha, (sequence, switch_times)): ([u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>))) -> Flow {
     let tau = model.tau_v(period);
     Flow {
         period,
@@ -214,6 +238,8 @@ fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stat
         sheddings: tally[2],
         returns: section_alpha.len(),
         section_alpha,
+        sequence,
+        switch_times,
         c_n1: model.params.table.c_n1,
         stats,
     }
@@ -223,8 +249,8 @@ fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stat
 pub fn return_map(params: &Params, start: &Point, section: Section, returns: usize, opts: &FlowOptions) -> Result<Flow, OrbitError> {
     let model = model_at(params, start)?;
     let mut sys = Watched { section: SectionGuard::new(section, &start.y), model, returned: false };
-    let (s, y, w, tally, stats, alphas) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
-    Ok(finish(s, y, &sys.model, w, (tally, stats, alphas)))
+    let (s, y, w, tally, stats, alphas, seq) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
+    Ok(finish(s, y, &sys.model, w, (tally, stats, alphas, seq)))
 }
 
 /// P^k(start) and its monodromy matrix (Φ over the flow, saltations included).
@@ -238,13 +264,13 @@ pub fn monodromy(params: &Params, start: &Point, section: Section, returns: usiz
     for i in 0..16 {
         z0[16 + i * DIM + i] = 1.0;
     }
-    let (s, z, w, tally, stats, alphas) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
+    let (s, z, w, tally, stats, alphas, seq) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
         let salt = variational::saltation(pre, &sys.model, s, head(z), c)?;
         let m = salt * variational::phi(z, &sys.clock_row);
         variational::set_phi(&m, z, &mut sys.clock_row);
         Ok(())
     })?;
-    let mut flow = finish(s, *head(&z), &sys.model, w, (tally, stats, alphas));
+    let mut flow = finish(s, *head(&z), &sys.model, w, (tally, stats, alphas, seq));
     flow.monodromy = Some(variational::phi(&z, &sys.clock_row));
     Ok(flow)
 }

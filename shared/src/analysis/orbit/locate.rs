@@ -24,6 +24,10 @@ pub enum Kind {
     NeimarkSacker,
     /// The orbit touches a switching surface: from there on it crosses it (or stops).
     Grazing(Surface),
+    /// The order of the orbit's switches changes (two switches meet, or a guard that is
+    /// not a level of a state is met tangentially: c_v' = 0, a window edge of the vortex
+    /// clock): a corner of the branch.
+    SwitchingSequence,
 }
 
 impl Kind {
@@ -47,6 +51,7 @@ impl Kind {
             Kind::Grazing(Surface::X9Upper | Surface::X9Lower) => "grazing_x9",
             Kind::Grazing(Surface::X10) => "grazing_x10",
             Kind::Grazing(Surface::Alpha) => "grazing_alpha",
+            Kind::SwitchingSequence => "switching_sequence",
         }
     }
 
@@ -74,6 +79,17 @@ pub struct Bifurcation {
     pub point: Point,
     /// Bisection steps taken.
     pub iterations: usize,
+    /// What it concerns, in words: the surface of a grazing, the switches whose order
+    /// changes; empty otherwise.
+    pub detail: String,
+    /// The error bar includes the extrapolation of the margin to 0 from the last orbit
+    /// found (a grazing approached from the crossing side, where Newton fails before the
+    /// margin vanishes: the orbit depends on the parameter like a square root there).
+    pub extrapolated: bool,
+    /// The test function at the reported orbit (the margin of a grazing, the tangent's
+    /// Mach component of a fold, Π(μ + 1) of a period doubling, ...): how close to 0 the
+    /// location came.
+    pub test_value: f64,
 }
 
 fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
@@ -87,7 +103,7 @@ fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
         Kind::NeimarkSacker => {
             m.others.iter().copied().filter(|z| z.im > 1e-9).min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
         }
-        Kind::Grazing(_) => None,
+        Kind::Grazing(_) | Kind::SwitchingSequence => None,
     }
 }
 
@@ -160,20 +176,25 @@ pub fn locate(
         multiplier: crossing_multiplier(kind, best),
         point: best.solution.start,
         iterations,
+        detail: kind.surface().map(|s| s.name().to_string()).unwrap_or_default(),
+        extrapolated: false,
+        test_value: test(best),
     };
     (bif, Bracket { s_near: lo.0, near: lo.3, far: hi.3 })
 }
 
-/// A branch that ends at a grazing: the orbits approach a surface (their margin falls
-/// towards 0 over the last two points `prev`, `last`) and none exists past it, so the
-/// arclength step cannot cross. The grazing is then located in Mach: secant steps on the
-/// margin from the side where the orbits exist, and regula falsi (bisection where no
-/// orbit is found) once an orbit fails or crosses. None when the margin is not falling
-/// towards 0.
+/// A grazing approached by the last two orbits `prev`, `last` of a branch (their margin
+/// to the surface shrinks towards 0, on either side), located in Mach: secant steps on
+/// the margin from the side the orbits are on, and regula falsi (bisection where no orbit
+/// is found) once an orbit fails or is found on the other side. Used where the arclength
+/// cannot cross: no orbit exists past the grazing (the branch ends there), or the branch
+/// folds next to it. None when the margin is not shrinking.
 pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, surface: Surface, solver: &Solver, mach_tol: f64) -> Option<Bifurcation> {
     use super::shoot::{Constraint, correct};
     use super::summary::Orbit;
-    let margin = |o: &Orbit| o.margin(surface);
+    // The margin, signed so that the side of `last` is positive.
+    let side = last.orbit.margin(surface).signum();
+    let margin = |o: &Orbit| side * o.margin(surface);
     let (m1, g1) = (prev.solution.mach, margin(&prev.orbit));
     let (m2, g2) = (last.solution.mach, margin(&last.orbit));
     if !(g2 > 0.0 && g2 < g1 && m1 != m2) {
@@ -184,7 +205,7 @@ pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, 
     let mut lo = (m2, g2, last.orbit.clone(), last.solution.start);
     let mut before = (m1, g1);
     let mut hi: Option<(f64, f64)> = None;
-    let mut iterations = 0;
+    let (mut iterations, mut stuck) = (0, 0u32);
     while iterations < 40 {
         iterations += 1;
         let m = match hi {
@@ -195,27 +216,41 @@ pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, 
                 let cap = 2.0 * (lo.0 - before.0).abs();
                 lo.0 + (m - lo.0).clamp(-cap, cap)
             }
-            Some((mh, gh)) if gh.is_finite() => lo.0 - lo.1 * (mh - lo.0) / (gh - lo.1),
+            // Regula falsi while it moves both ends; bisection once the far end is stuck
+            // (the far orbit is another one, whose margin says nothing of this one's).
+            Some((mh, gh)) if gh.is_finite() && stuck < 2 => lo.0 - lo.1 * (mh - lo.0) / (gh - lo.1),
             Some((mh, _)) => 0.5 * (lo.0 + mh),
         };
         match correct(params_at, &lo.3, m, solver, Constraint::Mach, false).map(|s| (Orbit::of(&s), s.start)) {
             Ok((o, start)) if margin(&o) > 0.0 => {
                 before = (lo.0, lo.1);
                 lo = (m, margin(&o), o, start);
+                stuck += hi.is_some() as u32;
             }
-            Ok((o, _)) => hi = Some((m, margin(&o))),
-            Err(_) => hi = Some((m, f64::NAN)),
+            Ok((o, _)) => {
+                hi = Some((m, margin(&o)));
+                stuck = 0;
+            }
+            Err(_) => {
+                hi = Some((m, f64::NAN));
+                stuck = 0;
+            }
         }
         let closed = hi.is_some_and(|(mh, _)| (mh - lo.0).abs() <= 2.0 * mach_tol);
         if closed || lo.1 < 1e-12 {
             break;
         }
     }
-    let mach_error = match hi {
-        Some((mh, _)) => 0.5 * (mh - lo.0).abs(),
-        None => (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs(),
+    // The bracket, or the distance to where the margin's secant reaches 0 if that is
+    // larger (the last orbit found may still be a margin away from touching).
+    let reach = (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
+    let bracket = hi.map_or(f64::INFINITY, |(mh, _)| 0.5 * (mh - lo.0).abs());
+    let extrapolated = hi.is_none() || !(reach <= bracket);
+    let mach_error = if extrapolated { reach } else { bracket };
+    let mach = match hi {
+        Some((mh, _)) if !extrapolated => 0.5 * (mh + lo.0),
+        _ => lo.0 + (lo.0 - before.0).signum() * reach,
     };
-    let mach = hi.map_or(lo.0, |(mh, _)| 0.5 * (mh + lo.0));
     Some(Bifurcation {
         kind: Kind::Grazing(surface),
         mach,
@@ -224,5 +259,57 @@ pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, 
         multiplier: None,
         point: lo.3,
         iterations,
+        detail: surface.name().to_string(),
+        extrapolated,
+        test_value: side * lo.1,
     })
+}
+
+/// Are two switching sequences the same cycle? The section sliding past a switch (an α
+/// maximum meeting a shedding) rotates the sequence without changing the orbit.
+pub fn same_cycle(a: &[(u8, bool)], b: &[(u8, bool)]) -> bool {
+    a.len() == b.len() && (a.is_empty() || (0..a.len()).any(|r| a.iter().cycle().skip(r).zip(b).all(|(x, y)| x == y)))
+}
+
+/// Where two orbits' switching sequences first differ, in words ("tau_v_window up /
+/// alpha down at switch 5"), for the table's `surface` column.
+pub fn sequence_difference(a: &[(u8, bool)], b: &[(u8, bool)]) -> String {
+    let name = |e: Option<&(u8, bool)>| {
+        e.map_or("none".to_string(), |(g, up)| format!("{} {}", crate::model::Guard::from_index(*g as usize).name(), if *up { "up" } else { "down" }))
+    };
+    let k = a.iter().zip(b).position(|(x, y)| x != y).unwrap_or(a.len().min(b.len()));
+    format!("{} / {} at switch {}", name(a.get(k)), name(b.get(k)), k + 1)
+}
+
+/// Locates the change of switching sequence between `a` and `b` (`ds` from `a` along its
+/// tangent) by bisection on the arclength, the predicate being "the same sequence as
+/// `a`"; a failed corrector counts as the far side. Returns the point and the bracket.
+pub fn locate_sequence(params_at: ParamsAt, a: &BranchPoint, b: &BranchPoint, ds: f64, solver: &Solver, mach_tol: f64) -> (Bifurcation, Bracket) {
+    let same = |p: &BranchPoint| same_cycle(&p.solution.flow.sequence, &a.solution.flow.sequence);
+    let predicted = |s: f64| a.solution.mach + s * a.tangent[MACH] / scale(MACH);
+    let (mut lo, mut hi) = ((0.0, a.clone()), (ds, Some(b.clone()), b.solution.mach));
+    let mut iterations = 0;
+    while (hi.2 - lo.1.solution.mach).abs() > 2.0 * mach_tol && iterations < 60 {
+        iterations += 1;
+        let s = 0.5 * (lo.0 + hi.0);
+        match step(params_at, a, s, solver) {
+            Ok(p) if same(&p) => lo = (s, p),
+            Ok(p) => hi = (s, Some(p.clone()), p.solution.mach),
+            Err(_) => hi = (s, None, predicted(s)),
+        }
+    }
+    let far_seq = hi.1.as_ref().map_or(&b.solution.flow.sequence, |p| &p.solution.flow.sequence);
+    let bif = Bifurcation {
+        kind: Kind::SwitchingSequence,
+        mach: 0.5 * (lo.1.solution.mach + hi.2),
+        mach_error: 0.5 * (hi.2 - lo.1.solution.mach).abs(),
+        period_s: lo.1.orbit.period_s,
+        multiplier: None,
+        point: lo.1.solution.start,
+        iterations,
+        detail: sequence_difference(&a.solution.flow.sequence, far_seq),
+        extrapolated: false,
+        test_value: 0.0,
+    };
+    (bif, Bracket { s_near: lo.0, near: lo.1, far: hi.1 })
 }

@@ -68,15 +68,21 @@ pub fn hopf(options: &ModelOptions, params_at: ParamsAt, solver: &Solver, amplit
     Ok(HopfSeed { mach_hopf, frequency, solution })
 }
 
-/// The first point of `section` reached from (y, τ_v) at the parameters `p`: a state
-/// anywhere (a run's final state) becomes a guess on the section.
+/// A point of `section` reached from (y, τ_v) at the parameters `p`: a state anywhere (a
+/// run's final state) becomes a guess on the section. With the clock unknown (a table
+/// without τ_v) the flow goes on for [`CLOCK_TURNS`] returns, so that the clock is the
+/// flow's own (set by its sheddings), not the "no vortex yet" of the start.
 pub fn onto_section(p: &Params, y: &[f64; 16], tau_v: Option<f64>, section: Section, opts: &FlowOptions) -> Result<Point, OrbitError> {
     let start = Point { y: *y, tau_v };
-    if start.y[section.index] == section.level {
+    if start.y[section.index] == section.level && tau_v.is_some() {
         return Ok(start);
     }
-    Ok(return_map(p, &start, section, 1, opts)?.end)
+    let turns = if tau_v.is_some() { 1 } else { CLOCK_TURNS };
+    Ok(return_map(p, &start, section, turns, opts)?.end)
 }
+
+/// Returns to the section that set the clock of a state whose clock is unknown.
+pub const CLOCK_TURNS: usize = 3;
 
 /// The first orbit of the period-doubled branch (returns 2k) born at a period doubling
 /// of a period-k orbit at `mach`, from `point` near it: the flip eigenvector v of DP

@@ -31,6 +31,17 @@ pub const LEN: usize = DIM + 1;
 /// The Mach number's place in a branch vector.
 pub const MACH: usize = DIM;
 
+/// The scale of each branch-vector component in lengths (arclength, Newton's damping):
+/// the Mach number ×10 (a branch moves its states by ~0.1–1 while Mach moves by ~0.01),
+/// the clock ×0.01 (seconds, not states).
+pub fn scale(i: usize) -> f64 {
+    match i {
+        MACH => 10.0,
+        CLOCK => 0.01,
+        _ => 1.0,
+    }
+}
+
 /// (extended state on the section, Mach); the clock is 0 when it does not act.
 pub type BranchVector = [f64; LEN];
 
@@ -142,17 +153,27 @@ fn poincare_jacobian(flow: &Flow, section: &Section, free: &[usize]) -> DMatrix<
     DMatrix::from_fn(free.len(), free.len(), |r, c| dp[(free[r], free[c])])
 }
 
-/// ∂P/∂M at `start` by central differences (module doc).
+/// ∂P/∂M at `start` by central differences (module doc), one-sided when the switching
+/// sequence changes between M − d and M + d (a corner of the branch there).
 fn mach_derivative(params_at: ParamsAt, start: &Point, mach: f64, solver: &Solver, free: &[usize]) -> Result<DVector<f64>, OrbitError> {
     let d = 1e-6;
     let opts = FlowOptions { rtol: solver.flow.rtol.min(1e-12), atol: solver.flow.atol.min(1e-14), ..solver.flow };
     let plus = return_map(&params_at(mach + d)?, start, solver.section, solver.returns, &opts)?;
     let minus = return_map(&params_at(mach - d)?, start, solver.section, solver.returns, &opts)?;
-    Ok(DVector::from_fn(free.len(), |r, _| (coordinate(&plus.end, free[r]) - coordinate(&minus.end, free[r])) / (2.0 * d)))
+    let diff = |a: &Flow, b: &Flow, h: f64| DVector::from_fn(free.len(), |r, _| (coordinate(&a.end, free[r]) - coordinate(&b.end, free[r])) / h);
+    if plus.sequence == minus.sequence {
+        return Ok(diff(&plus, &minus, 2.0 * d));
+    }
+    // A corner of the branch within d: the one-sided difference on the orbit's own side.
+    let centre = return_map(&params_at(mach)?, start, solver.section, solver.returns, &opts)?;
+    Ok(if plus.sequence == centre.sequence { diff(&plus, &centre, d) } else { diff(&centre, &minus, d) })
 }
 
 /// Solves the orbit equation from `guess` at `mach` under `constraint`; `with_mach`
-/// also returns ∂P/∂M at the solution (for a tangent).
+/// also returns ∂P/∂M at the solution (for a tangent). Newton's method, each iteration
+/// one flow with the monodromy. (A chord method on plain return maps with the previous
+/// branch point's Jacobian was measured slower on the upper stall branch, 77 s against
+/// 33 s: it needs more iterations, and the branch's step adapts to them.)
 pub fn correct(
     params_at: ParamsAt,
     guess: &Point,
@@ -213,7 +234,10 @@ pub fn correct(
         if it == solver.max_iterations {
             break;
         }
-        let scale = (solver.max_update / delta.amax()).min(1.0);
+        // The largest update in branch units (the clock's seconds count 1/100, as in
+        // arclength), so that a clock far off does not freeze the states' update.
+        let size = free.iter().chain(std::iter::once(&MACH)).enumerate().map(|(j, &i)| (delta[j] * scale(i)).abs()).fold(0.0, f64::max);
+        let scale = (solver.max_update / size).min(1.0);
         for (j, &i) in free.iter().enumerate() {
             shift(&mut x, i, scale * delta[j]);
         }
