@@ -1,5 +1,5 @@
 """Runs the documented examples of sweeps/README.md against the freshly written out/quick,
-out/quick-basins and out/quick-map folders: every SQL statement of the ```sql blocks with DuckDB (each must return rows), and
+out/quick-basins, out/quick-map and out/orbits-hopf folders: every SQL statement of the ```sql blocks with DuckDB (each must return rows), and
 every ```python block (the pyarrow and Polars examples; each must run without error)."""
 import pathlib
 import re

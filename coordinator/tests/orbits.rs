@@ -31,7 +31,11 @@ fn an_orbit_seeded_from_a_run_agrees_with_it_and_the_tables_do_not_depend_on_thr
     let (o2, out2) = run_sweep(&dir, "upper2", &toml, &["--threads", "2", "--no-plots"]);
     ok(&o2);
     for t in ["orbits.parquet", "bifurcations.parquet"] {
-        assert_eq!(deterministic(&read(&out1.join(t))), deterministic(&read(&out2.join(t))), "{t} differs between 1 and 2 threads");
+        assert_eq!(
+            deterministic(&read(&out1.join(t))),
+            deterministic(&read(&out2.join(t))),
+            "{t} differs between 1 and 2 threads"
+        );
     }
     assert!(out1.join("orbits.png").exists() && out1.join("orbits.svg").exists());
     let b = read(&out1.join("orbits.parquet"));
@@ -75,7 +79,10 @@ fn bad_orbits_files_exit_2_naming_the_key() {
         ("[orbits]\nmach = { from = 0.32, to = 0.31 }\nseed = \"hopf\"\n", "must be below"),
         ("[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = \"hopp\"\n", "unknown seed \"hopp\""),
         ("[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = { state = [0.1, 0.2], mach = 0.315 }\n", "state has 2 numbers"),
-        ("[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = { state = [0,0,0,0,0,0,0,0,0,0.9,0,0.9,0.1,0,0,0], mach = 0.33 }\n", "outside the continuation range"),
+        (
+            "[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = { state = [0,0,0,0,0,0,0,0,0,0.9,0,0.9,0.1,0,0,0], mach = 0.33 }\n",
+            "outside the continuation range",
+        ),
         ("[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = { sweep = \"no/such/folder\", run_id = 3 }\n", "does not exist"),
         ("[integrator]\nrtol = 1e-4\n[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = \"hopf\"\n", "integrator.rtol"),
         ("[run]\ntransient = 10.0\n[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = \"hopf\"\n", "[run] does not apply"),

@@ -30,7 +30,9 @@ fn brute(mach: f64, alpha0: f64, xi0: f64, transient: f64, span: f64) -> (Vec<f6
     let mut rec = SectionRecorder::<16>::new(Section::ALPHA_MAXIMA, transient);
     let out = integrate(&mut sys, 0.0, &y0, span, &Options::new(1e-10, 1e-12), &mut rec).unwrap();
     let tau = sys.tau_v(out.s);
-    let start = seed::onto_section(&sys.params, &out.y, tau.is_finite().then_some(tau), Section::ALPHA_MAXIMA, &FlowOptions::default()).unwrap();
+    let start =
+        seed::onto_section(&sys.params, &out.y, tau.is_finite().then_some(tau), Section::ALPHA_MAXIMA, &FlowOptions::default())
+            .unwrap();
     (rec.points.iter().map(|(_, y)| y[12].to_degrees()).collect(), start)
 }
 
@@ -54,7 +56,11 @@ fn finite_difference_jacobian(sol: &Solution) -> DMatrix<f64> {
         let h = 1e-4 * at(&sol.start, i).abs().max(0.1);
         let moved = |d: f64| {
             let mut q = sol.start;
-            if i == CLOCK { q.tau_v = q.tau_v.map(|t| t + d) } else { q.y[i] += d }
+            if i == CLOCK {
+                q.tau_v = q.tau_v.map(|t| t + d)
+            } else {
+                q.y[i] += d
+            }
             return_map(&p, &q, Section::ALPHA_MAXIMA, sol.flow.returns, &opts).unwrap().end
         };
         let (p1, m1, p2, m2) = (moved(h), moved(-h), moved(2.0 * h), moved(-2.0 * h));

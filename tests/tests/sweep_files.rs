@@ -20,15 +20,23 @@ fn every_shipped_sweep_file_parses_and_plans() {
         let text = std::fs::read_to_string(&p).unwrap();
         if lbsweep::sweep::orbits::declares_orbits(&text) {
             // Seeds from another sweep's folder are read by the lbsweep command; here a
-            // stand-in run checks the rest of the file.
+            // stand-in run in the middle of the file's Mach range checks the rest of it.
+            let range: Vec<f64> = text
+                .lines()
+                .find(|l| l.starts_with("mach = {"))
+                .expect("an orbits file gives its Mach range")
+                .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .filter_map(|w| w.parse().ok())
+                .collect();
             let stand_in = |_: &lbsweep::sweep::spec::RunRef| {
                 Ok(lbsweep::sweep::orbits::RunSeed {
                     run: lbsweep::sweep::spec::RunFinal { state: [0.1; 16], tau_v: None, source: "stand-in".into() },
-                    mach: 0.322,
+                    mach: 0.5 * (range[0] + range[1]),
                     period_k: Some(1),
                 })
             };
-            let spec = lbsweep::sweep::orbits::OrbitsSpec::parse(&text, &p.display().to_string(), &stand_in).unwrap_or_else(|e| panic!("{e}"));
+            let spec = lbsweep::sweep::orbits::OrbitsSpec::parse(&text, &p.display().to_string(), &stand_in)
+                .unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(spec.name, p.file_stem().unwrap().to_string_lossy(), "name matches the file");
             n += 1;
             continue;

@@ -8,6 +8,8 @@
 //!    ξ0 = 0.1, span 2000): wall time, RHS evaluations, events (and those that kept the
 //!    step), guard evaluations and the error against an event-located run at rtol 1e-13,
 //!    for events and for the plain formulation at rtol 1e-8, 1e-10, 1e-12.
+//!
+//! With `--orbits`, the figures of periodic orbits instead ([`super::bench_orbits`]).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -32,6 +34,10 @@ pub struct BenchArgs {
     /// RHS evaluations timed for the throughput figure.
     #[arg(long, default_value_t = 4_000_000, allow_negative_numbers = true)]
     pub rhs_evals: u64,
+    /// Instead: the cost of periodic orbits (a period with the monodromy against a plain
+    /// one, a Newton solve, the Hopf branch); ends with `hopf_branch_s = …`.
+    #[arg(long)]
+    pub orbits: bool,
 }
 
 /// Collects the states at step ends (inputs of the RHS throughput loop).
@@ -82,6 +88,9 @@ fn check(a: &BenchArgs) -> Result<(), Error> {
 
 pub fn run(a: BenchArgs) -> Result<(), Error> {
     check(&a)?;
+    if a.orbits {
+        return super::bench_orbits::run(a.repeat);
+    }
     // 1. RHS throughput.
     let spec = reference(a.span, Switching::Events, 1e-8);
     let mut states = States(Vec::new());

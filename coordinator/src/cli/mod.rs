@@ -3,6 +3,7 @@
 
 mod args;
 mod bench;
+mod bench_orbits;
 mod inspect;
 mod orbit;
 mod plot;

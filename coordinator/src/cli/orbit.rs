@@ -19,10 +19,12 @@ use super::Error;
 use super::args::ModelArgs;
 
 #[derive(Debug, Args)]
-#[command(after_help = "Examples:\n  lbsweep orbit --mach 0.317 --seed hopf\n  lbsweep orbit --mach 0.322 --alpha0 0.3 --xi0 0.1\n  \
+#[command(
+    after_help = "Examples:\n  lbsweep orbit --mach 0.317 --seed hopf\n  lbsweep orbit --mach 0.322 --alpha0 0.3 --xi0 0.1\n  \
                   lbsweep orbit --mach 0.3265 --sweep out/fig2a-extended --run-id 1141\n\
                   The section is alpha' = 0 falling (alpha maxima). A period-k orbit needs --returns k (a run seed \
-                  takes its period_k). Sweeps of orbits continued in Mach are [orbits] sweep files (sweeps/README.md).")]
+                  takes its period_k). Sweeps of orbits continued in Mach are [orbits] sweep files (sweeps/README.md)."
+)]
 pub struct OrbitArgs {
     /// Mach number of the orbit (0.30 to 0.80, Table 1) [D2].
     #[arg(long, allow_negative_numbers = true)]
@@ -74,7 +76,9 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
     let params_at = |m: f64| Params::at_mach(m, &opts);
     let given = [a.seed.is_some(), a.sweep.is_some(), a.alpha0.is_some(), a.state.is_some()].iter().filter(|b| **b).count();
     if given != 1 {
-        return Err(Error::Input("give exactly one start: --seed hopf, --sweep DIR --run-id N, --alpha0 A --xi0 X, or --state".into()));
+        return Err(Error::Input(
+            "give exactly one start: --seed hopf, --sweep DIR --run-id N, --alpha0 A --xi0 X, or --state".into(),
+        ));
     }
     let solver_for = |k: usize| {
         let mut s = Solver::new(k, Section::ALPHA_MAXIMA);
@@ -116,7 +120,8 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
                 let ic = InitialCondition { alpha, alpha_dot: 0.0, xi, xi_dot: 0.0, aero: AeroStart::Rest };
                 let y0 = ic.state(&p, &Motion::Free, 0.0).map_err(Error::input)?;
                 let mut sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y0, None);
-                let out = integrate(&mut sys, 0.0, &y0, a.transient, &Options::new(a.rtol, a.atol), &mut ()).map_err(Error::input)?;
+                let out =
+                    integrate(&mut sys, 0.0, &y0, a.transient, &Options::new(a.rtol, a.atol), &mut ()).map_err(Error::input)?;
                 let t = sys.tau_v(out.s);
                 (out.y, t.is_finite().then_some(t), format!("a transient of {} s from alpha0 = {alpha}, xi0 = {xi}", a.transient))
             }
@@ -139,8 +144,21 @@ fn print(o: &Orbit, sol: &Solution, from: &str) {
         o.newton_iterations,
         o.residual
     );
-    crate::outln!("alpha max {:.6} deg, min {:.6} deg; per period: {} crossings of x9 = +-CN1, {} of x10 = 0.7, {} sheddings", o.alpha_max_deg, o.alpha_min_deg, o.x9_crossings, o.x10_crossings, o.sheddings);
-    crate::outln!("stable: {} (largest nontrivial |multiplier| {:.8})", if o.stable { "yes" } else { "no" }, o.max_abs_multiplier);
+    crate::outln!(
+        "alpha max {:.6} deg, min {:.6} deg; per period: {} crossings of x9 = +-CN1, {} of x10 = 0.7, {} sheddings",
+        o.alpha_max_deg,
+        o.alpha_min_deg,
+        o.x9_crossings,
+        o.x10_crossings,
+        o.sheddings
+    );
+    let at: Vec<String> = o.section_alpha_deg.iter().map(|a| format!("{a:.6}")).collect();
+    crate::outln!("alpha at the returns to the section (deg): {}", at.join(", "));
+    crate::outln!(
+        "stable: {} (largest nontrivial |multiplier| {:.8})",
+        if o.stable { "yes" } else { "no" },
+        o.max_abs_multiplier
+    );
     crate::outln!("Floquet multipliers, the trivial one first (|mu_trivial - 1| = {:.1e}):", (o.multipliers[0] - 1.0).norm());
     for z in &o.multipliers {
         crate::outln!("  {:+.10e} {:+.10e}i   |mu| = {:.8}", z.re, z.im, z.norm());
@@ -150,5 +168,9 @@ fn print(o: &Orbit, sol: &Solution, from: &str) {
     let x: Vec<String> = o.point.y.iter().map(|v| format!("{v:.12e}")).collect();
     crate::outln!("section point x1..x16: {}", x.join(","));
     crate::outln!("tau_v at the section: {}", o.point.tau_v.map_or("none (no vortex shed)".into(), |t| format!("{t:.10}")));
-    crate::outln!("cost of the last Newton flow: {} augmented RHS evaluations (x35 model RHS), {} steps", sol.flow.stats.rhs_evals, sol.flow.stats.accepted);
+    crate::outln!(
+        "cost of the last Newton flow: {} augmented RHS evaluations (x35 model RHS), {} steps",
+        sol.flow.stats.rhs_evals,
+        sol.flow.stats.accepted
+    );
 }

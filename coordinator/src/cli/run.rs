@@ -53,7 +53,11 @@ fn run_orbits(a: &RunArgs, spec: &lbsweep::sweep::orbits::OrbitsSpec, threads: u
     let t = &a.target;
     let out = t.out.clone().unwrap_or_else(|| std::path::Path::new("out").join(&spec.name));
     let branches: usize = spec.seeds.iter().map(|s| s.directions.len()).sum();
-    crate::outln!("sweep {}: orbits, {} seeds ({branches} branches before period doublings), {threads} threads", spec.name, spec.seeds.len());
+    crate::outln!(
+        "sweep {}: orbits, {} seeds ({branches} branches before period doublings), {threads} threads",
+        spec.name,
+        spec.seeds.len()
+    );
     let done = crate::engine::orbits::run(spec, &out, t.force, threads, !t.no_plots)?;
     for line in crate::engine::orbits::summary(spec, &done) {
         crate::outln!("{line}");

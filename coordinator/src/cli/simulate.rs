@@ -221,7 +221,13 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), Error> {
         title: format!("pitch angle, {title}"),
         x_label: "s (semichords)".into(),
         y_label: "alpha (deg)".into(),
-        series: vec![Series { label: "alpha".into(), points: rec.alpha_history(), color: PALETTE[0], scatter: false, dashed: false }],
+        series: vec![Series {
+            label: "alpha".into(),
+            points: rec.alpha_history(),
+            color: PALETTE[0],
+            scatter: false,
+            dashed: false,
+        }],
         ..Figure::default()
     }
     .save(&a.out.join("alpha"))
@@ -230,7 +236,13 @@ fn draw(a: &SimulateArgs, rec: &Recorder, p: &Params) -> Result<(), Error> {
         title: format!("x9-x10 phase plane, {title}"),
         x_label: "x9 = C'_N".into(),
         y_label: "x10 = f'".into(),
-        series: vec![Series { label: "trajectory".into(), points: rec.series(8, 9), color: PALETTE[0], scatter: false, dashed: false }],
+        series: vec![Series {
+            label: "trajectory".into(),
+            points: rec.series(8, 9),
+            color: PALETTE[0],
+            scatter: false,
+            dashed: false,
+        }],
         vlines: vec![(-cn1, "x9 = -C_N1".into()), (cn1, "x9 = +C_N1".into())],
         hlines: vec![(0.7, "x10 = 0.7".into())],
         raster: None,

@@ -82,7 +82,10 @@ pub fn summary(spec: &OrbitsSpec, done: &OrbitsDone) -> Vec<String> {
         let (lo, hi) = r.orbits.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), o| (a.min(o.mach), c.max(o.mach)));
         let stable = r.orbits.iter().filter(|o| o.stable).count();
         let dir = if r.direction > 0.0 { "up" } else { "down" };
-        let parent = r.parent.map(|p| format!(", doubled from branch {}", crate::tables::orbits::parent_id(&done.branches, b, p))).unwrap_or_default();
+        let parent = r
+            .parent
+            .map(|p| format!(", doubled from branch {}", crate::tables::orbits::parent_id(&done.branches, b, p)))
+            .unwrap_or_default();
         lines.push(format!(
             "branch {b} (seed {}, {src}, period {}, {dir}{parent}): {} orbits over M {lo:.6} .. {hi:.6}, {stable} stable; {}",
             r.seed,
@@ -93,7 +96,13 @@ pub fn summary(spec: &OrbitsSpec, done: &OrbitsDone) -> Vec<String> {
         for x in &r.bifurcations {
             let on = x.kind.surface().map(|s| format!(" ({})", s.name())).unwrap_or_default();
             let mu = x.multiplier.map(|z| format!(", multiplier {:.4}{:+.4}i", z.re, z.im)).unwrap_or_default();
-            lines.push(format!("  {}{on} at M = {:.9} +- {:.1e}, period {:.4} s{mu}", x.kind.name(), x.mach, x.mach_error, x.period_s));
+            lines.push(format!(
+                "  {}{on} at M = {:.9} +- {:.1e}, period {:.4} s{mu}",
+                x.kind.name(),
+                x.mach,
+                x.mach_error,
+                x.period_s
+            ));
         }
     }
     lines

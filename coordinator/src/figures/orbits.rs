@@ -31,12 +31,19 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
     let (stable, alphas) = (t.bool("stable").map_err(bad)?, t.list_f64("section_alpha_deg").map_err(bad)?);
     let mut series = Vec::new();
     // Brute force first, under the branches.
-    let folders: Vec<String> = t.meta(SEED_FOLDERS).unwrap_or_default().lines().filter(|l| !l.is_empty()).map(String::from).collect();
+    let folders: Vec<String> =
+        t.meta(SEED_FOLDERS).unwrap_or_default().lines().filter(|l| !l.is_empty()).map(String::from).collect();
     for f in folders {
         let m = Path::new(&f).join("maxima.parquet");
         if let Ok(mx) = ReadTable::open_columns(&m, Some(&["mach", "alpha_deg"])) {
             let pts: Vec<(f64, f64)> = mx.f64("mach").map_err(bad)?.into_iter().zip(mx.f64("alpha_deg").map_err(bad)?).collect();
-            series.push(Series { label: format!("brute force ({f})"), points: pts, color: RGBColor(190, 190, 190), scatter: true, dashed: false });
+            series.push(Series {
+                label: format!("brute force ({f})"),
+                points: pts,
+                color: RGBColor(190, 190, 190),
+                scatter: true,
+                dashed: false,
+            });
         }
     }
     // Per branch: one line per return, broken where the stability changes.
@@ -63,7 +70,13 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
             }
             if pts.iter().any(|p| p.0.is_finite()) {
                 let what = if want { "stable" } else { "unstable" };
-                series.push(Series { label: format!("branch {b} (period {k}) {what}"), points: pts, color, scatter: false, dashed: !want });
+                series.push(Series {
+                    label: format!("branch {b} (period {k}) {what}"),
+                    points: pts,
+                    color,
+                    scatter: false,
+                    dashed: !want,
+                });
             }
         }
     }
@@ -76,7 +89,8 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
             by.entry(kind[i].clone()).or_default().push((bm[i], ba[i].to_degrees()));
         }
         for (n, (kind, pts)) in by.into_iter().enumerate() {
-            let color = [RGBColor(0, 0, 0), RGBColor(200, 0, 0), RGBColor(0, 120, 0), RGBColor(120, 0, 160), RGBColor(0, 0, 200)][n % 5];
+            let color =
+                [RGBColor(0, 0, 0), RGBColor(200, 0, 0), RGBColor(0, 120, 0), RGBColor(120, 0, 160), RGBColor(0, 0, 200)][n % 5];
             series.push(Series { label: kind.replace('_', " "), points: pts, color, scatter: true, dashed: false });
         }
     }

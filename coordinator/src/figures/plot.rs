@@ -361,5 +361,9 @@ pub fn color(k: usize) -> plotters::style::RGBColor {
 
 /// Groups points by a key, in key order, as coloured scatter series.
 pub fn scatter(groups: BTreeMap<String, Vec<(f64, f64)>>) -> Vec<Series> {
-    groups.into_iter().enumerate().map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true, dashed: false }).collect()
+    groups
+        .into_iter()
+        .enumerate()
+        .map(|(k, (label, points))| Series { label, points, color: color(k), scatter: true, dashed: false })
+        .collect()
 }

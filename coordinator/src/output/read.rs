@@ -107,7 +107,10 @@ impl ReadTable {
         for a in self.column::<ListArray>(name)? {
             for i in 0..a.len() {
                 let v = a.value(i);
-                let v = v.as_any().downcast_ref::<Float64Array>().ok_or_else(|| format!("{}: column {name} is not a list of floats", self.path))?;
+                let v = v
+                    .as_any()
+                    .downcast_ref::<Float64Array>()
+                    .ok_or_else(|| format!("{}: column {name} is not a list of floats", self.path))?;
                 out.push((0..v.len()).map(|j| if v.is_null(j) { f64::NAN } else { v.value(j) }).collect());
             }
         }

@@ -102,6 +102,9 @@ fn direction(d: f64) -> &'static str {
 /// direction).
 pub fn parent_id(branches: &[BranchRecord], b: usize, p: usize) -> u64 {
     let (seed, dir) = (branches[b].seed, branches[b].direction);
-    let first = branches.iter().position(|r| r.seed == seed && r.direction == dir && r.parent.is_none()).expect("the unit's first branch");
+    let first = branches
+        .iter()
+        .position(|r| r.seed == seed && r.direction == dir && r.parent.is_none())
+        .expect("the unit's first branch");
     (first + p) as u64
 }

@@ -111,13 +111,21 @@ impl OrbitsSpec {
             return Err(cx.err(&[t], None, "a sweep has exactly one kind: [orbits] cannot go with it"));
         }
         let unused = |name: &str, raw: String, empty: String| {
-            if raw != empty { Err(cx.err(&[name], None, format!("[{name}] does not apply to an [orbits] sweep"))) } else { Ok(()) }
+            if raw != empty {
+                Err(cx.err(&[name], None, format!("[{name}] does not apply to an [orbits] sweep")))
+            } else {
+                Ok(())
+            }
         };
         unused("run", format!("{:?}", raw.run), format!("{:?}", super::file::RunKeys::default()))?;
         unused("classify", format!("{:?}", raw.classify), format!("{:?}", super::file::ClassifyKeys::default()))?;
         let i = &raw.integrator;
         if i.events.is_some() || i.max_step.is_some() || i.kinks.is_some() || i.event_samples.is_some() {
-            return Err(cx.err(&["integrator"], None, "an [orbits] sweep takes only rtol and atol here (events and kinks are always located)"));
+            return Err(cx.err(
+                &["integrator"],
+                None,
+                "an [orbits] sweep takes only rtol and atol here (events and kinks are always located)",
+            ));
         }
         if raw.output.tables.is_some() || raw.output.section.is_some() || raw.output.entropy_box.is_some() {
             return Err(cx.err(&["output"], None, "an [orbits] sweep writes orbits and bifurcations tables; [output] takes only plots (the section is [orbits] section)"));
@@ -128,7 +136,11 @@ impl OrbitsSpec {
         let rtol = positive(&["integrator", "rtol"], i.rtol.unwrap_or(DEFAULT_RTOL))?;
         let atol = positive(&["integrator", "atol"], i.atol.unwrap_or(DEFAULT_ATOL))?;
         if !(1e-14..=1e-6).contains(&rtol) {
-            return Err(cx.err(&["integrator", "rtol"], None, format!("{rtol:e} is outside 1e-14 ..= 1e-6 (the monodromy needs a tight tolerance)")));
+            return Err(cx.err(
+                &["integrator", "rtol"],
+                None,
+                format!("{rtol:e} is outside 1e-14 ..= 1e-6 (the monodromy needs a tight tolerance)"),
+            ));
         }
         let model = check::model_options(&cx, &raw.model)?;
         let mach = (cx.mach(&["orbits", "mach"], None, o.mach.from)?, cx.mach(&["orbits", "mach"], None, o.mach.to)?);
@@ -186,7 +198,13 @@ fn seeds(cx: &Ctx, o: &OrbitsKeys, mach: (f64, f64), resolve: SeedResolver) -> R
         (Some(v), None) => vec![(vec!["orbits", "seed"], v)],
         (None, Some(l)) if !l.is_empty() => l.iter().map(|v| (vec!["orbits", "seeds"], v)).collect(),
         (None, Some(_)) => return Err(cx.err(&["orbits", "seeds"], None, "is empty")),
-        (None, None) => return Err(cx.err(&["orbits"], None, "needs a seed: \"hopf\", { sweep, run_id }, { sweep, label } or { state, mach }")),
+        (None, None) => {
+            return Err(cx.err(
+                &["orbits"],
+                None,
+                "needs a seed: \"hopf\", { sweep, run_id }, { sweep, label } or { state, mach }",
+            ));
+        }
         (Some(_), Some(_)) => return Err(cx.err(&["orbits", "seeds"], None, "give seed or seeds, not both")),
     };
     if list.len() > MAX_SEEDS {
@@ -196,7 +214,9 @@ fn seeds(cx: &Ctx, o: &OrbitsKeys, mach: (f64, f64), resolve: SeedResolver) -> R
         None | Some("both") => vec![1.0, -1.0],
         Some("up") => vec![1.0],
         Some("down") => vec![-1.0],
-        Some(d) => return Err(cx.err(&["orbits", "direction"], None, format!("\"{d}\" is not one of \"both\", \"up\", \"down\""))),
+        Some(d) => {
+            return Err(cx.err(&["orbits", "direction"], None, format!("\"{d}\" is not one of \"both\", \"up\", \"down\"")));
+        }
     };
     let mut out = Vec::new();
     for (path, v) in list {
@@ -206,7 +226,11 @@ fn seeds(cx: &Ctx, o: &OrbitsKeys, mach: (f64, f64), resolve: SeedResolver) -> R
 }
 
 fn returns_ok(cx: &Ctx, path: &[&str], k: usize) -> Result<usize, SpecError> {
-    if (1..=MAX_RETURNS).contains(&k) { Ok(k) } else { Err(cx.err(path, None, format!("returns = {k} is outside 1 ..= {MAX_RETURNS}"))) }
+    if (1..=MAX_RETURNS).contains(&k) {
+        Ok(k)
+    } else {
+        Err(cx.err(path, None, format!("returns = {k} is outside 1 ..= {MAX_RETURNS}")))
+    }
 }
 
 fn seed(
@@ -242,17 +266,39 @@ fn seed(
             return Err(cx.err(path, None, format!("unknown key {k} (sweep, run_id, label, state, mach, tau_v, returns)")));
         }
     }
-    let own_returns = t.get("returns").map(|r| r.as_integer().filter(|k| *k > 0).map(|k| k as usize).ok_or_else(|| cx.err(path, None, "returns must be a positive integer"))).transpose()?;
+    let own_returns = t
+        .get("returns")
+        .map(|r| {
+            r.as_integer()
+                .filter(|k| *k > 0)
+                .map(|k| k as usize)
+                .ok_or_else(|| cx.err(path, None, "returns must be a positive integer"))
+        })
+        .transpose()?;
     let in_range = |m: f64| {
         cx.mach(path, None, m)?;
-        if (range.0..=range.1).contains(&m) { Ok(m) } else { Err(cx.err(path, None, format!("the seed's Mach number {m} is outside the continuation range {} .. {}", range.0, range.1))) }
+        if (range.0..=range.1).contains(&m) {
+            Ok(m)
+        } else {
+            Err(cx.err(
+                path,
+                None,
+                format!("the seed's Mach number {m} is outside the continuation range {} .. {}", range.0, range.1),
+            ))
+        }
     };
     if let Some(sweep) = t.get("sweep") {
         let sweep = sweep.as_str().ok_or_else(|| cx.err(path, None, "sweep must be a folder path"))?.to_string();
         let run = match (t.get("run_id"), t.get("label")) {
             (Some(Value::Integer(n)), None) if *n >= 0 => RunKey::Id(*n as u64),
             (None, Some(Value::String(l))) => RunKey::Label(l.clone()),
-            _ => return Err(cx.err(path, None, "a seed from a sweep names its run by exactly one of run_id (an integer) or label")),
+            _ => {
+                return Err(cx.err(
+                    path,
+                    None,
+                    "a seed from a sweep names its run by exactly one of run_id (an integer) or label",
+                ));
+            }
         };
         if t.contains_key("state") || t.contains_key("mach") || t.contains_key("tau_v") {
             return Err(cx.err(path, None, "a seed from a sweep takes its state, clock and Mach number from the run"));

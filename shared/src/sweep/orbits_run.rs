@@ -46,7 +46,13 @@ impl OrbitsSpec {
     }
 
     fn branch_options(&self) -> BranchOptions {
-        BranchOptions { mach: self.mach, ds: self.step, ds_max: self.max_step, max_points: self.max_points, ..BranchOptions::default() }
+        BranchOptions {
+            mach: self.mach,
+            ds: self.step,
+            ds_max: self.max_step,
+            max_points: self.max_points,
+            ..BranchOptions::default()
+        }
     }
 }
 

@@ -32,11 +32,17 @@ impl SweepSpec {
         // A map is a grid too: its per-point tables (maxima, poincare) are opt-in.
         let output = check::output_config(&cx, &raw.output, basin_like || raw.map.is_some())?;
         let classify = check::classify_config(&cx, &raw.classify, basin_like, &run, events)?;
-        let kinds =
-            [raw.bifurcation.is_some(), raw.basins.is_some(), raw.samples.is_some(), raw.runs.is_some(), raw.map.is_some(), raw.orbits.is_some()]
-                .iter()
-                .filter(|b| **b)
-                .count();
+        let kinds = [
+            raw.bifurcation.is_some(),
+            raw.basins.is_some(),
+            raw.samples.is_some(),
+            raw.runs.is_some(),
+            raw.map.is_some(),
+            raw.orbits.is_some(),
+        ]
+        .iter()
+        .filter(|b| **b)
+        .count();
         if kinds != 1 {
             return Err(SpecError {
                 file: file.to_string(),

@@ -18,15 +18,12 @@
 //! margins to x9 = ±C_N1, x10 = 0.7 and α = 0 (a crossing appears or disappears: the
 //! orbit's crossing signature changes). Each is located by [`super::locate`].
 
-use nalgebra::{DMatrix, DVector};
-
-use super::floquet::Multipliers;
+pub use super::arc::{BranchPoint, first, step, tangent};
+use super::arc::{distance, dot, predict};
 use super::flow::OrbitError;
 use super::locate::{Bifurcation, Bracket, Kind, grazing_end, locate, locate_sequence, same_cycle};
 pub use super::shoot::scale;
-use super::shoot::{BranchVector, Constraint, LEN, MACH, ParamsAt, Solution, Solver, correct};
-use super::summary::Orbit;
-use super::variational::CLOCK;
+use super::shoot::{Constraint, LEN, MACH, ParamsAt, Solution, Solver, correct};
 use crate::analysis::margins::Surface;
 
 /// Settings of one continuation.
@@ -46,31 +43,6 @@ pub struct BranchOptions {
 impl Default for BranchOptions {
     fn default() -> Self {
         BranchOptions { mach: (0.30, 0.80), ds: 2e-3, ds_min: 1e-6, ds_max: 0.05, max_points: 400, mach_tol: 5e-7 }
-    }
-}
-
-/// One point of a branch.
-#[derive(Clone, Debug)]
-pub struct BranchPoint {
-    pub solution: Solution,
-    /// Unit tangent in scaled coordinates (0 on coordinates that are not free).
-    pub tangent: BranchVector,
-    pub orbit: Orbit,
-}
-
-impl BranchPoint {
-    fn multipliers(&self) -> Multipliers {
-        self.solution.multipliers()
-    }
-
-    /// The test functions of [`Kind::DETECTED`], in that order.
-    pub fn tests(&self) -> [f64; 7] {
-        let m = self.multipliers();
-        let mut t = [self.tangent[MACH], m.flip_test(), m.torus_test(), 0.0, 0.0, 0.0, 0.0];
-        for (k, s) in Surface::ALL.iter().enumerate() {
-            t[3 + k] = self.orbit.margin(*s);
-        }
-        t
     }
 }
 
@@ -106,36 +78,14 @@ pub struct Branch {
     pub end: End,
 }
 
-/// The unit tangent at `sol` (scaled), oriented along `towards` (scaled).
-pub fn tangent(sol: &Solution, towards: &BranchVector) -> Result<BranchVector, OrbitError> {
-    let n = sol.free.len();
-    let pm = sol.p_mach.as_ref().expect("a branch point carries dP/dM");
-    let idx: Vec<usize> = sol.free.iter().copied().chain(std::iter::once(MACH)).collect();
-    // [DP − I, P_M] in scaled coordinates, bordered by the orientation.
-    let mut a = DMatrix::zeros(n + 1, n + 1);
-    for r in 0..n {
-        for (c, &i) in idx.iter().enumerate() {
-            let v = if c < n { sol.dp[(r, c)] - if r == c { 1.0 } else { 0.0 } } else { pm[r] };
-            a[(r, c)] = v / scale(i);
-        }
-    }
-    for (c, &i) in idx.iter().enumerate() {
-        a[(n, c)] = towards[i];
-    }
-    let mut b = DVector::zeros(n + 1);
-    b[n] = 1.0;
-    let t = a.lu().solve(&b).ok_or(OrbitError::Singular)?;
-    let norm = t.norm();
-    let mut out = [0.0; LEN];
-    for (c, &i) in idx.iter().enumerate() {
-        out[i] = t[c] / norm;
-    }
-    Ok(out)
-}
-
 /// When the branch cannot go on: a surface its last orbits approach, located
 /// ([`super::locate::grazing_end`]), if any is within [`GRAZING_NEAR`].
-fn grazing_ahead(params_at: ParamsAt, points: &[BranchPoint], solver: &Solver, mach_tol: f64) -> Option<super::locate::Bifurcation> {
+fn grazing_ahead(
+    params_at: ParamsAt,
+    points: &[BranchPoint],
+    solver: &Solver,
+    mach_tol: f64,
+) -> Option<super::locate::Bifurcation> {
     let [.., prev, last] = points else { return None };
     Surface::ALL
         .iter()
@@ -156,24 +106,25 @@ pub const CORNER_GAP: f64 = 1e-3;
 
 /// The fold, flip and torus points between `a` and the near end of a bracket (a grazing
 /// or a corner found on the step): located on the way to it.
-fn locate_others(params_at: ParamsAt, a: &BranchPoint, bracket: &Bracket, solver: &Solver, mach_tol: f64, out: &mut Vec<Bifurcation>) {
+fn locate_others(
+    params_at: ParamsAt,
+    a: &BranchPoint,
+    bracket: &Bracket,
+    solver: &Solver,
+    mach_tol: f64,
+    out: &mut Vec<Bifurcation>,
+) {
     if bracket.s_near <= 0.0 {
         return;
     }
     for (k, kind) in Kind::DETECTED.iter().enumerate().filter(|(_, kind)| kind.surface().is_none()) {
         let (ta, tn) = (a.tests()[k], bracket.near.tests()[k]);
-        let comparable = *kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
+        let comparable =
+            *kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
         if comparable && ta.is_finite() && tn.is_finite() && (ta > 0.0) != (tn > 0.0) {
             out.push(locate(params_at, a, &bracket.near, *kind, k, bracket.s_near, solver, mach_tol).0);
         }
     }
-}
-
-/// Scaled distance between two branch vectors, without the clock: its reading at the
-/// section jumps by a period when the section slides past a shedding, while the orbit
-/// does not move.
-fn distance(a: &BranchVector, b: &BranchVector) -> f64 {
-    (0..LEN).filter(|&i| i != CLOCK).map(|i| ((a[i] - b[i]) * scale(i)).powi(2)).sum::<f64>().sqrt()
 }
 
 /// The first orbit past a grazing of `surface`, with its tangent along the new piece
@@ -193,46 +144,6 @@ fn past_grazing(params_at: ParamsAt, far: BranchPoint, surface: Surface, solver:
         }
     }
     None
-}
-
-fn dot(a: &BranchVector, b: &BranchVector) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The predictor Z + ds·t (t scaled) and the corrector's constraint.
-pub fn predict(z: &BranchVector, t: &BranchVector, ds: f64) -> (BranchVector, Constraint) {
-    let mut zp = *z;
-    let mut w = [0.0; LEN];
-    for i in 0..LEN {
-        zp[i] += ds * t[i] / scale(i);
-        w[i] = t[i] * scale(i);
-    }
-    let c = dot(&w, &zp);
-    (zp, Constraint::Linear { w, c })
-}
-
-/// A guess point from a branch vector (the clock as the solution had it).
-pub fn point_of(z: &BranchVector, like: &Solution) -> super::flow::Point {
-    let mut y = [0.0; 16];
-    y.copy_from_slice(&z[..16]);
-    super::flow::Point { y, tau_v: like.start.tau_v.map(|_| z[CLOCK]) }
-}
-
-/// Corrects the predictor at distance `ds` from `a` along its tangent.
-pub fn step(params_at: ParamsAt, a: &BranchPoint, ds: f64, solver: &Solver) -> Result<BranchPoint, OrbitError> {
-    let (zp, constraint) = predict(&a.solution.vector(), &a.tangent, ds);
-    let sol = correct(params_at, &point_of(&zp, &a.solution), zp[MACH], solver, constraint, true)?;
-    let tangent = tangent(&sol, &a.tangent)?;
-    let orbit = Orbit::of(&sol);
-    Ok(BranchPoint { solution: sol, tangent, orbit })
-}
-
-/// The first point of a branch from a solved orbit (which must carry dP/dM), heading
-/// along `towards` (scaled; e.g. +Mach).
-pub fn first(sol: Solution, towards: &BranchVector) -> Result<BranchPoint, OrbitError> {
-    let tangent = tangent(&sol, towards)?;
-    let orbit = Orbit::of(&sol);
-    Ok(BranchPoint { solution: sol, tangent, orbit })
 }
 
 /// Follows the branch from `start`; `progress` hears of every point.
@@ -261,7 +172,15 @@ pub fn follow(
             && !margin_changes(a, b)
         {
             let (bif, bracket) = locate_sequence(params_at, a, b, ds, solver, opts.mach_tol);
-            let continuous = bracket.far.as_ref().is_some_and(|f| distance(&f.solution.vector(), &bracket.near.solution.vector()) < CORNER_GAP);
+            // The orbits either side are close: within CORNER_GAP, or within ten times the
+            // square root of the arclength between them (a guard met tangentially, like
+            // c_v' = 0 opening a short interval of the other mode, moves the orbit like
+            // the square root of the distance past it, as a grazing does).
+            let continuous = bracket.far.as_ref().is_some_and(|f| {
+                let gap = distance(&f.solution.vector(), &bracket.near.solution.vector());
+                let ds_far = bracket.s_far - bracket.s_near;
+                gap < CORNER_GAP.max(10.0 * ds_far.sqrt())
+            });
             if continuous {
                 let a = a.clone();
                 locate_others(params_at, &a, &bracket, solver, opts.mach_tol, &mut bifurcations);
@@ -281,7 +200,8 @@ pub fn follow(
                 continue;
             }
         }
-        let next = next.and_then(|b| {            // A jump to another branch, not a bend: the tangent turns sharply, or the
+        let next = next.and_then(|b| {
+            // A jump to another branch, not a bend: the tangent turns sharply, or the
             // corrector moves farther from the predictor than the step is long.
             let (zp, _) = predict(&a.solution.vector(), &a.tangent, ds);
             let moved = distance(&zp, &b.solution.vector());
@@ -311,7 +231,8 @@ pub fn follow(
             .enumerate()
             .filter(|(k, kind)| {
                 let (ta, tb) = (a.tests()[*k], b.tests()[*k]);
-                let comparable = **kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == b.multipliers().complex_pairs();
+                let comparable =
+                    **kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == b.multipliers().complex_pairs();
                 comparable && ta.is_finite() && tb.is_finite() && (ta > 0.0) != (tb > 0.0)
             })
             .map(|(k, kind)| (k, *kind))
@@ -331,7 +252,8 @@ pub fn follow(
             // arclength meets it twice): locate it in Mach from the orbits before it.
             if bif.mach_error > 10.0 * opts.mach_tol {
                 let surface = bif.kind.surface().expect("a grazing");
-                let pair = if bracket.s_near > 0.0 { Some((&a, &bracket.near)) } else { points.iter().rev().nth(1).map(|p| (p, &a)) };
+                let pair =
+                    if bracket.s_near > 0.0 { Some((&a, &bracket.near)) } else { points.iter().rev().nth(1).map(|p| (p, &a)) };
                 if let Some(better) = pair.and_then(|(p, q)| grazing_end(params_at, p, q, surface, solver, opts.mach_tol))
                     && better.mach_error < bif.mach_error
                 {
@@ -359,7 +281,13 @@ pub fn follow(
         for (k, kind) in changed {
             bifurcations.push(locate(params_at, a, &b, kind, k, ds, solver, opts.mach_tol).0);
         }
-        ds = if b.solution.iterations <= 3 { (ds * 1.5).min(opts.ds_max) } else if b.solution.iterations >= 6 { ds * 0.5 } else { ds };
+        ds = if b.solution.iterations <= 3 {
+            (ds * 1.5).min(opts.ds_max)
+        } else if b.solution.iterations >= 6 {
+            ds * 0.5
+        } else {
+            ds
+        };
         let m = b.solution.mach;
         progress(&b);
         points.push(b);
@@ -374,7 +302,13 @@ pub fn follow(
 /// followed from `start` towards it (in Mach, `opts.mach` narrowed to the way there) and
 /// the orbit solved at `target` with the Mach number fixed, from the branch's nearest
 /// point. An error names where the branch ended if it does not reach `target`.
-pub fn to_mach(params_at: ParamsAt, start: Solution, target: f64, solver: &Solver, opts: &BranchOptions) -> Result<Solution, OrbitError> {
+pub fn to_mach(
+    params_at: ParamsAt,
+    start: Solution,
+    target: f64,
+    solver: &Solver,
+    opts: &BranchOptions,
+) -> Result<Solution, OrbitError> {
     if start.mach == target {
         return Ok(start);
     }
@@ -387,6 +321,10 @@ pub fn to_mach(params_at: ParamsAt, start: Solution, target: f64, solver: &Solve
         let last = b.points.last().map_or(f64::NAN, |p| p.solution.mach);
         return Err(OrbitError::Seed(format!("the branch does not reach M = {target}: it {} at M = {last}", b.end.text())));
     }
-    let near = b.points.iter().min_by(|x, y| (x.solution.mach - target).abs().total_cmp(&(y.solution.mach - target).abs())).expect("points");
+    let near = b
+        .points
+        .iter()
+        .min_by(|x, y| (x.solution.mach - target).abs().total_cmp(&(y.solution.mach - target).abs()))
+        .expect("points");
     correct(params_at, &near.solution.start, target, solver, Constraint::Mach, false)
 }

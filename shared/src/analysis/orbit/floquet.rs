@@ -26,7 +26,8 @@ impl Multipliers {
     pub fn of(monodromy: &DMatrix<f64>, clock: bool) -> Multipliers {
         let m = if clock { monodromy.clone() } else { monodromy.clone().remove_row(CLOCK).remove_column(CLOCK) };
         let mut all: Vec<Complex<f64>> = m.complex_eigenvalues().iter().copied().collect();
-        let near = (0..all.len()).min_by(|&a, &b| (all[a] - 1.0).norm().total_cmp(&(all[b] - 1.0).norm())).expect("a non-empty matrix");
+        let near =
+            (0..all.len()).min_by(|&a, &b| (all[a] - 1.0).norm().total_cmp(&(all[b] - 1.0).norm())).expect("a non-empty matrix");
         let trivial = all.remove(near);
         all.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
         Multipliers { trivial, others: all }

@@ -8,8 +8,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::variational::{self, DIM, N as NT, Tangency};
-use super::watched::{SectionGuard, Tangent, Watched, head};
+use super::variational::{self, DIM, N as NT, Tangency, head};
+use super::watched::{SectionGuard, Tangent, Watched};
 use crate::analysis::margins::Extremes;
 use crate::analysis::section::Section;
 use crate::model::{Aeroelastic, Guard, Motion, Params, Switching};
@@ -225,7 +225,13 @@ where
     Ok((s, z, w, tally, stats, alphas, (sequence, times)))
 }
 
-fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stats, section_alpha, (sequence, switch_times)): ([u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>))) -> Flow {
+fn finish(
+    period: f64,
+    y: [f64; 16],
+    model: &Aeroelastic,
+    w: Watch,
+    (tally, stats, section_alpha, (sequence, switch_times)): ([u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>)),
+) -> Flow {
     let tau = model.tau_v(period);
     Flow {
         period,
@@ -246,7 +252,13 @@ fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, w: Watch, (tally, stat
 }
 
 /// P^k(start): the state at the k-th return to `section`.
-pub fn return_map(params: &Params, start: &Point, section: Section, returns: usize, opts: &FlowOptions) -> Result<Flow, OrbitError> {
+pub fn return_map(
+    params: &Params,
+    start: &Point,
+    section: Section,
+    returns: usize,
+    opts: &FlowOptions,
+) -> Result<Flow, OrbitError> {
     let model = model_at(params, start)?;
     let mut sys = Watched { section: SectionGuard::new(section, &start.y), model, returned: false };
     let (s, y, w, tally, stats, alphas, seq) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
@@ -254,7 +266,13 @@ pub fn return_map(params: &Params, start: &Point, section: Section, returns: usi
 }
 
 /// P^k(start) and its monodromy matrix (Φ over the flow, saltations included).
-pub fn monodromy(params: &Params, start: &Point, section: Section, returns: usize, opts: &FlowOptions) -> Result<Flow, OrbitError> {
+pub fn monodromy(
+    params: &Params,
+    start: &Point,
+    section: Section,
+    returns: usize,
+    opts: &FlowOptions,
+) -> Result<Flow, OrbitError> {
     let model = model_at(params, start)?;
     let mut clock_row = [0.0; DIM];
     clock_row[variational::CLOCK] = 1.0;

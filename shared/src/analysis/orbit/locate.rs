@@ -7,9 +7,10 @@
 
 use nalgebra::Complex;
 
-use super::branch::{BranchPoint, scale, step};
-use super::shoot::MACH;
+use super::arc::{BranchPoint, step};
 use super::flow::Point;
+use super::shoot::MACH;
+use super::shoot::scale;
 use super::shoot::{ParamsAt, Solver};
 use crate::analysis::margins::Surface;
 
@@ -100,9 +101,12 @@ fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
     match kind {
         Kind::Fold => nearest(Complex::new(1.0, 0.0), &mut m.others.iter().copied()),
         Kind::PeriodDoubling => nearest(Complex::new(-1.0, 0.0), &mut m.others.iter().copied()),
-        Kind::NeimarkSacker => {
-            m.others.iter().copied().filter(|z| z.im > 1e-9).min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
-        }
+        Kind::NeimarkSacker => m
+            .others
+            .iter()
+            .copied()
+            .filter(|z| z.im > 1e-9)
+            .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs())),
         Kind::Grazing(_) | Kind::SwitchingSequence => None,
     }
 }
@@ -112,6 +116,8 @@ fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
 pub struct Bracket {
     pub s_near: f64,
     pub near: BranchPoint,
+    /// The arclength of the far end.
+    pub s_far: f64,
     pub far: Option<BranchPoint>,
 }
 
@@ -139,7 +145,11 @@ pub fn locate(
     while (hi.2 - lo.2).abs() > 2.0 * mach_tol && iterations < 60 {
         iterations += 1;
         let (fa, fb) = (lo.1, hi.1);
-        let mut s = if fa.is_finite() && fb.is_finite() && fa != fb { lo.0 - fa * (hi.0 - lo.0) / (fb - fa) } else { 0.5 * (lo.0 + hi.0) };
+        let mut s = if fa.is_finite() && fb.is_finite() && fa != fb {
+            lo.0 - fa * (hi.0 - lo.0) / (fb - fa)
+        } else {
+            0.5 * (lo.0 + hi.0)
+        };
         // Keep regula falsi inside and off the ends; bisect when one end is stuck.
         let width = hi.0 - lo.0;
         if !(s > lo.0 + 0.01 * width && s < hi.0 - 0.01 * width) || stale.abs() > 2 {
@@ -180,7 +190,7 @@ pub fn locate(
         extrapolated: false,
         test_value: test(best),
     };
-    (bif, Bracket { s_near: lo.0, near: lo.3, far: hi.3 })
+    (bif, Bracket { s_near: lo.0, near: lo.3, s_far: hi.0, far: hi.3 })
 }
 
 /// A grazing approached by the last two orbits `prev`, `last` of a branch (their margin
@@ -189,7 +199,14 @@ pub fn locate(
 /// is found) once an orbit fails or is found on the other side. Used where the arclength
 /// cannot cross: no orbit exists past the grazing (the branch ends there), or the branch
 /// folds next to it. None when the margin is not shrinking.
-pub fn grazing_end(params_at: ParamsAt, prev: &BranchPoint, last: &BranchPoint, surface: Surface, solver: &Solver, mach_tol: f64) -> Option<Bifurcation> {
+pub fn grazing_end(
+    params_at: ParamsAt,
+    prev: &BranchPoint,
+    last: &BranchPoint,
+    surface: Surface,
+    solver: &Solver,
+    mach_tol: f64,
+) -> Option<Bifurcation> {
     use super::shoot::{Constraint, correct};
     use super::summary::Orbit;
     // The margin, signed so that the side of `last` is positive.
@@ -275,7 +292,9 @@ pub fn same_cycle(a: &[(u8, bool)], b: &[(u8, bool)]) -> bool {
 /// alpha down at switch 5"), for the table's `surface` column.
 pub fn sequence_difference(a: &[(u8, bool)], b: &[(u8, bool)]) -> String {
     let name = |e: Option<&(u8, bool)>| {
-        e.map_or("none".to_string(), |(g, up)| format!("{} {}", crate::model::Guard::from_index(*g as usize).name(), if *up { "up" } else { "down" }))
+        e.map_or("none".to_string(), |(g, up)| {
+            format!("{} {}", crate::model::Guard::from_index(*g as usize).name(), if *up { "up" } else { "down" })
+        })
     };
     let k = a.iter().zip(b).position(|(x, y)| x != y).unwrap_or(a.len().min(b.len()));
     format!("{} / {} at switch {}", name(a.get(k)), name(b.get(k)), k + 1)
@@ -284,7 +303,14 @@ pub fn sequence_difference(a: &[(u8, bool)], b: &[(u8, bool)]) -> String {
 /// Locates the change of switching sequence between `a` and `b` (`ds` from `a` along its
 /// tangent) by bisection on the arclength, the predicate being "the same sequence as
 /// `a`"; a failed corrector counts as the far side. Returns the point and the bracket.
-pub fn locate_sequence(params_at: ParamsAt, a: &BranchPoint, b: &BranchPoint, ds: f64, solver: &Solver, mach_tol: f64) -> (Bifurcation, Bracket) {
+pub fn locate_sequence(
+    params_at: ParamsAt,
+    a: &BranchPoint,
+    b: &BranchPoint,
+    ds: f64,
+    solver: &Solver,
+    mach_tol: f64,
+) -> (Bifurcation, Bracket) {
     let same = |p: &BranchPoint| same_cycle(&p.solution.flow.sequence, &a.solution.flow.sequence);
     let predicted = |s: f64| a.solution.mach + s * a.tangent[MACH] / scale(MACH);
     let (mut lo, mut hi) = ((0.0, a.clone()), (ds, Some(b.clone()), b.solution.mach));
@@ -311,5 +337,5 @@ pub fn locate_sequence(params_at: ParamsAt, a: &BranchPoint, b: &BranchPoint, ds
         extrapolated: false,
         test_value: 0.0,
     };
-    (bif, Bracket { s_near: lo.0, near: lo.1, far: hi.1 })
+    (bif, Bracket { s_near: lo.0, near: lo.1, s_far: hi.0, far: hi.1 })
 }

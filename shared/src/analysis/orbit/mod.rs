@@ -6,10 +6,11 @@
 //! Mach with the bifurcations on the branch located ([`branch`], [`locate`]), and the
 //! report of one orbit ([`summary`]).
 //!
-//! Layers inside: `watched` (the model and its section as one hybrid system) ←
-//! `variational` ← `flow` ← `shoot` ← `seed`, `branch` ← `locate`; `floquet` and
-//! `summary` read a solution.
+//! Layers inside: `variational` (the augmented right-hand side, saltations) ← `watched`
+//! (the model and its section as one hybrid system) ← `flow` ← `shoot` ← `seed`, `arc`
+//! (one arclength step) ← `locate` ← `branch`; `floquet` and `summary` read a solution.
 
+pub mod arc;
 pub mod branch;
 pub mod floquet;
 pub mod flow;

@@ -49,7 +49,9 @@ fn eigenvector(j: &DMatrix<f64>, lambda: Complex<f64>) -> Vec<Complex<f64>> {
 pub fn hopf(options: &ModelOptions, params_at: ParamsAt, solver: &Solver, amplitude: f64) -> Result<HopfSeed, OrbitError> {
     let hopf = first_hopf(options).map_err(|e| OrbitError::Seed(e.to_string()))?;
     let Some((mach_hopf, frequency)) = hopf.crossing else {
-        return Err(OrbitError::Seed("the fixed point does not lose stability in Table 1's Mach range: no Hopf point to start from".into()));
+        return Err(OrbitError::Seed(
+            "the fixed point does not lose stability in Table 1's Mach range: no Hopf point to start from".into(),
+        ));
     };
     let p = params_at(mach_hopf)?;
     let (sys, y_eq) = equilibrium(&p).map_err(|e| OrbitError::Seed(e.to_string()))?;
@@ -72,7 +74,13 @@ pub fn hopf(options: &ModelOptions, params_at: ParamsAt, solver: &Solver, amplit
 /// run's final state) becomes a guess on the section. With the clock unknown (a table
 /// without τ_v) the flow goes on for [`CLOCK_TURNS`] returns, so that the clock is the
 /// flow's own (set by its sheddings), not the "no vortex yet" of the start.
-pub fn onto_section(p: &Params, y: &[f64; 16], tau_v: Option<f64>, section: Section, opts: &FlowOptions) -> Result<Point, OrbitError> {
+pub fn onto_section(
+    p: &Params,
+    y: &[f64; 16],
+    tau_v: Option<f64>,
+    section: Section,
+    opts: &FlowOptions,
+) -> Result<Point, OrbitError> {
     let start = Point { y: *y, tau_v };
     if start.y[section.index] == section.level && tau_v.is_some() {
         return Ok(start);
@@ -118,7 +126,10 @@ pub fn doubled(params_at: ParamsAt, point: &Point, mach: f64, solver: &Solver) -
     let half = return_map(&params_at(sol.mach)?, &sol.start, solver.section, solver.returns, &solver.flow)?;
     let gap = half.end.y.iter().zip(&sol.start.y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     if gap < 100.0 * solver.tol {
-        return Err(OrbitError::Seed(format!("the doubled orbit at M = {} is the period-{} orbit itself", sol.mach, solver.returns)));
+        return Err(OrbitError::Seed(format!(
+            "the doubled orbit at M = {} is the period-{} orbit itself",
+            sol.mach, solver.returns
+        )));
     }
     Ok(sol)
 }

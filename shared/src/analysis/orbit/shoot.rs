@@ -155,12 +155,20 @@ fn poincare_jacobian(flow: &Flow, section: &Section, free: &[usize]) -> DMatrix<
 
 /// ∂P/∂M at `start` by central differences (module doc), one-sided when the switching
 /// sequence changes between M − d and M + d (a corner of the branch there).
-fn mach_derivative(params_at: ParamsAt, start: &Point, mach: f64, solver: &Solver, free: &[usize]) -> Result<DVector<f64>, OrbitError> {
+fn mach_derivative(
+    params_at: ParamsAt,
+    start: &Point,
+    mach: f64,
+    solver: &Solver,
+    free: &[usize],
+) -> Result<DVector<f64>, OrbitError> {
     let d = 1e-6;
     let opts = FlowOptions { rtol: solver.flow.rtol.min(1e-12), atol: solver.flow.atol.min(1e-14), ..solver.flow };
     let plus = return_map(&params_at(mach + d)?, start, solver.section, solver.returns, &opts)?;
     let minus = return_map(&params_at(mach - d)?, start, solver.section, solver.returns, &opts)?;
-    let diff = |a: &Flow, b: &Flow, h: f64| DVector::from_fn(free.len(), |r, _| (coordinate(&a.end, free[r]) - coordinate(&b.end, free[r])) / h);
+    let diff = |a: &Flow, b: &Flow, h: f64| {
+        DVector::from_fn(free.len(), |r, _| (coordinate(&a.end, free[r]) - coordinate(&b.end, free[r])) / h)
+    };
     if plus.sequence == minus.sequence {
         return Ok(diff(&plus, &minus, 2.0 * d));
     }
@@ -236,7 +244,8 @@ pub fn correct(
         }
         // The largest update in branch units (the clock's seconds count 1/100, as in
         // arclength), so that a clock far off does not freeze the states' update.
-        let size = free.iter().chain(std::iter::once(&MACH)).enumerate().map(|(j, &i)| (delta[j] * scale(i)).abs()).fold(0.0, f64::max);
+        let size =
+            free.iter().chain(std::iter::once(&MACH)).enumerate().map(|(j, &i)| (delta[j] * scale(i)).abs()).fold(0.0, f64::max);
         let scale = (solver.max_update / size).min(1.0);
         for (j, &i) in free.iter().enumerate() {
             shift(&mut x, i, scale * delta[j]);

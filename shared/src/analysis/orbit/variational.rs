@@ -73,7 +73,7 @@ pub fn derivatives(model: &Aeroelastic, s: f64, y: &[f64; 16]) -> ([[f64; 16]; 1
 
 /// The augmented right-hand side: f(y) and Φ' = A Φ (module doc).
 pub fn rhs(model: &Aeroelastic, clock_row: &[f64; DIM], s: f64, z: &[f64; N], dz: &mut [f64; N]) {
-    let y = super::watched::head(z);
+    let y = head(z);
     let mut f = [0.0; 16];
     model.rhs(s, y, &mut f);
     dz[..16].copy_from_slice(&f);
@@ -118,7 +118,9 @@ pub fn field(model: &Aeroelastic, s: f64, y: &[f64; 16]) -> DVector<f64> {
 
 /// Why a saltation matrix does not exist.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("guard {guard} is met tangentially at s = {s} (grad g . f = {rate:e}): a grazing point, where the flow is not differentiable")]
+#[error(
+    "guard {guard} is met tangentially at s = {s} (grad g . f = {rate:e}): a grazing point, where the flow is not differentiable"
+)]
 pub struct Tangency {
     pub guard: &'static str,
     pub s: f64,
@@ -160,16 +162,31 @@ pub fn saltation(pre: &Aeroelastic, post: &Aeroelastic, s: f64, y: &[f64; 16], c
         return Ok(dr);
     }
     let grad = guard_gradient(pre, c.guard, s, y);
-    saltation_matrix(&fm, &fp, &dr, &grad).map_err(|rate| Tangency { guard: crate::model::Guard::from_index(c.guard).name(), s, rate })
+    saltation_matrix(&fm, &fp, &dr, &grad).map_err(|rate| Tangency {
+        guard: crate::model::Guard::from_index(c.guard).name(),
+        s,
+        rate,
+    })
 }
 
 /// S = DR + (f⁺ − DR f⁻) ∇gᵀ / (∇g · f⁻) for a surface with normal `grad` met with field
 /// `fm` and left with `fp` after a reset with Jacobian `dr`, in any dimension; Err(∇g·f⁻)
 /// when the surface is met tangentially (|∇g·f⁻| ≤ 1e-12 |∇g| |f⁻|).
-pub fn saltation_matrix(fm: &DVector<f64>, fp: &DVector<f64>, dr: &DMatrix<f64>, grad: &DVector<f64>) -> Result<DMatrix<f64>, f64> {
+pub fn saltation_matrix(
+    fm: &DVector<f64>,
+    fp: &DVector<f64>,
+    dr: &DMatrix<f64>,
+    grad: &DVector<f64>,
+) -> Result<DMatrix<f64>, f64> {
     let rate = grad.dot(fm);
     if !(rate.abs() > 1e-12 * grad.norm() * fm.norm()) {
         return Err(rate);
     }
     Ok(dr + (fp - dr * fm) * grad.transpose() / rate)
+}
+
+/// The model's states, the first 16 components of an augmented state.
+#[inline]
+pub fn head<const N: usize>(z: &[f64; N]) -> &[f64; 16] {
+    z[..16].try_into().expect("an augmented state starts with the 16 model states")
 }

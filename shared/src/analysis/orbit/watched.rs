@@ -9,7 +9,7 @@
 //! The default section, α' = 0 falling (α maxima), coincides with the model's guard α'
 //! (`Guard::AlphaDot`): both are reported as one event.
 
-use super::variational::N as NT;
+use super::variational::{N as NT, head};
 use crate::analysis::section::Section;
 use crate::model::Aeroelastic;
 use crate::ode::{Crossing, Direction, Hybrid, System};
@@ -127,9 +127,3 @@ impl System<{ super::variational::N }> for Tangent {
 }
 
 sectioned_hybrid!(Tangent, NT);
-
-/// The model's states, the first 16 components of an augmented state.
-#[inline]
-pub fn head<const N: usize>(z: &[f64; N]) -> &[f64; 16] {
-    z[..16].try_into().expect("an augmented state starts with the 16 model states")
-}
