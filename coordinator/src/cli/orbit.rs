@@ -50,7 +50,7 @@ pub struct OrbitArgs {
     #[arg(long, default_value_t = 3000.0)]
     pub transient: f64,
     /// A state x1,...,x16 to start from (carried onto the section first).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, num_args = 16)]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub state: Option<Vec<f64>>,
     /// The vortex clock τ_v of --state (default: none shed yet) [D8].
     #[arg(long, allow_negative_numbers = true)]

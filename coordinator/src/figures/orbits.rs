@@ -1,6 +1,7 @@
 //! The figure of an `[orbits]` sweep, drawn from its tables: every branch's α at its
 //! returns to the section against Mach (with the default section, the orbit's local
-//! maxima of α, as the bifurcation diagram of a sweep draws them), solid where the orbit
+//! maxima of α, as the bifurcation diagram of a sweep draws them; joined in decreasing
+//! order from orbit to orbit), solid where the orbit
 //! is stable and dashed where it is not, the located bifurcations marked, over the
 //! brute-force maxima of the sweep folders the seeds came from (grey).
 
@@ -28,7 +29,14 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
     }
     let t = ReadTable::open_columns(&p, Some(&["branch_id", "returns", "mach", "stable", "section_alpha_deg"])).map_err(bad)?;
     let (ids, returns, mach) = (t.u64("branch_id").map_err(bad)?, t.u64("returns").map_err(bad)?, t.f64("mach").map_err(bad)?);
-    let (stable, alphas) = (t.bool("stable").map_err(bad)?, t.list_f64("section_alpha_deg").map_err(bad)?);
+    let (stable, mut alphas) = (t.bool("stable").map_err(bad)?, t.list_f64("section_alpha_deg").map_err(bad)?);
+    // Each orbit's returns in decreasing α: which return comes first changes along a
+    // branch (the section slides past a switch), the order of the values rarely does.
+    for a in &mut alphas {
+        a.sort_by(|x, y| y.total_cmp(x));
+    }
+    let (m_lo, m_hi) = mach.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| (a.min(*m), b.max(*m)));
+    let pad = 0.2 * (m_hi - m_lo).max(1e-4);
     let mut series = Vec::new();
     // Brute force first, under the branches.
     let folders: Vec<String> =
@@ -36,7 +44,14 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
     for f in folders {
         let m = Path::new(&f).join("maxima.parquet");
         if let Ok(mx) = ReadTable::open_columns(&m, Some(&["mach", "alpha_deg"])) {
-            let pts: Vec<(f64, f64)> = mx.f64("mach").map_err(bad)?.into_iter().zip(mx.f64("alpha_deg").map_err(bad)?).collect();
+            // The brute force over the branches' Mach range only.
+            let pts: Vec<(f64, f64)> = mx
+                .f64("mach")
+                .map_err(bad)?
+                .into_iter()
+                .zip(mx.f64("alpha_deg").map_err(bad)?)
+                .filter(|(m, _)| (m_lo - pad..=m_hi + pad).contains(m))
+                .collect();
             series.push(Series {
                 label: format!("brute force ({f})"),
                 points: pts,

@@ -213,6 +213,18 @@ pub(super) fn output_config(cx: &Ctx, k: &OutputKeys, basins: bool) -> Result<Ou
     Ok(OutputConfig { tables: t, section, plots: k.plots.unwrap_or(true), entropy_box: DEFAULT_ENTROPY_BOX })
 }
 
+/// The sweep's name: `name`, or the file's stem (`fallback` without one); it names the
+/// default output folder `out/NAME`, so it must be a plain folder name.
+pub(super) fn sweep_name(cx: &Ctx, name: Option<&str>, file: &str, fallback: &str) -> Result<String, SpecError> {
+    let name = name.map(String::from).unwrap_or_else(|| {
+        std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| fallback.into())
+    });
+    if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
+        return Err(cx.err(&["name"], None, "must be a plain folder name (not empty, not . or .., no / or \\)"));
+    }
+    Ok(name)
+}
+
 /// A Poincaré section `{ component, level, direction }` at `path`.
 pub(super) fn section(cx: &Ctx, path: &[&str], s: &SectionKeys) -> Result<Section, SpecError> {
     let idx = s.component.strip_prefix('x').and_then(|n| n.parse::<usize>().ok()).filter(|n| (1..=16).contains(n));

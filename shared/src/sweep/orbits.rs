@@ -161,12 +161,7 @@ impl OrbitsSpec {
         if !(2..=MAX_POINTS).contains(&max_points) {
             return Err(cx.err(&["orbits", "max_points"], None, format!("{max_points} is outside 2 ..= {MAX_POINTS}")));
         }
-        let name = raw.name.clone().unwrap_or_else(|| {
-            std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "orbits".into())
-        });
-        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
-            return Err(cx.err(&["name"], None, "must be a plain folder name (not empty, not . or .., no / or \\)"));
-        }
+        let name = check::sweep_name(&cx, raw.name.as_deref(), file, "orbits")?;
         Ok(OrbitsSpec {
             name,
             description: raw.description.clone().unwrap_or_default(),

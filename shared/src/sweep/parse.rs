@@ -85,12 +85,7 @@ impl SweepSpec {
             ));
         }
         check::structure_at_every_mach(&cx, &model, &kind)?;
-        let name = raw.name.clone().unwrap_or_else(|| {
-            std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into())
-        });
-        if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
-            return Err(cx.err(&["name"], None, "must be a plain folder name (not empty, not . or .., no / or \\)"));
-        }
+        let name = check::sweep_name(&cx, raw.name.as_deref(), file, "sweep")?;
         Ok(SweepSpec {
             name,
             description: raw.description.clone().unwrap_or_default(),

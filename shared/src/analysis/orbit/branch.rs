@@ -158,6 +158,7 @@ pub fn follow(
     let mut points = vec![start];
     let mut bifurcations = Vec::new();
     let mut ds = opts.ds;
+    let mut corner_refused = false;
     let end = loop {
         if points.len() >= opts.max_points {
             break End::MaxPoints;
@@ -168,6 +169,7 @@ pub fn follow(
         // branch (the return map is continuous, its derivative jumps). Located, and the
         // branch goes on from the first orbit past it, along the new piece.
         if let Ok(b) = &next
+            && !corner_refused
             && !same_cycle(&b.solution.flow.sequence, &a.solution.flow.sequence)
             && !margin_changes(a, b)
         {
@@ -199,6 +201,9 @@ pub fn follow(
                 }
                 continue;
             }
+            // Not a corner the branch crosses: the smaller steps that follow do not
+            // locate it again.
+            corner_refused = true;
         }
         let next = next.and_then(|b| {
             // A jump to another branch, not a bend: the tangent turns sharply, or the
@@ -291,6 +296,7 @@ pub fn follow(
         let m = b.solution.mach;
         progress(&b);
         points.push(b);
+        corner_refused = false;
         if !(opts.mach.0..=opts.mach.1).contains(&m) {
             break End::MachRange;
         }
