@@ -86,6 +86,16 @@ fn monodromy_matches_finite_differences_of_the_return_map_and_the_trivial_multip
         eprintln!("{what}: |dP - FD| / |dP| = {err:.2e}, |mu_trivial - 1| = {trivial:.2e}, free coordinates {}", sol.free.len());
         assert!(err <= 1e-5, "{what}: the monodromy and the finite differences differ by {err:e}");
         assert!(trivial <= 1e-6, "{what}: the trivial multiplier is {} (rtol 1e-10)", sol.multipliers().trivial);
+        // The margins of each turn: one set per return; a surface the period never crosses
+        // is as far as its nearest turn.
+        let o = Orbit::of(&sol);
+        assert_eq!(o.turn_margins.len(), sol.flow.returns);
+        for (k, m) in o.margins.iter().enumerate() {
+            if *m > 0.0 {
+                let nearest = o.turn_margins.iter().map(|t| t[k]).fold(f64::INFINITY, f64::min);
+                assert!((nearest - m).abs() < 1e-12, "{what}: margin {k} {m} against the nearest turn's {nearest}");
+            }
+        }
     }
 }
 

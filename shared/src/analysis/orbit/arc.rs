@@ -10,7 +10,6 @@ use super::flow::OrbitError;
 use super::shoot::{BranchVector, Constraint, LEN, MACH, ParamsAt, Solution, Solver, correct, scale};
 use super::summary::Orbit;
 use super::variational::CLOCK;
-use crate::analysis::margins::Surface;
 
 /// One point of a branch.
 #[derive(Clone, Debug)]
@@ -26,14 +25,11 @@ impl BranchPoint {
         self.solution.multipliers()
     }
 
-    /// The test functions of [`Kind::DETECTED`], in that order.
-    pub fn tests(&self) -> [f64; 7] {
+    /// The test functions, in the order of `locate::Kind::of_test`: the tangent's Mach
+    /// component, the flip and torus tests, then [`Orbit::margin_tests`].
+    pub fn tests(&self) -> Vec<f64> {
         let m = self.multipliers();
-        let mut t = [self.tangent[MACH], m.flip_test(), m.torus_test(), 0.0, 0.0, 0.0, 0.0];
-        for (k, s) in Surface::ALL.iter().enumerate() {
-            t[3 + k] = self.orbit.margin(*s);
-        }
-        t
+        [self.tangent[MACH], m.flip_test(), m.torus_test()].into_iter().chain(self.orbit.margin_tests()).collect()
     }
 }
 

@@ -87,18 +87,19 @@ fn grazing_ahead(
     mach_tol: f64,
 ) -> Option<super::locate::Bifurcation> {
     let [.., prev, last] = points else { return None };
-    Surface::ALL
-        .iter()
-        .filter(|s| (0.0..GRAZING_NEAR).contains(&last.orbit.margin(**s)))
-        .find_map(|s| super::locate::grazing_end(params_at, prev, last, *s, solver, mach_tol))
+    let margins = last.orbit.margin_tests();
+    (0..margins.len())
+        .filter(|&j| margins[j].abs() < GRAZING_NEAR)
+        .find_map(|j| super::locate::grazing_end(params_at, prev, last, 3 + j, solver, mach_tol))
 }
 
 /// A margin under which a branch that cannot go on is taken to end at that surface.
 pub const GRAZING_NEAR: f64 = 1e-2;
 
-/// Does a margin change sign between `a` and `b` (a grazing of a level)?
+/// Does a margin, of the period or of a turn, change sign between `a` and `b` (a grazing
+/// of a level)?
 fn margin_changes(a: &BranchPoint, b: &BranchPoint) -> bool {
-    Surface::ALL.iter().any(|s| (a.orbit.margin(*s) > 0.0) != (b.orbit.margin(*s) > 0.0))
+    a.orbit.margin_tests().iter().zip(b.orbit.margin_tests()).any(|(x, y)| (*x > 0.0) != (y > 0.0))
 }
 
 /// The orbits either side of a corner are this close (scaled), or the "corner" was a jump.
@@ -117,28 +118,29 @@ fn locate_others(
     if bracket.s_near <= 0.0 {
         return;
     }
-    for (k, kind) in Kind::DETECTED.iter().enumerate().filter(|(_, kind)| kind.surface().is_none()) {
+    for k in 0..3 {
+        let kind = Kind::of_test(k).0;
         let (ta, tn) = (a.tests()[k], bracket.near.tests()[k]);
         let comparable =
-            *kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
+            kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
         if comparable && ta.is_finite() && tn.is_finite() && (ta > 0.0) != (tn > 0.0) {
-            out.push(locate(params_at, a, &bracket.near, *kind, k, bracket.s_near, solver, mach_tol).0);
+            out.push(locate(params_at, a, &bracket.near, kind, k, bracket.s_near, solver, mach_tol).0);
         }
     }
 }
 
-/// The first orbit past a grazing of `surface`, with its tangent along the new piece
-/// of the branch: the orientation in which the orbit crosses the surface deeper (its
-/// margin falls), tried with a short step each way. None when neither way continues.
-fn past_grazing(params_at: ParamsAt, far: BranchPoint, surface: Surface, solver: &Solver, ds: f64) -> Option<BranchPoint> {
-    let m0 = far.orbit.margin(surface);
+/// The first orbit past a grazing (test `k` through 0), with its tangent along the new
+/// piece of the branch: the orientation in which the test goes on away from 0, tried with
+/// a short step each way. None when neither way continues.
+fn past_grazing(params_at: ParamsAt, far: BranchPoint, k: usize, solver: &Solver, ds: f64) -> Option<BranchPoint> {
+    let m0 = far.tests()[k];
     let t = tangent(&far.solution, &far.tangent).ok()?;
     let trial = 0.1 * ds;
     for sign in [1.0, -1.0] {
         let mut p = far.clone();
         p.tangent = t.map(|v| sign * v);
         if let Ok(q) = step(params_at, &p, trial, solver)
-            && q.orbit.margin(surface) < m0
+            && q.tests().get(k).is_some_and(|v| v.signum() == m0.signum() && v.abs() > m0.abs())
         {
             return Some(p);
         }
@@ -231,16 +233,15 @@ pub fn follow(
                 continue;
             }
         };
-        let changed: Vec<(usize, Kind)> = Kind::DETECTED
-            .iter()
-            .enumerate()
-            .filter(|(k, kind)| {
-                let (ta, tb) = (a.tests()[*k], b.tests()[*k]);
+        let (ta, tb) = (a.tests(), b.tests());
+        let changed: Vec<(usize, Kind)> = (0..ta.len().min(tb.len()))
+            .filter(|&k| {
+                let kind = Kind::of_test(k).0;
                 let comparable =
-                    **kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == b.multipliers().complex_pairs();
-                comparable && ta.is_finite() && tb.is_finite() && (ta > 0.0) != (tb > 0.0)
+                    kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == b.multipliers().complex_pairs();
+                comparable && ta[k].is_finite() && tb[k].is_finite() && (ta[k] > 0.0) != (tb[k] > 0.0)
             })
-            .map(|(k, kind)| (k, *kind))
+            .map(|k| (k, Kind::of_test(k).0))
             .collect();
         // A grazing is a corner of the branch: the orbits past it are another smooth
         // piece, which the step may have overshot. The first grazing on the way is
@@ -249,17 +250,16 @@ pub fn follow(
         let grazing = changed
             .iter()
             .filter(|(_, kind)| kind.surface().is_some())
-            .map(|&(k, kind)| locate(params_at, a, &b, kind, k, ds, solver, opts.mach_tol))
-            .min_by(|x, y| x.1.s_near.total_cmp(&y.1.s_near));
-        if let Some((mut bif, bracket)) = grazing {
+            .map(|&(k, kind)| (k, locate(params_at, a, &b, kind, k, ds, solver, opts.mach_tol)))
+            .min_by(|x, y| x.1.1.s_near.total_cmp(&y.1.1.s_near));
+        if let Some((k_grazing, (mut bif, bracket))) = grazing {
             let a = a.clone();
             // A bracket that did not close (the branch folds next to the grazing, and the
             // arclength meets it twice): locate it in Mach from the orbits before it.
             if bif.mach_error > 10.0 * opts.mach_tol {
-                let surface = bif.kind.surface().expect("a grazing");
                 let pair =
                     if bracket.s_near > 0.0 { Some((&a, &bracket.near)) } else { points.iter().rev().nth(1).map(|p| (p, &a)) };
-                if let Some(better) = pair.and_then(|(p, q)| grazing_end(params_at, p, q, surface, solver, opts.mach_tol))
+                if let Some(better) = pair.and_then(|(p, q)| grazing_end(params_at, p, q, k_grazing, solver, opts.mach_tol))
                     && better.mach_error < bif.mach_error
                 {
                     bif = better;
@@ -272,7 +272,7 @@ pub fn follow(
                 progress(&bracket.near);
                 points.push(bracket.near);
             }
-            match bracket.far.and_then(|far| past_grazing(params_at, far, surface, solver, opts.ds)) {
+            match bracket.far.and_then(|far| past_grazing(params_at, far, k_grazing, solver, opts.ds)) {
                 Some(far) => {
                     progress(&far);
                     points.push(far);

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::variational::{self, DIM, N as NT, Tangency, head};
 use super::watched::{SectionGuard, Tangent, Watched};
-use crate::analysis::margins::Extremes;
+use crate::analysis::margins::{Extremes, Margins};
 use crate::analysis::section::Section;
 use crate::model::{Aeroelastic, Guard, Motion, Params, Switching};
 use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, Options, Stats, StopReason, integrate};
@@ -93,11 +93,23 @@ pub struct Flow {
     pub sequence: Vec<(u8, bool)>,
     /// When each switch of `sequence` happened (s from the start).
     pub switch_times: Vec<f64>,
+    /// The margins of each turn (from one return to the next), in order: a grazing local
+    /// to one turn of a period-k orbit shows here while the margins over the whole
+    /// period stay away from 0.
+    pub turn_margins: Vec<Margins>,
     /// C_N1 at the flow's Mach number (the x9 surfaces' level).
     pub c_n1: f64,
     /// Integrator statistics; for the monodromy flow an RHS evaluation is one of the
     /// augmented system (35 of the model's).
     pub stats: Stats,
+}
+
+/// What the loop records of the switches and turns: the sequence, its times, and the
+/// margins of each turn.
+struct Swept {
+    sequence: Vec<(u8, bool)>,
+    times: Vec<f64>,
+    turns: Vec<Margins>,
 }
 
 /// The model in an integrable form, for the generic loop.
@@ -124,9 +136,11 @@ impl Sectioned<NT> for Tangent {
     }
 }
 
-/// Watches the flow: extremes, the model before an event, the event.
+/// Watches the flow: extremes (over the flow and over the turn under way), the model
+/// before an event, the event.
 struct Watch {
     extremes: Extremes,
+    turn: Extremes,
     pre: Option<Aeroelastic>,
     event: Option<Vec<Crossing>>,
     last_h: f64,
@@ -135,6 +149,7 @@ struct Watch {
 impl<S: Sectioned<N>, const N: usize> Observer<S, N> for Watch {
     fn step(&mut self, sys: &S, dense: &Dense<N>, s: f64, y: &[f64; N], cut: bool) -> Control {
         self.extremes.step(dense, s, y);
+        self.turn.step(dense, s, y);
         self.last_h = dense.h;
         if cut {
             self.pre = Some(sys.model().clone());
@@ -162,7 +177,7 @@ fn run<S, const N: usize>(
     returns: usize,
     opts: &FlowOptions,
     mut jump: impl FnMut(&mut S, &mut [f64; N], &Aeroelastic, f64, &Crossing) -> Result<(), OrbitError>,
-) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>)), OrbitError>
+) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>, Swept), OrbitError>
 where
     S: Sectioned<N>,
 {
@@ -172,7 +187,9 @@ where
         o.rtol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
         o.atol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
     }
-    let mut w = Watch { extremes: Extremes::default(), pre: None, event: None, last_h: 0.0 };
+    let mut w = Watch { extremes: Extremes::default(), turn: Extremes::default(), pre: None, event: None, last_h: 0.0 };
+    let mut turns = Vec::with_capacity(returns);
+    let c_n1 = sys.model().params.table.c_n1;
     let (mut s, mut z) = (0.0, z0);
     let mut count = 0;
     let mut since_return = 0.0;
@@ -219,10 +236,11 @@ where
             count += 1;
             since_return = 0.0;
             alphas.push(z[12]);
+            turns.push(std::mem::take(&mut w.turn).margins(c_n1).unwrap_or([f64::INFINITY; 4]));
         }
         o.h_initial = (w.last_h > 0.0).then_some(w.last_h);
     }
-    Ok((s, z, w, tally, stats, alphas, (sequence, times)))
+    Ok((s, z, w, tally, stats, alphas, Swept { sequence, times, turns }))
 }
 
 fn finish(
@@ -230,7 +248,7 @@ fn finish(
     y: [f64; 16],
     model: &Aeroelastic,
     w: Watch,
-    (tally, stats, section_alpha, (sequence, switch_times)): ([u32; 3], Stats, Vec<f64>, (Vec<(u8, bool)>, Vec<f64>)),
+    (tally, stats, section_alpha, swept): ([u32; 3], Stats, Vec<f64>, Swept),
 ) -> Flow {
     let tau = model.tau_v(period);
     Flow {
@@ -244,8 +262,9 @@ fn finish(
         sheddings: tally[2],
         returns: section_alpha.len(),
         section_alpha,
-        sequence,
-        switch_times,
+        sequence: swept.sequence,
+        switch_times: swept.times,
+        turn_margins: swept.turns,
         c_n1: model.params.table.c_n1,
         stats,
     }

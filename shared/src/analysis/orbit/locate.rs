@@ -32,16 +32,21 @@ pub enum Kind {
 }
 
 impl Kind {
-    /// The kinds of [`BranchPoint::tests`], in its order.
-    pub const DETECTED: [Kind; 7] = [
-        Kind::Fold,
-        Kind::PeriodDoubling,
-        Kind::NeimarkSacker,
-        Kind::Grazing(Surface::X9Upper),
-        Kind::Grazing(Surface::X9Lower),
-        Kind::Grazing(Surface::X10),
-        Kind::Grazing(Surface::Alpha),
-    ];
+    /// The kind of test function `i` of [`BranchPoint::tests`], and its detail (the
+    /// surface, and the turn of a local grazing).
+    pub fn of_test(i: usize) -> (Kind, String) {
+        match i {
+            0 => (Kind::Fold, String::new()),
+            1 => (Kind::PeriodDoubling, String::new()),
+            2 => (Kind::NeimarkSacker, String::new()),
+            _ => {
+                let s = Surface::ALL[(i - 3) % 4];
+                let turn = (i - 3) / 4;
+                let detail = if turn == 0 { s.name().to_string() } else { format!("{} on turn {turn}", s.name()) };
+                (Kind::Grazing(s), detail)
+            }
+        }
+    }
 
     /// The table's name of the kind.
     pub fn name(&self) -> &'static str {
@@ -186,7 +191,7 @@ pub fn locate(
         multiplier: crossing_multiplier(kind, best),
         point: best.solution.start,
         iterations,
-        detail: kind.surface().map(|s| s.name().to_string()).unwrap_or_default(),
+        detail: Kind::of_test(k).1,
         extrapolated: false,
         test_value: test(best),
     };
@@ -194,7 +199,7 @@ pub fn locate(
 }
 
 /// A grazing approached by the last two orbits `prev`, `last` of a branch (their margin
-/// to the surface shrinks towards 0, on either side), located in Mach: secant steps on
+/// test `k` of [`BranchPoint::tests`] shrinks towards 0, on either side), located in Mach: secant steps on
 /// the margin from the side the orbits are on, and regula falsi (bisection where no orbit
 /// is found) once an orbit fails or is found on the other side. Used where the arclength
 /// cannot cross: no orbit exists past the grazing (the branch ends there), or the branch
@@ -203,15 +208,18 @@ pub fn grazing_end(
     params_at: ParamsAt,
     prev: &BranchPoint,
     last: &BranchPoint,
-    surface: Surface,
+    k: usize,
     solver: &Solver,
     mach_tol: f64,
 ) -> Option<Bifurcation> {
     use super::shoot::{Constraint, correct};
     use super::summary::Orbit;
-    // The margin, signed so that the side of `last` is positive.
-    let side = last.orbit.margin(surface).signum();
-    let margin = |o: &Orbit| side * o.margin(surface);
+    // Test `k` (a margin, of the period or of one turn), signed so that the side of
+    // `last` is positive.
+    let (kind, detail) = Kind::of_test(k);
+    let value = |o: &Orbit| o.margin_tests().get(k - 3).copied().unwrap_or(f64::NAN);
+    let side = value(&last.orbit).signum();
+    let margin = |o: &Orbit| side * value(o);
     let (m1, g1) = (prev.solution.mach, margin(&prev.orbit));
     let (m2, g2) = (last.solution.mach, margin(&last.orbit));
     if !(g2 > 0.0 && g2 < g1 && m1 != m2) {
@@ -269,14 +277,14 @@ pub fn grazing_end(
         _ => lo.0 + (lo.0 - before.0).signum() * reach,
     };
     Some(Bifurcation {
-        kind: Kind::Grazing(surface),
+        kind,
         mach,
         mach_error,
         period_s: lo.2.period_s,
         multiplier: None,
         point: lo.3,
         iterations,
-        detail: surface.name().to_string(),
+        detail,
         extrapolated,
         test_value: side * lo.1,
     })

@@ -26,6 +26,8 @@ pub struct Orbit {
     pub sheddings: u32,
     /// Signed margins to the surfaces of [`Surface::ALL`] over one period.
     pub margins: Margins,
+    /// The same over each turn (return to return).
+    pub turn_margins: Vec<Margins>,
     pub newton_iterations: usize,
     pub residual: f64,
     pub point: Point,
@@ -51,6 +53,7 @@ impl Orbit {
             x10_crossings: sol.flow.x10_crossings,
             sheddings: sol.flow.sheddings,
             margins: sol.flow.extremes.margins(sol.flow.c_n1).expect("a flow has steps"),
+            turn_margins: sol.flow.turn_margins.clone(),
             newton_iterations: sol.iterations,
             residual: sol.residual,
             point: sol.start,
@@ -68,6 +71,13 @@ impl Orbit {
     /// Its distance to x10 = 0.7 (None when it crosses it).
     pub fn grazing_margin_x10(&self) -> Option<f64> {
         Some(self.margin(Surface::X10)).filter(|v| *v > 0.0)
+    }
+
+    /// The margins as test functions of a branch: the four over the period, then, for a
+    /// period-k orbit (k > 1), the four of each turn.
+    pub fn margin_tests(&self) -> Vec<f64> {
+        let turns = if self.returns > 1 { self.turn_margins.as_slice() } else { &[] };
+        self.margins.iter().chain(turns.iter().flatten()).copied().collect()
     }
 
     pub fn margin(&self, s: Surface) -> f64 {
