@@ -36,8 +36,10 @@ pub struct OrbitArgs {
     /// branch is followed from the run's Mach number to --mach.
     #[arg(long, value_name = "DIR")]
     pub sweep: Option<PathBuf>,
+    /// The run of --sweep, by its run_id.
     #[arg(long, value_name = "N", requires = "sweep")]
     pub run_id: Option<u64>,
+    /// The run of --sweep, by its label.
     #[arg(long, value_name = "LABEL", requires = "sweep")]
     pub label: Option<String>,
     /// Start from rest at this pitch (rad) and integrate --transient before solving.
@@ -61,6 +63,7 @@ pub struct OrbitArgs {
     /// Relative tolerance of the flows (the monodromy needs a tight one).
     #[arg(long, default_value_t = 1e-10)]
     pub rtol: f64,
+    /// Absolute tolerance of the flows.
     #[arg(long, default_value_t = 1e-12)]
     pub atol: f64,
     #[command(flatten)]
