@@ -325,7 +325,10 @@ pub fn to_mach(
     let reached = b.points.iter().any(|p| (p.solution.mach - target) * towards[MACH] >= 0.0);
     if !reached {
         let last = b.points.last().map_or(f64::NAN, |p| p.solution.mach);
-        return Err(OrbitError::Seed(format!("the branch does not reach M = {target}: it {} at M = {last}", b.end.text())));
+        return Err(OrbitError::Seed(format!(
+            "the branch does not reach M = {target}: it ends at M = {last} ({})",
+            b.end.text()
+        )));
     }
     let near = b
         .points
