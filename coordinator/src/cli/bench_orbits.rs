@@ -12,8 +12,7 @@ use lbsweep::analysis::orbit::flow::{monodromy, return_map};
 use lbsweep::analysis::orbit::shoot::LEN;
 use lbsweep::analysis::orbit::{Constraint, FlowOptions, Solution, Solver, correct, seed};
 use lbsweep::analysis::section::Section;
-use lbsweep::model::{AeroStart, Aeroelastic, InitialCondition, ModelOptions, Motion, Params, Switching};
-use lbsweep::ode::{Options, integrate};
+use lbsweep::model::{ModelOptions, Params};
 
 use super::Error;
 
@@ -36,15 +35,10 @@ fn best<T>(repeat: usize, mut f: impl FnMut() -> Result<T, Error>) -> Result<(f6
 
 /// The orbit at `mach` reached from rest at (α0, ξ0) after a transient.
 fn orbit(opts: &ModelOptions, mach: f64, alpha0: f64, xi0: f64, solver: &Solver) -> Result<Solution, Error> {
-    let p = Params::at_mach(mach, opts).map_err(internal)?;
-    let ic = InitialCondition { alpha: alpha0, alpha_dot: 0.0, xi: xi0, xi_dot: 0.0, aero: AeroStart::Rest };
-    let y0 = ic.state(&p, &Motion::Free, 0.0).map_err(internal)?;
-    let mut sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y0, None);
-    let out =
-        integrate(&mut sys, 0.0, &y0, 3000.0, &Options::new(solver.flow.rtol, solver.flow.atol), &mut ()).map_err(internal)?;
-    let t = sys.tau_v(out.s);
-    let start = seed::onto_section(&p, &out.y, t.is_finite().then_some(t), solver.section, &solver.flow).map_err(internal)?;
-    correct(&|m| Params::at_mach(m, opts), &start, mach, solver, Constraint::Mach, false).map_err(internal)
+    let params_at = |m: f64| Params::at_mach(m, opts);
+    let p = params_at(mach).map_err(internal)?;
+    let (y, tau) = seed::after_transient(&p, alpha0, xi0, 3000.0, &solver.flow).map_err(internal)?;
+    seed::solve_from(&params_at, &y, tau, mach, solver, false).map_err(internal)
 }
 
 pub fn run(repeat: usize) -> Result<(), Error> {

@@ -9,10 +9,9 @@ use std::path::PathBuf;
 use clap::Args;
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{BranchOptions, to_mach};
-use lbsweep::analysis::orbit::{Constraint, FlowOptions, Orbit, Solution, Solver, correct, seed};
+use lbsweep::analysis::orbit::{FlowOptions, Orbit, Solution, Solver, seed};
 use lbsweep::analysis::section::Section;
-use lbsweep::model::{AeroStart, Aeroelastic, InitialCondition, Motion, Params, Switching};
-use lbsweep::ode::{Options, integrate};
+use lbsweep::model::Params;
 use lbsweep::sweep::spec::{RunKey, RunRef};
 
 use super::Error;
@@ -107,9 +106,7 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
         let found = crate::tables::base::resolve_seed(&RunRef { sweep: dir.display().to_string(), run }).map_err(Error::Input)?;
         let k = a.returns.or(found.period_k.map(|k| k as usize)).unwrap_or(1);
         let solver = solver_for(k);
-        let p = params_at(found.mach).map_err(Error::input)?;
-        let start = seed::onto_section(&p, &found.run.state, found.run.tau_v, solver.section, &solver.flow).map_err(input)?;
-        let first = correct(&params_at, &start, found.mach, &solver, Constraint::Mach, true).map_err(input)?;
+        let first = seed::solve_from(&params_at, &found.run.state, found.run.tau_v, found.mach, &solver, true).map_err(input)?;
         (to_mach(&params_at, first, a.mach, &solver, &branch).map_err(input)?, found.run.source)
     } else {
         let solver = solver_for(a.returns.unwrap_or(1));
@@ -120,18 +117,12 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
                 (y, a.tau_v, "the given state".to_string())
             }
             (None, Some(alpha), Some(xi)) => {
-                let ic = InitialCondition { alpha, alpha_dot: 0.0, xi, xi_dot: 0.0, aero: AeroStart::Rest };
-                let y0 = ic.state(&p, &Motion::Free, 0.0).map_err(Error::input)?;
-                let mut sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y0, None);
-                let out =
-                    integrate(&mut sys, 0.0, &y0, a.transient, &Options::new(a.rtol, a.atol), &mut ()).map_err(Error::input)?;
-                let t = sys.tau_v(out.s);
-                (out.y, t.is_finite().then_some(t), format!("a transient of {} s from alpha0 = {alpha}, xi0 = {xi}", a.transient))
+                let (y, tau) = seed::after_transient(&p, alpha, xi, a.transient, &solver.flow).map_err(input)?;
+                (y, tau, format!("a transient of {} s from alpha0 = {alpha}, xi0 = {xi}", a.transient))
             }
             _ => unreachable!("one start is given"),
         };
-        let start = seed::onto_section(&p, &y, tau, solver.section, &solver.flow).map_err(input)?;
-        (correct(&params_at, &start, a.mach, &solver, Constraint::Mach, false).map_err(input)?, from)
+        (seed::solve_from(&params_at, &y, tau, a.mach, &solver, false).map_err(input)?, from)
     };
     print(&Orbit::of(&sol), &sol, &from);
     Ok(())

@@ -33,7 +33,7 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
         return run_orbits(&a, &spec, threads);
     }
     let spec = session::read_spec(&t.sweep)?;
-    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
     // Only local threads compute here, and their leases never expire.
     let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
     announce(&p, &format!("{threads} threads"));
@@ -51,7 +51,7 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
 /// An `[orbits]` sweep (periodic orbits continued in Mach): computed at once, no journal.
 fn run_orbits(a: &RunArgs, spec: &lbsweep::sweep::orbits::OrbitsSpec, threads: usize) -> Result<(), Error> {
     let t = &a.target;
-    let out = t.out.clone().unwrap_or_else(|| std::path::Path::new("out").join(&spec.name));
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
     let branches: usize = spec.seeds.iter().map(|s| s.directions.len()).sum();
     crate::outln!(
         "sweep {}: orbits, {} seeds ({branches} branches before period doublings), {threads} threads",

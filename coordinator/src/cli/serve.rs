@@ -51,7 +51,7 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
     }
     let t = &a.target;
     let spec = session::read_spec(&t.sweep)?;
-    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec));
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
     // The port first: a coordinator refused on a busy port leaves no folder behind.
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
     let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;

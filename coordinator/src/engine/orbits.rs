@@ -18,7 +18,6 @@ use rayon::prelude::*;
 use crate::error::Error;
 use crate::figures;
 use crate::output::folder::OutputFolder;
-use crate::output::table::TableWriter;
 use crate::progress::OrbitBar;
 use crate::tables::orbits::{bifurcations_table, metadata, orbits_table};
 
@@ -58,9 +57,7 @@ pub fn run(spec: &OrbitsSpec, out: &Path, force: bool, threads: usize, plots: bo
     let tables = [("orbits", orbits_table(spec, &branches)), ("bifurcations", bifurcations_table(&branches))];
     let mut written = Vec::new();
     for (name, t) in tables {
-        let mut w = TableWriter::create(&folder.claim(&format!("{name}.parquet"))?, meta.clone());
-        w.append(&t).map_err(Error::internal)?;
-        w.finish().map_err(Error::internal)?;
+        t.write_with(&folder.claim(&format!("{name}.parquet"))?, meta.clone()).map_err(Error::internal)?;
         written.push(name.to_string());
     }
     let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();

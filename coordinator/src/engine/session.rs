@@ -35,8 +35,8 @@ pub struct Prepared {
 }
 
 /// Where a sweep's output goes by default: out/NAME.
-pub fn default_out(spec: &SweepSpec) -> PathBuf {
-    PathBuf::from("out").join(&spec.name)
+pub fn default_out(name: &str) -> PathBuf {
+    PathBuf::from("out").join(name)
 }
 
 /// Reads and checks a sweep file.

@@ -115,7 +115,12 @@ impl Table {
 
     /// Writes the table to `path` atomically (temp file + rename), as one row group.
     pub fn write(&self, path: &Path) -> Result<(), TableError> {
-        let mut w = TableWriter::create(path, self.metadata.clone());
+        self.write_with(path, self.metadata.clone())
+    }
+
+    /// [`Table::write`] with the file metadata `metadata` (a sweep's, shared by its tables).
+    pub fn write_with(&self, path: &Path, metadata: Vec<(String, String)>) -> Result<(), TableError> {
+        let mut w = TableWriter::create(path, metadata);
         w.append(self)?;
         w.finish().map(|_| ())
     }

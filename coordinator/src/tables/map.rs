@@ -20,7 +20,7 @@ use lbsweep::sweep::spec::{Kind, ParamAxis};
 use super::assembled::Assembled;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
-use crate::output::table::{Column, Table, TableWriter, finite};
+use crate::output::table::{Column, Table, finite};
 
 /// The rows of `map.parquet` for a piece of a map sweep.
 pub fn map_table(kind: &Kind, a: &Assembled) -> Table {
@@ -89,9 +89,7 @@ pub fn write_hopf_curve(
         .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.0)).collect()))
         .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.1)).collect()))
         .column("margin_at_m030", Column::OptF64(rows.iter().map(|r| r.1.margin_at_lowest).collect()));
-    let mut w = TableWriter::create(&folder.claim("hopf_curve.parquet")?, metadata.to_vec());
-    w.append(&t).map_err(Error::internal)?;
-    w.finish().map_err(Error::internal)?;
+    t.write_with(&folder.claim("hopf_curve.parquet")?, metadata.to_vec()).map_err(Error::internal)?;
     Ok(Some(hopf_summary(parameter, &rows)))
 }
 

@@ -27,7 +27,7 @@ use lbsweep::analysis::basin_measures::uncertainty::{Uncertainty, default_max_se
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
 use crate::output::read::{column, for_each_batch};
-use crate::output::table::{Column, Table, TableWriter};
+use crate::output::table::{Column, Table};
 
 /// One outcome of the initial conditions at a Mach number.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -241,9 +241,7 @@ pub fn write(
     }
     let mut written = Vec::new();
     for (name, t) in tables {
-        let mut w = TableWriter::create(&folder.claim(&format!("{name}.parquet"))?, metadata.to_vec());
-        w.append(&t).map_err(Error::internal)?;
-        w.finish().map_err(Error::internal)?;
+        t.write_with(&folder.claim(&format!("{name}.parquet"))?, metadata.to_vec()).map_err(Error::internal)?;
         written.push(name.to_string());
     }
     Ok(Measures { tables: written, at_mach })

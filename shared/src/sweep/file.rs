@@ -100,7 +100,7 @@ pub struct IntegratorKeys {
 }
 
 /// `[run]`: what each run integrates.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunKeys {
     pub transient: Option<f64>,
@@ -132,7 +132,7 @@ pub struct SectionKeys {
 }
 
 /// `[classify]`.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClassifyKeys {
     pub max_period: Option<u32>,

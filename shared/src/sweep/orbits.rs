@@ -110,15 +110,11 @@ impl OrbitsSpec {
         if let Some((t, _)) = others.iter().find(|(_, on)| *on) {
             return Err(cx.err(&[t], None, "a sweep has exactly one kind: [orbits] cannot go with it"));
         }
-        let unused = |name: &str, raw: String, empty: String| {
-            if raw != empty {
-                Err(cx.err(&[name], None, format!("[{name}] does not apply to an [orbits] sweep")))
-            } else {
-                Ok(())
+        for (name, given) in [("run", raw.run != Default::default()), ("classify", raw.classify != Default::default())] {
+            if given {
+                return Err(cx.err(&[name], None, format!("[{name}] does not apply to an [orbits] sweep")));
             }
-        };
-        unused("run", format!("{:?}", raw.run), format!("{:?}", super::file::RunKeys::default()))?;
-        unused("classify", format!("{:?}", raw.classify), format!("{:?}", super::file::ClassifyKeys::default()))?;
+        }
         let i = &raw.integrator;
         if i.events.is_some() || i.max_step.is_some() || i.kinks.is_some() || i.event_samples.is_some() {
             return Err(cx.err(

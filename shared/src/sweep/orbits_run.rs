@@ -12,8 +12,8 @@ use super::orbits::{OrbitSeed, OrbitsSpec, Start};
 use crate::analysis::orbit::branch::{self, BranchOptions, BranchPoint};
 use crate::analysis::orbit::flow::FlowOptions;
 use crate::analysis::orbit::locate::{Bifurcation, Kind};
-use crate::analysis::orbit::shoot::{LEN, MACH, ParamsAt, Solution};
-use crate::analysis::orbit::{Constraint, Orbit, OrbitError, Solver, correct, seed};
+use crate::analysis::orbit::shoot::{BranchVector, LEN, MACH, ParamsAt, Solution};
+use crate::analysis::orbit::{Orbit, OrbitError, Solver, seed};
 use crate::model::Params;
 
 /// Period-doubled branches are followed from a branch, from those, and so on, this deep.
@@ -61,11 +61,7 @@ pub fn first_orbit(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed) -> Res
     let solver = spec.solver(s.returns);
     match &s.start {
         Start::Hopf => Ok(seed::hopf(&spec.model, params_at, &solver, seed::HOPF_AMPLITUDE)?.solution),
-        Start::State { y, tau_v, mach } => {
-            let p = params_at(*mach)?;
-            let start = seed::onto_section(&p, y, *tau_v, spec.section, &solver.flow)?;
-            correct(params_at, &start, *mach, &solver, Constraint::Mach, true)
-        }
+        Start::State { y, tau_v, mach } => seed::solve_from(params_at, y, *tau_v, *mach, &solver, true),
     }
 }
 
@@ -74,79 +70,78 @@ pub fn units(spec: &OrbitsSpec) -> Vec<(usize, f64)> {
     spec.seeds.iter().enumerate().flat_map(|(i, s)| s.directions.iter().map(move |d| (i, *d))).collect()
 }
 
+/// A branch still to follow: its first orbit, the way to head, its returns per period,
+/// the branch of the unit it was born on, and how many doublings deep it is.
+struct Pending {
+    first: Solution,
+    towards: BranchVector,
+    returns: usize,
+    parent: Option<usize>,
+    depth: usize,
+}
+
 /// The branch of seed `index` in `direction` and the period-doubled branches born on it;
 /// `progress` hears of every orbit computed on them. (The seed's first orbit is solved
 /// by each of its directions: one solve, against the parallelism of two branches.)
 pub fn run_seed(spec: &OrbitsSpec, index: usize, direction: f64, progress: &(dyn Fn(&Orbit) + Sync)) -> Vec<BranchRecord> {
     let params_at = |m: f64| Params::at_mach(m, &spec.model);
     let s = &spec.seeds[index];
+    let record = |returns, parent, t: Instant, orbits, bifurcations, end: String, failed| BranchRecord {
+        seed: index,
+        returns,
+        direction,
+        parent,
+        orbits,
+        bifurcations,
+        end,
+        failed,
+        wall_s: t.elapsed().as_secs_f64(),
+    };
     let t0 = Instant::now();
     let first = match first_orbit(spec, &params_at, s) {
         Ok(f) => f,
         Err(e) => {
-            return vec![BranchRecord {
-                seed: index,
-                returns: s.returns,
-                direction,
-                parent: None,
-                orbits: Vec::new(),
-                bifurcations: Vec::new(),
-                end: "no first orbit".into(),
-                failed: Some(format!("{}: {e}", s.source)),
-                wall_s: t0.elapsed().as_secs_f64(),
-            }];
+            let why = Some(format!("{}: {e}", s.source));
+            return vec![record(s.returns, None, t0, Vec::new(), Vec::new(), "no first orbit".into(), why)];
         }
     };
-    let mut out = Vec::new();
-    // (start, towards, returns, direction, parent, depth) still to follow, in order.
-    let mut todo: Vec<(Solution, [f64; LEN], usize, f64, Option<usize>, usize)> = Vec::new();
     let mut towards = [0.0; LEN];
-    if matches!(s.start, Start::Hopf) {
-        towards[12] = direction;
-    } else {
-        towards[MACH] = direction;
-    }
-    todo.push((first, towards, s.returns, direction, None, 0));
-    let mut next = 0;
-    while next < todo.len() {
-        let (sol, towards, returns, direction, parent, depth) = todo[next].clone();
-        next += 1;
+    towards[if matches!(s.start, Start::Hopf) { 12 } else { MACH }] = direction;
+    // First in, first out: branches in the order they were found (the tables' order).
+    let mut todo = std::collections::VecDeque::from([Pending { first, towards, returns: s.returns, parent: None, depth: 0 }]);
+    let mut out = Vec::new();
+    while let Some(p) = todo.pop_front() {
         let t = Instant::now();
-        let solver = spec.solver(returns);
-        let record = |orbits, bifurcations, end: String, failed| BranchRecord {
-            seed: index,
-            returns,
-            direction,
-            parent,
-            orbits,
-            bifurcations,
-            end,
-            failed,
-            wall_s: t.elapsed().as_secs_f64(),
-        };
-        let start = match branch::first(sol, &towards) {
-            Ok(p) => p,
+        let solver = spec.solver(p.returns);
+        let start = match branch::first(p.first, &p.towards) {
+            Ok(b) => b,
             Err(e) => {
-                out.push(record(Vec::new(), Vec::new(), "no tangent at the first orbit".into(), Some(e.to_string())));
+                out.push(record(
+                    p.returns,
+                    p.parent,
+                    t,
+                    Vec::new(),
+                    Vec::new(),
+                    "no tangent at the first orbit".into(),
+                    Some(e.to_string()),
+                ));
                 continue;
             }
         };
-        let b = branch::follow(&params_at, start, &solver, &spec.branch_options(), |p: &BranchPoint| progress(&p.orbit));
+        let b = branch::follow(&params_at, start, &solver, &spec.branch_options(), |q: &BranchPoint| progress(&q.orbit));
         let me = out.len();
-        if spec.branch_switch && depth < MAX_DOUBLINGS && 2 * returns <= super::orbits::MAX_RETURNS {
+        if spec.branch_switch && p.depth < MAX_DOUBLINGS && 2 * p.returns <= super::orbits::MAX_RETURNS {
             for bif in b.bifurcations.iter().filter(|b| b.kind == Kind::PeriodDoubling) {
                 // A failed switch leaves the doubled branch out; the point stays reported.
                 if let Ok(d) = seed::doubled(&params_at, &bif.point, bif.mach, &solver) {
-                    let mut towards = [0.0; LEN];
-                    for (i, v) in towards.iter_mut().enumerate().take(MACH) {
-                        *v = d.start.y.get(i).copied().unwrap_or(0.0) - bif.point.y.get(i).copied().unwrap_or(0.0);
-                    }
-                    todo.push((d, towards, 2 * returns, direction, Some(me), depth + 1));
+                    // Head away from the flip point, along the doubled orbit's offset.
+                    let towards = std::array::from_fn(|i| if i < 16 { d.start.y[i] - bif.point.y[i] } else { 0.0 });
+                    todo.push_back(Pending { first: d, towards, returns: 2 * p.returns, parent: Some(me), depth: p.depth + 1 });
                 }
             }
         }
-        let orbits = b.points.iter().map(|p| p.orbit.clone()).collect();
-        out.push(record(orbits, b.bifurcations, b.end.text(), None));
+        let orbits = b.points.iter().map(|q| q.orbit.clone()).collect();
+        out.push(record(p.returns, p.parent, t, orbits, b.bifurcations, b.end.text(), None));
     }
     out
 }

@@ -17,18 +17,24 @@ pub struct BranchPoint {
     pub solution: Solution,
     /// Unit tangent in scaled coordinates (0 on coordinates that are not free).
     pub tangent: BranchVector,
+    /// The monodromy's eigenvalues, computed once: the test functions and the report
+    /// both read them.
+    pub multipliers: Multipliers,
     pub orbit: Orbit,
 }
 
 impl BranchPoint {
-    pub fn multipliers(&self) -> Multipliers {
-        self.solution.multipliers()
+    /// The point of `solution` with unit tangent `tangent`.
+    pub fn new(solution: Solution, tangent: BranchVector) -> BranchPoint {
+        let multipliers = solution.multipliers();
+        let orbit = Orbit::with(&solution, &multipliers);
+        BranchPoint { solution, tangent, multipliers, orbit }
     }
 
     /// The test functions, in the order of `locate::Kind::of_test`: the tangent's Mach
     /// component, the flip and torus tests, then [`Orbit::margin_tests`].
     pub fn tests(&self) -> Vec<f64> {
-        let m = self.multipliers();
+        let m = &self.multipliers;
         [self.tangent[MACH], m.flip_test(), m.torus_test()].into_iter().chain(self.orbit.margin_tests()).collect()
     }
 }
@@ -95,14 +101,12 @@ pub fn step(params_at: ParamsAt, a: &BranchPoint, ds: f64, solver: &Solver) -> R
     let (zp, constraint) = predict(&a.solution.vector(), &a.tangent, ds);
     let sol = correct(params_at, &point_of(&zp, &a.solution), zp[MACH], solver, constraint, true)?;
     let tangent = tangent(&sol, &a.tangent)?;
-    let orbit = Orbit::of(&sol);
-    Ok(BranchPoint { solution: sol, tangent, orbit })
+    Ok(BranchPoint::new(sol, tangent))
 }
 
 /// The first point of a branch from a solved orbit (which must carry dP/dM), heading
 /// along `towards` (scaled; e.g. +Mach).
 pub fn first(sol: Solution, towards: &BranchVector) -> Result<BranchPoint, OrbitError> {
     let tangent = tangent(&sol, towards)?;
-    let orbit = Orbit::of(&sol);
-    Ok(BranchPoint { solution: sol, tangent, orbit })
+    Ok(BranchPoint::new(sol, tangent))
 }

@@ -119,10 +119,9 @@ fn locate_others(
         return;
     }
     for k in 0..3 {
-        let kind = Kind::of_test(k).0;
+        let kind = Kind::of_test(k, a.orbit.returns).0;
         let (ta, tn) = (a.tests()[k], bracket.near.tests()[k]);
-        let comparable =
-            kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == bracket.near.multipliers().complex_pairs();
+        let comparable = kind != Kind::NeimarkSacker || a.multipliers.complex_pairs() == bracket.near.multipliers.complex_pairs();
         if comparable && ta.is_finite() && tn.is_finite() && (ta > 0.0) != (tn > 0.0) {
             out.push(locate(params_at, a, &bracket.near, kind, k, bracket.s_near, solver, mach_tol).0);
         }
@@ -134,11 +133,10 @@ fn locate_others(
 /// a short step each way. None when neither way continues.
 fn past_grazing(params_at: ParamsAt, far: BranchPoint, k: usize, solver: &Solver, ds: f64) -> Option<BranchPoint> {
     let m0 = far.tests()[k];
-    let t = tangent(&far.solution, &far.tangent).ok()?;
     let trial = 0.1 * ds;
     for sign in [1.0, -1.0] {
         let mut p = far.clone();
-        p.tangent = t.map(|v| sign * v);
+        p.tangent = far.tangent.map(|v| sign * v);
         if let Ok(q) = step(params_at, &p, trial, solver)
             && q.tests().get(k).is_some_and(|v| v.signum() == m0.signum() && v.abs() > m0.abs())
         {
@@ -212,11 +210,7 @@ pub fn follow(
             // corrector moves farther from the predictor than the step is long.
             let (zp, _) = predict(&a.solution.vector(), &a.tangent, ds);
             let moved = distance(&zp, &b.solution.vector());
-            if dot(&a.tangent, &b.tangent) < 0.9 || moved > ds {
-                Err(OrbitError::Seed(format!("the corrector left the branch (moved {moved:.2e} for a step of {ds:.2e})")))
-            } else {
-                Ok(b)
-            }
+            if dot(&a.tangent, &b.tangent) < 0.9 || moved > ds { Err(OrbitError::LeftBranch { moved, ds }) } else { Ok(b) }
         });
         let b = match next {
             Ok(b) => b,
@@ -236,12 +230,11 @@ pub fn follow(
         let (ta, tb) = (a.tests(), b.tests());
         let changed: Vec<(usize, Kind)> = (0..ta.len().min(tb.len()))
             .filter(|&k| {
-                let kind = Kind::of_test(k).0;
-                let comparable =
-                    kind != Kind::NeimarkSacker || a.multipliers().complex_pairs() == b.multipliers().complex_pairs();
+                let kind = Kind::of_test(k, a.orbit.returns).0;
+                let comparable = kind != Kind::NeimarkSacker || a.multipliers.complex_pairs() == b.multipliers.complex_pairs();
                 comparable && ta[k].is_finite() && tb[k].is_finite() && (ta[k] > 0.0) != (tb[k] > 0.0)
             })
-            .map(|k| (k, Kind::of_test(k).0))
+            .map(|k| (k, Kind::of_test(k, a.orbit.returns).0))
             .collect();
         // A grazing is a corner of the branch: the orbits past it are another smooth
         // piece, which the step may have overshot. The first grazing on the way is
@@ -325,7 +318,7 @@ pub fn to_mach(
     let reached = b.points.iter().any(|p| (p.solution.mach - target) * towards[MACH] >= 0.0);
     if !reached {
         let last = b.points.last().map_or(f64::NAN, |p| p.solution.mach);
-        return Err(OrbitError::Seed(format!(
+        return Err(OrbitError::Unreached(format!(
             "the branch does not reach M = {target}: it ends at M = {last} ({})",
             b.end.text()
         )));

@@ -48,12 +48,6 @@ impl Multipliers {
         std::iter::once(self.trivial).chain(self.others.iter().copied()).collect()
     }
 
-    /// Test function of a fold: Π(μ − 1) over the nontrivial multipliers (real: complex
-    /// pairs give |μ − 1|²); it changes sign when a real multiplier passes +1.
-    pub fn fold_test(&self) -> f64 {
-        self.others.iter().fold(Complex::new(1.0, 0.0), |p, z| p * (z - 1.0)).re
-    }
-
     /// Test function of a period doubling: Π(μ + 1), changing sign when a real multiplier
     /// passes −1.
     pub fn flip_test(&self) -> f64 {

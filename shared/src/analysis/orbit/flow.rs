@@ -64,8 +64,14 @@ pub enum OrbitError {
     Collapsed { range: f64 },
     #[error("the orbit equation is singular (a multiplier is exactly 1, or the constraint is degenerate)")]
     Singular,
+    /// A seed that cannot start a branch (no Hopf point, no equilibrium, a doubled
+    /// orbit that is the original one).
     #[error("{0}")]
     Seed(String),
+    #[error("the corrector left the branch (moved {moved:.2e} for a step of {ds:.2e}, or the tangent turned sharply)")]
+    LeftBranch { moved: f64, ds: f64 },
+    #[error("{0}")]
+    Unreached(String),
 }
 
 /// The end of a flow through k returns.
@@ -91,8 +97,6 @@ pub struct Flow {
     /// The switches of the flow in order: (guard index, rising). Two orbits of a branch
     /// with different sequences are separated by a nonsmooth point of the return map.
     pub sequence: Vec<(u8, bool)>,
-    /// When each switch of `sequence` happened (s from the start).
-    pub switch_times: Vec<f64>,
     /// The margins of each turn (from one return to the next), in order: a grazing local
     /// to one turn of a period-k orbit shows here while the margins over the whole
     /// period stay away from 0.
@@ -104,11 +108,15 @@ pub struct Flow {
     pub stats: Stats,
 }
 
-/// What the loop records of the switches and turns: the sequence, its times, and the
-/// margins of each turn.
-struct Swept {
+/// What the loop records besides the end state: the observer, the crossings and
+/// sheddings, the cost, α at each return, the switching sequence and the turns' margins.
+struct Record {
+    watch: Watch,
+    /// Crossings of x9 = ±C_N1, of x10 = 0.7, sheddings.
+    tally: [u32; 3],
+    stats: Stats,
+    section_alpha: Vec<f64>,
     sequence: Vec<(u8, bool)>,
-    times: Vec<f64>,
     turns: Vec<Margins>,
 }
 
@@ -165,8 +173,8 @@ impl<S: Sectioned<N>, const N: usize> Observer<S, N> for Watch {
 
 /// The model at the start of a flow: the free aerofoil (a prescribed motion has no
 /// periodic orbits of its own), frozen-mode events with the kinks located.
-fn model_at(params: &Params, start: &Point) -> Result<Aeroelastic, OrbitError> {
-    Ok(Aeroelastic::new(params.clone(), Motion::Free, Switching::Events, 0.0, &start.y, start.tau_v).with_kinks(true))
+fn model_at(params: &Params, start: &Point) -> Aeroelastic {
+    Aeroelastic::new(params.clone(), Motion::Free, Switching::Events, 0.0, &start.y, start.tau_v).with_kinks(true)
 }
 
 /// The generic loop: integrate to the `returns`-th return, calling `jump` at every event
@@ -177,7 +185,7 @@ fn run<S, const N: usize>(
     returns: usize,
     opts: &FlowOptions,
     mut jump: impl FnMut(&mut S, &mut [f64; N], &Aeroelastic, f64, &Crossing) -> Result<(), OrbitError>,
-) -> Result<(f64, [f64; N], Watch, [u32; 3], Stats, Vec<f64>, Swept), OrbitError>
+) -> Result<(f64, [f64; N], Record), OrbitError>
 where
     S: Sectioned<N>,
 {
@@ -196,14 +204,14 @@ where
     let mut tally = [0u32; 3];
     let mut stats = Stats::default();
     let mut alphas = Vec::with_capacity(returns);
-    let (mut sequence, mut times) = (Vec::new(), Vec::new());
+    let mut sequence = Vec::new();
     let section_guard = sys.model().guard_count();
     while count < returns {
         *sys.returned() = false;
         w.event = None;
         let end = s + opts.max_return - since_return;
         let out = integrate(sys, s, &z, end, &o, &mut w)?;
-        stats += out.stats.clone();
+        stats += out.stats;
         since_return += out.s - s;
         s = out.s;
         z = out.y;
@@ -216,7 +224,6 @@ where
         for c in &model {
             if c.guard < Guard::SWITCHING {
                 sequence.push((c.guard as u8, c.rising));
-                times.push(s);
             }
             match Guard::from_index(c.guard) {
                 Guard::X9Upper | Guard::X9Lower => tally[0] += 1,
@@ -240,33 +247,26 @@ where
         }
         o.h_initial = (w.last_h > 0.0).then_some(w.last_h);
     }
-    Ok((s, z, w, tally, stats, alphas, Swept { sequence, times, turns }))
+    Ok((s, z, Record { watch: w, tally, stats, section_alpha: alphas, sequence, turns }))
 }
 
-fn finish(
-    period: f64,
-    y: [f64; 16],
-    model: &Aeroelastic,
-    w: Watch,
-    (tally, stats, section_alpha, swept): ([u32; 3], Stats, Vec<f64>, Swept),
-) -> Flow {
+fn finish(period: f64, y: [f64; 16], model: &Aeroelastic, r: Record) -> Flow {
     let tau = model.tau_v(period);
     Flow {
         period,
         end: Point { y, tau_v: tau.is_finite().then_some(tau) },
         monodromy: None,
         field_end: variational::field(model, period, &y),
-        extremes: w.extremes,
-        x9_crossings: tally[0],
-        x10_crossings: tally[1],
-        sheddings: tally[2],
-        returns: section_alpha.len(),
-        section_alpha,
-        sequence: swept.sequence,
-        switch_times: swept.times,
-        turn_margins: swept.turns,
+        extremes: r.watch.extremes,
+        x9_crossings: r.tally[0],
+        x10_crossings: r.tally[1],
+        sheddings: r.tally[2],
+        returns: r.section_alpha.len(),
+        section_alpha: r.section_alpha,
+        sequence: r.sequence,
+        turn_margins: r.turns,
         c_n1: model.params.table.c_n1,
-        stats,
+        stats: r.stats,
     }
 }
 
@@ -278,10 +278,9 @@ pub fn return_map(
     returns: usize,
     opts: &FlowOptions,
 ) -> Result<Flow, OrbitError> {
-    let model = model_at(params, start)?;
-    let mut sys = Watched { section: SectionGuard::new(section, &start.y), model, returned: false };
-    let (s, y, w, tally, stats, alphas, seq) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
-    Ok(finish(s, y, &sys.model, w, (tally, stats, alphas, seq)))
+    let mut sys = Watched { section: SectionGuard::new(section, &start.y), model: model_at(params, start), returned: false };
+    let (s, y, record) = run(&mut sys, start.y, returns, opts, |_, _, _, _, _| Ok(()))?;
+    Ok(finish(s, y, &sys.model, record))
 }
 
 /// P^k(start) and its monodromy matrix (Φ over the flow, saltations included).
@@ -292,7 +291,7 @@ pub fn monodromy(
     returns: usize,
     opts: &FlowOptions,
 ) -> Result<Flow, OrbitError> {
-    let model = model_at(params, start)?;
+    let model = model_at(params, start);
     let mut clock_row = [0.0; DIM];
     clock_row[variational::CLOCK] = 1.0;
     let mut sys = Tangent { section: SectionGuard::new(section, &start.y), model, returned: false, clock_row };
@@ -301,13 +300,13 @@ pub fn monodromy(
     for i in 0..16 {
         z0[16 + i * DIM + i] = 1.0;
     }
-    let (s, z, w, tally, stats, alphas, seq) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
+    let (s, z, record) = run(&mut sys, z0, returns, opts, |sys, z, pre, s, c| {
         let salt = variational::saltation(pre, &sys.model, s, head(z), c)?;
         let m = salt * variational::phi(z, &sys.clock_row);
         variational::set_phi(&m, z, &mut sys.clock_row);
         Ok(())
     })?;
-    let mut flow = finish(s, *head(&z), &sys.model, w, (tally, stats, alphas, seq));
+    let mut flow = finish(s, *head(&z), &sys.model, record);
     flow.monodromy = Some(variational::phi(&z, &sys.clock_row));
     Ok(flow)
 }

@@ -32,17 +32,16 @@ pub enum Kind {
 }
 
 impl Kind {
-    /// The kind of test function `i` of [`BranchPoint::tests`], and its detail (the
-    /// surface, and the turn of a local grazing).
-    pub fn of_test(i: usize) -> (Kind, String) {
+    /// The kind of test function `i` of [`BranchPoint::tests`] of an orbit with `returns`
+    /// returns per period, and its detail (the surface, and the turn of a period-k orbit).
+    pub fn of_test(i: usize, returns: usize) -> (Kind, String) {
         match i {
             0 => (Kind::Fold, String::new()),
             1 => (Kind::PeriodDoubling, String::new()),
             2 => (Kind::NeimarkSacker, String::new()),
             _ => {
                 let s = Surface::ALL[(i - 3) % 4];
-                let turn = (i - 3) / 4;
-                let detail = if turn == 0 { s.name().to_string() } else { format!("{} on turn {turn}", s.name()) };
+                let detail = if returns > 1 { format!("{} on turn {}", s.name(), (i - 3) / 4 + 1) } else { s.name().to_string() };
                 (Kind::Grazing(s), detail)
             }
         }
@@ -99,7 +98,7 @@ pub struct Bifurcation {
 }
 
 fn crossing_multiplier(kind: Kind, p: &BranchPoint) -> Option<Complex<f64>> {
-    let m = p.solution.multipliers();
+    let m = &p.multipliers;
     let nearest = |target: Complex<f64>, pool: &mut dyn Iterator<Item = Complex<f64>>| {
         pool.min_by(|a, b| (a - target).norm().total_cmp(&(b - target).norm()))
     };
@@ -191,7 +190,7 @@ pub fn locate(
         multiplier: crossing_multiplier(kind, best),
         point: best.solution.start,
         iterations,
-        detail: Kind::of_test(k).1,
+        detail: Kind::of_test(k, a.orbit.returns).1,
         extrapolated: false,
         test_value: test(best),
     };
@@ -216,7 +215,7 @@ pub fn grazing_end(
     use super::summary::Orbit;
     // Test `k` (a margin, of the period or of one turn), signed so that the side of
     // `last` is positive.
-    let (kind, detail) = Kind::of_test(k);
+    let (kind, detail) = Kind::of_test(k, last.orbit.returns);
     let value = |o: &Orbit| o.margin_tests().get(k - 3).copied().unwrap_or(f64::NAN);
     let side = value(&last.orbit).signum();
     let margin = |o: &Orbit| side * value(o);

@@ -92,6 +92,40 @@ pub fn onto_section(
 /// Returns to the section that set the clock of a state whose clock is unknown.
 pub const CLOCK_TURNS: usize = 3;
 
+/// The orbit through a state (y, τ_v) anywhere, at `mach`: the state carried onto the
+/// section, then solved with the Mach number fixed (`with_mach`: with ∂P/∂M, to start a
+/// branch).
+pub fn solve_from(
+    params_at: ParamsAt,
+    y: &[f64; 16],
+    tau_v: Option<f64>,
+    mach: f64,
+    solver: &Solver,
+    with_mach: bool,
+) -> Result<Solution, OrbitError> {
+    let start = onto_section(&params_at(mach)?, y, tau_v, solver.section, &solver.flow)?;
+    correct(params_at, &start, mach, solver, Constraint::Mach, with_mach)
+}
+
+/// The state and vortex clock after `transient` s from rest at pitch α0 and plunge ξ0
+/// (the aerodynamic states at rest [D9]), at the flows' tolerances: a guess on whatever
+/// attractor that start reaches.
+pub fn after_transient(
+    p: &Params,
+    alpha0: f64,
+    xi0: f64,
+    transient: f64,
+    opts: &FlowOptions,
+) -> Result<([f64; 16], Option<f64>), OrbitError> {
+    use crate::model::{AeroStart, Aeroelastic, InitialCondition, Motion, Switching};
+    let ic = InitialCondition { alpha: alpha0, alpha_dot: 0.0, xi: xi0, xi_dot: 0.0, aero: AeroStart::Rest };
+    let y0 = ic.state(p, &Motion::Free, 0.0)?;
+    let mut sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y0, None);
+    let out = crate::ode::integrate(&mut sys, 0.0, &y0, transient, &crate::ode::Options::new(opts.rtol, opts.atol), &mut ())?;
+    let tau = sys.tau_v(out.s);
+    Ok((out.y, tau.is_finite().then_some(tau)))
+}
+
 /// The first orbit of the period-doubled branch (returns 2k) born at a period doubling
 /// of a period-k orbit at `mach`, from `point` near it: the flip eigenvector v of DP
 /// (the multiplier nearest −1) gives the doubled orbit x_PD + ε v to first order, solved

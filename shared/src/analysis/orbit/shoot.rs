@@ -208,16 +208,20 @@ pub fn correct(
         residual = r.amax();
         let dp = poincare_jacobian(&flow, &solver.section, &free);
         let n = free.len();
+        // ∂P/∂M at x: needed by a linear constraint, and returned with the solution.
+        let pm = match constraint {
+            Constraint::Linear { .. } => Some(mach_derivative(params_at, &x, m, solver, &free)?),
+            Constraint::Mach => None,
+        };
         let delta = match constraint {
             Constraint::Mach => {
                 let a = &dp - DMatrix::identity(n, n);
                 a.lu().solve(&(-&r)).ok_or(OrbitError::Singular)?.insert_row(n, 0.0)
             }
             Constraint::Linear { w, c } => {
-                let pm = mach_derivative(params_at, &x, m, solver, &free)?;
                 let mut a = DMatrix::zeros(n + 1, n + 1);
                 a.view_mut((0, 0), (n, n)).copy_from(&(&dp - DMatrix::identity(n, n)));
-                a.view_mut((0, n), (n, 1)).copy_from(&pm);
+                a.view_mut((0, n), (n, 1)).copy_from(pm.as_ref().expect("computed for a linear constraint"));
                 for (j, &i) in free.iter().chain(std::iter::once(&MACH)).enumerate() {
                     a[(n, j)] = w[i];
                 }
@@ -236,7 +240,11 @@ pub fn correct(
             if hi - lo < COLLAPSED {
                 return Err(OrbitError::Collapsed { range: hi - lo });
             }
-            let p_mach = if with_mach { Some(mach_derivative(params_at, &x, m, solver, &free)?) } else { None };
+            let p_mach = match (with_mach, pm) {
+                (false, _) => None,
+                (true, Some(pm)) => Some(pm),
+                (true, None) => Some(mach_derivative(params_at, &x, m, solver, &free)?),
+            };
             return Ok(Solution { mach: m, start: x, flow, free, dp, p_mach, iterations: it, residual });
         }
         if it == solver.max_iterations {

@@ -4,6 +4,7 @@
 
 use nalgebra::Complex;
 
+use super::floquet::Multipliers;
 use super::flow::Point;
 use super::shoot::Solution;
 use crate::analysis::margins::{Margins, Surface};
@@ -38,7 +39,11 @@ pub struct Orbit {
 
 impl Orbit {
     pub fn of(sol: &Solution) -> Orbit {
-        let mult = sol.multipliers();
+        Orbit::with(sol, &sol.multipliers())
+    }
+
+    /// The report of `sol` whose multipliers are `mult` (already computed).
+    pub fn with(sol: &Solution, mult: &Multipliers) -> Orbit {
         let (lo, hi) = sol.flow.extremes.alpha_range();
         Orbit {
             mach: sol.mach,
@@ -73,11 +78,11 @@ impl Orbit {
         Some(self.margin(Surface::X10)).filter(|v| *v > 0.0)
     }
 
-    /// The margins as test functions of a branch: the four over the period, then, for a
-    /// period-k orbit (k > 1), the four of each turn.
+    /// The margins as test functions of a branch: the four over the period of a period-1
+    /// orbit; the four of each turn of a period-k orbit. (A period margin changes sign
+    /// only with some turn's, so with k > 1 the period's would find each grazing twice.)
     pub fn margin_tests(&self) -> Vec<f64> {
-        let turns = if self.returns > 1 { self.turn_margins.as_slice() } else { &[] };
-        self.margins.iter().chain(turns.iter().flatten()).copied().collect()
+        if self.returns > 1 { self.turn_margins.iter().flatten().copied().collect() } else { self.margins.to_vec() }
     }
 
     pub fn margin(&self, s: Surface) -> f64 {
