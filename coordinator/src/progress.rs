@@ -3,6 +3,9 @@
 //! through [`Report`] and so never draws anything itself). Hidden when stderr is not a
 //! terminal, so logs and tests stay clean.
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// A progress bar over [0, span] in s, updated at most a few hundred times.
@@ -46,6 +49,8 @@ pub trait Report: Send + Sync {
     /// A line for the user.
     fn line(&self, text: &str);
     fn finish(&self);
+    /// A periodic orbit at Mach `mach` was computed here (an `[orbits]` sweep).
+    fn orbit(&self, _mach: f64) {}
 }
 
 /// The sweep's progress bar on stderr: runs done, rate, ETA and live workers.
@@ -98,25 +103,64 @@ impl Report for Quiet {
     fn finish(&self) {}
 }
 
-/// The orbits of an `[orbits]` sweep as they are computed: a counter (a branch's length is
-/// known only at its end), the elapsed time and the last Mach number reached.
-pub struct OrbitBar(ProgressBar);
+/// The orbits of an `[orbits]` sweep as they are computed: a counter of the orbits
+/// computed here (a branch's length is known only at its end), the units (seed and
+/// direction) done of all, workers alive, the elapsed time and the last Mach number.
+pub struct OrbitBar {
+    bar: ProgressBar,
+    units: AtomicU64,
+    total: AtomicU64,
+    workers: AtomicUsize,
+    mach: Mutex<f64>,
+}
 
 impl OrbitBar {
     pub fn new() -> OrbitBar {
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
         bar.set_style(ProgressStyle::with_template("{msg} [{elapsed_precise}] {pos} orbits {per_sec}").expect("static template"));
         bar.set_message("orbits");
-        OrbitBar(bar)
+        OrbitBar {
+            bar,
+            units: AtomicU64::new(0),
+            total: AtomicU64::new(0),
+            workers: AtomicUsize::new(0),
+            mach: Mutex::new(f64::NAN),
+        }
     }
 
-    pub fn orbit(&self, mach: f64) {
-        self.0.inc(1);
-        self.0.set_message(format!("orbits, M = {mach:.6}"));
+    fn show(&self) {
+        let (u, n) = (self.units.load(Ordering::Relaxed), self.total.load(Ordering::Relaxed));
+        let mach = *self.mach.lock().expect("mach");
+        let at = if mach.is_finite() { format!(", M = {mach:.6}") } else { String::new() };
+        let w = match self.workers.load(Ordering::Relaxed) {
+            0 => String::new(),
+            k => format!(", {k} workers"),
+        };
+        self.bar.set_message(format!("orbits: {u}/{n} units{w}{at}"));
     }
+}
 
-    pub fn finish(&self) {
-        self.0.finish_and_clear();
+impl Report for OrbitBar {
+    fn start(&self, total: u64, done: u64) {
+        self.total.store(total, Ordering::Relaxed);
+        self.units.store(done, Ordering::Relaxed);
+        self.show();
+    }
+    fn advance(&self, units: u64, workers: usize) {
+        self.units.fetch_add(units, Ordering::Relaxed);
+        self.workers.store(workers, Ordering::Relaxed);
+        self.show();
+    }
+    fn line(&self, text: &str) {
+        self.bar.suspend(|| eprintln!("{text}"));
+    }
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+    fn orbit(&self, mach: f64) {
+        self.bar.inc(1);
+        *self.mach.lock().expect("mach") = mach;
+        self.show();
     }
 }
 

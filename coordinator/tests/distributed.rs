@@ -11,7 +11,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{Guard, free_port, journal_records, lbsweep, same_tables, tmp};
+use common::{Guard, ORBITS_THREE_UNITS, deterministic, free_port, journal_records, lbsweep, read, same_tables, tmp};
 
 /// A continuation sweep (chains split into pieces) of a few seconds.
 const BIF: &str = "[run]\ntransient = 6000.0\nrecord = 800.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 16 }\nseeds = [{ alpha0 = 0.05 }]\ncontinuation = \"both\"\nchunk = 2\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
@@ -144,6 +144,21 @@ fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
         // Both workers were there; on a busy machine one may have taken every task.
         assert!((1..=2).contains(&so.matches("\nworker ").count()), "{so}");
     }
+}
+
+#[test]
+fn an_orbits_sweep_served_to_two_workers_gives_the_tables_of_local_mode() {
+    let d = tmp("dist-orbits");
+    let f = file(&d, "orbits.toml", ORBITS_THREE_UNITS);
+    let local = run_local(&d, &f, "orbits-local");
+    let (out, _) = served_by_two_workers(&d, "orbits", &f);
+    for t in ["orbits.parquet", "bifurcations.parquet"] {
+        assert_eq!(deterministic(&read(&local.join(t))), deterministic(&read(&out.join(t))), "{t} differs");
+    }
+    assert_eq!(read(&out.join("orbits.parquet")).num_rows(), 15, "three branches of five orbits");
+    let so = text(&d, "orbits-serve.out");
+    assert!(so.contains("computed 3 of 3 units"), "{so}");
+    assert!((1..=2).contains(&so.matches("\nworker ").count()), "{so}");
 }
 
 #[test]

@@ -1,11 +1,12 @@
 //! `[orbits]` sweeps and `lbsweep orbit` end to end: an orbit seeded from a brute-force
 //! run agrees with that run, the tables are the same on one and two threads, the orbit
-//! command prints a stable Hopf orbit, and bad orbits files exit 2 naming the key.
+//! command prints a stable Hopf orbit, bad orbits files exit 2 naming the key, and an
+//! interrupted sweep resumes from its journal. (Served to workers: tests/distributed.rs.)
 
 use arrow_array::{Array, BooleanArray, ListArray};
 
 mod common;
-use common::{col, deterministic, f64s, lbsweep, ok, read, run_sweep, stderr, strs, tmp, u64s};
+use common::{ORBITS_THREE_UNITS, col, deterministic, f64s, lbsweep, ok, read, run_sweep, stderr, strs, tmp, u64s};
 
 /// The upper stall orbit in `quick`'s down chain at M = 0.322: (run id, α max).
 fn upper_run(out: &std::path::Path) -> (u64, f64) {
@@ -94,10 +95,30 @@ fn bad_orbits_files_exit_2_naming_the_key() {
         assert!(stderr(&o).contains(want), "case {k}: wanted {want:?} in {}", stderr(&o));
         assert!(!out.exists(), "case {k}: nothing is written for a bad file");
     }
-    // An orbits sweep is computed locally; serve says so.
+    // serve checks the file as run does, before it listens.
     let file = dir.join("bad0.toml");
-    std::fs::write(&file, "[orbits]\nmach = { from = 0.31, to = 0.32 }\nseed = \"hopf\"\n").unwrap();
+    std::fs::write(&file, cases[0].0).unwrap();
     let o = lbsweep(&["serve", file.to_str().unwrap(), "--listen", "tcp/127.0.0.1:1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("lbsweep run"), "{}", stderr(&o));
+    assert!(stderr(&o).contains(cases[0].1), "{}", stderr(&o));
+}
+
+#[test]
+fn an_interrupted_orbits_sweep_resumes_from_its_journal() {
+    let dir = tmp("orbits-resume");
+    let (o, whole) = run_sweep(&dir, "whole", ORBITS_THREE_UNITS, &["--threads", "1", "--no-plots"]);
+    ok(&o);
+    // Stopped after one unit, as if killed: the journal keeps it, the rerun computes the rest.
+    let (o, part) = run_sweep(&dir, "part", ORBITS_THREE_UNITS, &["--threads", "1", "--no-plots", "--stop-after", "1"]);
+    assert!(!o.status.success() && stderr(&o).contains("--stop-after"), "{}", stderr(&o));
+    assert!(!part.join("orbits.parquet").exists(), "a stopped sweep writes no tables");
+    let (o, _) = run_sweep(&dir, "part", ORBITS_THREE_UNITS, &["--threads", "1", "--no-plots"]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("3 branches before period doublings, one task each; 1 from the journal"), "{text}");
+    assert!(text.contains("computed 2 of 3 units"), "{text}");
+    for t in ["orbits.parquet", "bifurcations.parquet"] {
+        assert_eq!(deterministic(&read(&whole.join(t))), deterministic(&read(&part.join(t))), "{t} differs after the resume");
+    }
+    assert_eq!(read(&whole.join("orbits.parquet")).num_rows(), 15, "three branches of five orbits");
 }

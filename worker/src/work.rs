@@ -295,7 +295,7 @@ fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, tas
             match deliver(session, sh, &keys.result, &rec, task.id) {
                 Delivery::Delivered => {
                     sh.tasks.fetch_add(1, Ordering::SeqCst);
-                    sh.runs.fetch_add(task.runs.len() as u64, Ordering::SeqCst);
+                    sh.runs.fetch_add(task.weight() as u64, Ordering::SeqCst);
                     None
                 }
                 Delivery::Refused(m) => Some(Outcome::Refused(m)),

@@ -9,7 +9,8 @@ use clap::Args;
 use super::Error;
 use super::args::SweepTarget;
 use crate::engine::scheduler::LOCAL_LEASE;
-use crate::engine::{local, session};
+use crate::engine::{local, orbits, session};
+use lbsweep::sweep::orbits::OrbitsSpec;
 
 #[derive(Debug, Args)]
 #[command(after_help = "Sweep files are documented in sweeps/README.md. Example: lbsweep run sweeps/quick.toml. \
@@ -30,7 +31,7 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
     let t = &a.target;
     let threads = lbsweep::sweep::limits::thread_count(a.threads, "--threads").map_err(Error::Input)?;
     if let Some(spec) = session::read_orbits_spec(&t.sweep)? {
-        return run_orbits(&a, &spec, threads);
+        return run_orbits(&a, spec, threads);
     }
     let spec = session::read_spec(&t.sweep)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
@@ -48,29 +49,56 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
     written(&out, &f)
 }
 
-/// An `[orbits]` sweep (periodic orbits continued in Mach): computed at once, no journal.
-fn run_orbits(a: &RunArgs, spec: &lbsweep::sweep::orbits::OrbitsSpec, threads: usize) -> Result<(), Error> {
+/// An `[orbits]` sweep (periodic orbits continued in Mach): a task per seed and
+/// direction, through the scheduler and its journal as any sweep.
+fn run_orbits(a: &RunArgs, spec: OrbitsSpec, threads: usize) -> Result<(), Error> {
     let t = &a.target;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
-    let branches: usize = spec.seeds.iter().map(|s| s.directions.len()).sum();
+    let p = orbits::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
+    announce_orbits(&p, &format!("{threads} threads"));
+    let t0 = Instant::now();
+    let handle = local::spawn(p.scheduler.clone(), threads)?;
+    let waited = p.scheduler.wait();
+    let _ = handle.join();
+    waited?;
+    let wall = t0.elapsed().as_secs_f64();
+    let done = orbits::finish(&p, !t.no_plots)?;
+    orbits_summary(&p, &done, wall, &format!("{threads} threads"));
+    orbits_written(&out, &done)
+}
+
+/// The journal's warnings, then what the `[orbits]` sweep is and what is left of it.
+pub fn announce_orbits(p: &session::Prepared<OrbitsSpec>, on: &str) {
+    for w in &p.warnings {
+        eprintln!("warning: {w}");
+    }
     crate::outln!(
-        "sweep {}: orbits, {} seeds ({branches} branches before period doublings), {threads} threads",
-        spec.name,
-        spec.seeds.len()
+        "sweep {}: orbits, {} seeds ({} branches before period doublings, one task each; {} from the journal), {on}",
+        p.spec.name,
+        p.spec.seeds.len(),
+        p.scheduler.plan.tasks.len(),
+        p.from_journal,
     );
-    let done = crate::engine::orbits::run(spec, &out, t.force, threads, !t.no_plots)?;
-    for line in crate::engine::orbits::summary(spec, &done) {
+}
+
+/// The branches and located points, and the cost.
+pub fn orbits_summary(p: &session::Prepared<OrbitsSpec>, done: &orbits::OrbitsDone, wall: f64, on: &str) {
+    for line in orbits::summary(&p.spec, done) {
         crate::outln!("{line}");
     }
-    let orbits: usize = done.branches.iter().map(|b| b.orbits.len()).sum();
-    crate::outln!("computed {orbits} orbits in {:.2} s on {threads} threads", done.wall_s);
-    crate::outln!("wall_s = {:.3}", done.wall_s);
+    let n: usize = done.branches.iter().map(|b| b.orbits.len()).sum();
     crate::outln!(
-        "wrote {}: {}.parquet{}",
-        out.display(),
-        done.tables.join(".parquet, "),
-        if done.figures.is_empty() { String::new() } else { format!("; figures {}", done.figures.join(", ")) }
+        "computed {} of {} units ({n} orbits in all) in {wall:.2} s on {on}",
+        p.pending_runs,
+        p.scheduler.plan.tasks.len()
     );
+    crate::outln!("wall_s = {wall:.3}");
+}
+
+/// The line naming what was written; a failed seed or branch makes the command fail
+/// (after the tables are written).
+pub fn orbits_written(out: &std::path::Path, done: &orbits::OrbitsDone) -> Result<(), Error> {
+    wrote(out, &done.tables, &done.figures);
     let failed = done.branches.iter().filter(|b| b.failed.is_some()).count();
     if failed > 0 {
         return Err(Error::Internal(format!("{failed} seeds or branches failed (see above)")));
@@ -81,16 +109,20 @@ fn run_orbits(a: &RunArgs, spec: &lbsweep::sweep::orbits::OrbitsSpec, threads: u
 /// The line naming what was written; failed runs make the command fail (after the tables
 /// that show them are written).
 pub fn written(out: &std::path::Path, f: &session::Finished) -> Result<(), Error> {
-    crate::outln!(
-        "wrote {}: {}.parquet{}",
-        out.display(),
-        f.tables.join(".parquet, "),
-        if f.figures.is_empty() { String::new() } else { format!("; figures {}", f.figures.join(", ")) }
-    );
+    wrote(out, &f.tables, &f.figures);
     if f.failed_runs > 0 {
         return Err(Error::Internal(format!("{} runs failed (see the status column of runs.parquet)", f.failed_runs)));
     }
     Ok(())
+}
+
+fn wrote(out: &std::path::Path, tables: &[String], figures: &[String]) {
+    crate::outln!(
+        "wrote {}: {}.parquet{}",
+        out.display(),
+        tables.join(".parquet, "),
+        if figures.is_empty() { String::new() } else { format!("; figures {}", figures.join(", ")) }
+    );
 }
 
 /// The journal's warnings, then the line saying what the sweep is and what is left of it.

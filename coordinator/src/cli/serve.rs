@@ -2,17 +2,20 @@
 //! exactly as `run` does, opens a Zenoh router, serves the tasks to `lbsweep-worker`s (and
 //! to `--threads` threads of its own), journals each result as it arrives — a coordinator
 //! killed and started again with the same command resumes — and writes the same tables
-//! and figures as `run`.
+//! and figures as `run`. An `[orbits]` sweep is served the same way: each seed and
+//! direction is a task.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clap::Args;
 
 use super::Error;
 use super::args::SweepTarget;
-use super::run::{announce, summary, written};
-use crate::engine::{local, serve, session};
+use super::run::{announce, announce_orbits, orbits_summary, orbits_written, summary, written};
+use crate::engine::scheduler::Scheduler;
+use crate::engine::{local, orbits, serve, session};
 
 #[derive(Debug, Args)]
 #[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
@@ -50,22 +53,55 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
         lbsweep::sweep::limits::thread_count(Some(a.threads), "--threads").map_err(Error::Input)?;
     }
     let t = &a.target;
+    let lease = Duration::from_secs_f64(a.lease_secs);
+    let here = format!("{} threads here", a.threads);
+    if let Some(spec) = session::read_orbits_spec(&t.sweep)? {
+        let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
+        let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
+        let p = orbits::prepare(spec, &out, t.force, lease, None)?;
+        announce_orbits(&p, &here);
+        let (server, wall) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
+        let finished = orbits::finish(&p, !t.no_plots);
+        server.shutdown(linger(&a));
+        let done = finished?;
+        orbits_summary(&p, &done, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
+        workers_summary(&p.scheduler);
+        return orbits_written(&out, &done);
+    }
     let spec = session::read_spec(&t.sweep)?;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
     // The port first: a coordinator refused on a busy port leaves no folder behind.
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
-    let p = session::prepare(spec, &out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
-    announce(&p, &format!("{} threads here", a.threads));
+    let p = session::prepare(spec, &out, t.force, lease, None)?;
+    announce(&p, &here);
+    let (server, wall) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
+    let finished = session::finish(&p, !t.no_plots);
+    server.shutdown(linger(&a));
+    let f = finished?;
+    summary(&f, p.pending_runs, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
+    workers_summary(&p.scheduler);
+    written(&out, &f)
+}
+
+/// Serves `sched` as sweep `name` (and computes on `--threads` of this process) until
+/// every task is done; the server is still up, for the tables to be written before the
+/// workers are let go. Returns it and the wall time.
+fn serve_until_done(
+    a: &ServeArgs,
+    zsession: zenoh::Session,
+    endpoints: &[String],
+    sched: &Arc<Scheduler>,
+    name: &str,
+) -> Result<(serve::Server, f64), Error> {
     let t0 = Instant::now();
-    let server = serve::Server::start(zsession, p.scheduler.clone(), &p.spec.name)?;
+    let server = serve::Server::start(zsession, sched.clone(), name)?;
     // Printed once the sweep is served: a worker started on this line finds its keys.
-    for e in &endpoints {
+    for e in endpoints {
         let hint = if e.contains("0.0.0.0") || e.contains("[::]") { " (with this host's address)" } else { "" };
         crate::outln!("serving on {e}: start workers with `lbsweep-worker --connect {e}`{hint}");
     }
-
-    let local = if a.threads > 0 { Some(local::spawn(p.scheduler.clone(), a.threads)?) } else { None };
-    let waited = p.scheduler.wait();
+    let local = if a.threads > 0 { Some(local::spawn(sched.clone(), a.threads)?) } else { None };
+    let waited = sched.wait();
     if let Some(h) = local {
         let _ = h.join();
     }
@@ -73,15 +109,20 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
         server.shutdown(Duration::ZERO);
         return Err(e);
     }
-    let wall = t0.elapsed().as_secs_f64();
-    let finished = session::finish(&p, !t.no_plots);
-    // Workers are told the sweep is done while the tables are written; give the rest a
-    // moment (one renewal period: a worker computing a duplicate learns it then).
-    server.shutdown(Duration::from_secs_f64((a.lease_secs / 3.0 + 1.0).clamp(3.0, 15.0)));
-    let f = finished?;
-    let snap = p.scheduler.snapshot();
-    summary(&f, p.pending_runs, wall, &format!("{} workers", snap.workers.len()));
-    // The busiest workers by name; the rest summed (a sweep may have thousands).
+    Ok((server, t0.elapsed().as_secs_f64()))
+}
+
+/// How long the server stays up after the tables are written: workers are told the sweep
+/// is done meanwhile; give the rest one renewal period (a worker computing a duplicate
+/// learns it then).
+fn linger(a: &ServeArgs) -> Duration {
+    Duration::from_secs_f64((a.lease_secs / 3.0 + 1.0).clamp(3.0, 15.0))
+}
+
+/// The busiest workers by name, the rest summed (a sweep may have thousands), and what
+/// the scheduler re-leased, dropped and refused.
+fn workers_summary(sched: &Scheduler) {
+    let snap = sched.snapshot();
     let mut busy: Vec<_> = snap.workers.iter().filter(|(_, w)| w.tasks > 0).collect();
     busy.sort_by(|a, b| b.1.tasks.cmp(&a.1.tasks).then(a.0.cmp(b.0)));
     for (id, w) in busy.iter().take(SUMMARY_WORKERS) {
@@ -114,5 +155,4 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
             snap.arithmetic_refused
         );
     }
-    written(&out, &f)
 }

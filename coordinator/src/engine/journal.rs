@@ -28,7 +28,8 @@ use std::path::{Path, PathBuf};
 use lbsweep::model::Guard;
 use lbsweep::protocol::build_fingerprint;
 use lbsweep::record::{self, Expect, RecordKind};
-use lbsweep::sweep::{Plan, TaskResult};
+use lbsweep::sweep::orbits::MAX_RETURNS;
+use lbsweep::sweep::{Plan, Task, TaskResult};
 
 use crate::error::Error;
 use crate::output::durable::sync_dir;
@@ -106,7 +107,37 @@ pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResul
     if r.runs.iter().flat_map(|x| &x.events).any(|e| Guard::ALL.get(e.1 as usize).is_none()) {
         return Err(format!("the result of task {} names a guard that does not exist", r.id));
     }
+    check_branches(&r, task)?;
     Ok(r)
+}
+
+/// The branches of a result are those its task asks for: none for a task of runs; for a
+/// task of orbits at least one, all of the task's seed and direction, the first without
+/// a parent and every parent an earlier branch, every orbit with its multipliers (what
+/// the tables index).
+fn check_branches(r: &TaskResult, task: &Task) -> Result<(), String> {
+    let bad = |why: &str| Err(format!("the result of task {} {why}", r.id));
+    let Some(unit) = &task.orbits else {
+        return if r.branches.is_empty() { Ok(()) } else { bad("holds branches of orbits, for a task of runs") };
+    };
+    if r.branches.is_empty() {
+        return bad("holds no branch");
+    }
+    for (k, b) in r.branches.iter().enumerate() {
+        if b.seed != unit.seed || b.direction != unit.direction {
+            return bad("holds a branch of another seed or direction");
+        }
+        if !(1..=MAX_RETURNS).contains(&b.returns) {
+            return bad("holds a branch with an impossible number of returns");
+        }
+        if b.parent.is_some_and(|p| p >= k) || (k == 0) != b.parent.is_none() {
+            return bad("holds a branch whose parent is not an earlier branch");
+        }
+        if b.orbits.iter().any(|o| o.multipliers.is_empty()) {
+            return bad("holds an orbit without multipliers");
+        }
+    }
+    Ok(())
 }
 
 /// What a scan of a segment finds, in order.
@@ -427,5 +458,29 @@ mod tests {
         Writer::new(&d).append(&recs[1]).unwrap();
         assert_eq!(segments(&d).iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
         assert_eq!(load(&d, &p).tasks.len(), 2);
+    }
+
+    #[test]
+    fn an_orbits_result_must_hold_its_own_seed_s_branches() {
+        let text = "[orbits]\nmach = { from = 0.31, to = 0.3115 }\nmax_points = 2\nseed = \"hopf\"\n";
+        let spec = lbsweep::sweep::orbits::OrbitsSpec::parse(text, "o.toml", &|_| Err("no folders".into())).unwrap();
+        let plan = Plan::orbits(&spec);
+        let fp = plan.fingerprint_u64();
+        let good = execute(&plan.tasks[0]);
+        assert!(!good.branches.is_empty() && !good.branches[0].orbits.is_empty(), "the Hopf branch has orbits");
+        assert!(check_result(&protocol::frame(RecordKind::TaskResult, fp, &good).unwrap(), &plan, fp).is_ok());
+        let spoil: [(&str, &dyn Fn(&mut TaskResult)); 5] = [
+            ("no branch", &|r| r.branches.clear()),
+            ("another seed", &|r| r.branches[0].seed = 7),
+            ("parent", &|r| r.branches[0].parent = Some(0)),
+            ("without multipliers", &|r| r.branches[0].orbits[0].multipliers.clear()),
+            ("runs", &|r| r.runs = execute(&super::tests::plan().tasks[0]).runs),
+        ];
+        for (want, f) in spoil {
+            let mut bad = good.clone();
+            f(&mut bad);
+            let e = check_result(&protocol::frame(RecordKind::TaskResult, fp, &bad).unwrap(), &plan, fp).unwrap_err();
+            assert!(e.contains(want), "{want}: {e}");
+        }
     }
 }

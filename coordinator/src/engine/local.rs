@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use lbsweep::protocol::{self, Ack};
 use lbsweep::record::RecordKind;
-use lbsweep::sweep::execute;
+use lbsweep::sweep::execute_with;
 
 use super::scheduler::{Leased, Scheduler};
 use crate::error::Error;
@@ -34,7 +34,7 @@ fn work(sched: &Scheduler, me: &str) {
             Leased::Wait => continue,
             Leased::Task(i) => {
                 let task = sched.leased_task(i);
-                match catch_unwind(AssertUnwindSafe(|| execute(&task))) {
+                match catch_unwind(AssertUnwindSafe(|| execute_with(&task, &|o| sched.orbit_computed(o.mach)))) {
                     Ok(r) => {
                         // A result the scheduler refuses (too large to be a record) is a
                         // failure of the task, not something to wait for.

@@ -1,23 +1,25 @@
-//! An `[orbits]` sweep from file to figure, in local mode: open (and lock) the output
-//! folder, compute every seed's branches on the local threads (seeds in parallel, each
-//! seed's branches in order: lbsweep::sweep::orbits_run), write `orbits.parquet` and
-//! `bifurcations.parquet` and draw the `orbits` figure.
+//! An `[orbits]` sweep from file to figure, whatever computes it: [`prepare`] plans a
+//! task per seed and direction (`Plan::orbits`; each task's branches follow each other,
+//! lbsweep::sweep::orbits_run) and opens the folder, journal and scheduler as every sweep
+//! does ([`session::open`]); local threads and Zenoh workers compute the tasks; [`finish`]
+//! reads the branches back from the journal in task order — the single path from
+//! results to tables, so local and distributed runs write the same tables — writes
+//! `orbits.parquet` and `bifurcations.parquet` and draws the `orbits` figure.
 //!
-//! There is no journal: a seed's branches are a chain of solves, each from the last, and
-//! the whole sweep takes seconds to minutes, so an interrupted sweep is run again. The
-//! folder rules are a sweep's ([`OutputFolder::for_sweep`]): a user's file is never
-//! replaced, another sweep's results are refused unless `--force`.
+//! Why the journal, for a sweep of seconds to minutes: `serve` needs it (a result is on
+//! disk before it is acknowledged), and with it an interrupted sweep resumes from the
+//! units done, locally too.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::Duration;
 
+use lbsweep::sweep::Plan;
 use lbsweep::sweep::orbits::OrbitsSpec;
-use lbsweep::sweep::orbits_run::{BranchRecord, run_seed, units};
-use rayon::prelude::*;
+use lbsweep::sweep::orbits_run::BranchRecord;
 
+use super::session::{self, Prepared};
 use crate::error::Error;
 use crate::figures;
-use crate::output::folder::OutputFolder;
 use crate::progress::OrbitBar;
 use crate::tables::orbits::{bifurcations_table, metadata, orbits_table};
 
@@ -26,32 +28,34 @@ pub struct OrbitsDone {
     pub tables: Vec<String>,
     pub figures: Vec<String>,
     pub branches: Vec<BranchRecord>,
-    pub wall_s: f64,
 }
 
-/// Computes `spec` on `threads` threads into `out`.
-pub fn run(spec: &OrbitsSpec, out: &Path, force: bool, threads: usize, plots: bool) -> Result<OrbitsDone, Error> {
-    // No journal to resume, so no build to match: a rebuilt lbsweep recomputes the same
-    // sweep into the same folder.
-    let (folder, warnings) = OutputFolder::for_sweep(out, &spec.fingerprint(), "orbits", spec.seeds.len(), force)?;
-    for w in warnings {
-        eprintln!("warning: {w}");
+/// Plans `spec` and opens `out` for it (see [`session::open`]).
+pub fn prepare(
+    spec: OrbitsSpec,
+    out: &Path,
+    force: bool,
+    lease_time: Duration,
+    stop_after: Option<usize>,
+) -> Result<Prepared<OrbitsSpec>, Error> {
+    let plan = Plan::orbits(&spec);
+    session::open(spec, plan, out, force, lease_time, stop_after, Box::new(OrbitBar::new()))
+}
+
+/// Reads every unit's branches back from the journal, in task order (branch ids are
+/// their places in it), writes the tables and (if `plots`) the figure.
+pub fn finish(p: &Prepared<OrbitsSpec>, plots: bool) -> Result<OrbitsDone, Error> {
+    let plan = &p.scheduler.plan;
+    let journal = p.scheduler.journal();
+    session::all_journaled(plan, &journal.index)?;
+    let mut branches = Vec::new();
+    for t in &plan.tasks {
+        branches.extend(journal.index.read(t.id, plan)?.branches);
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|k| format!("lbsweep-orbits-{k}"))
-        .build()
-        .map_err(Error::internal)?;
-    let bar = OrbitBar::new();
-    let t0 = Instant::now();
-    let units = units(spec);
-    let per_unit: Vec<Vec<BranchRecord>> =
-        pool.install(|| units.par_iter().map(|&(i, d)| run_seed(spec, i, d, &|o| bar.orbit(o.mach))).collect());
-    bar.finish();
-    let wall_s = t0.elapsed().as_secs_f64();
-    let branches: Vec<BranchRecord> = per_unit.into_iter().flatten().collect();
+    drop(journal);
+    let (spec, folder) = (&p.spec, &p.folder);
     folder.forget_checksums()?;
-    let mut meta = metadata(spec);
+    let mut meta = metadata(spec, plan);
     let seed_folders: Vec<&str> = spec.seeds.iter().filter_map(|s| s.folder.as_deref()).collect();
     meta.push((figures::orbits::SEED_FOLDERS.to_string(), seed_folders.join("\n")));
     let tables = [("orbits", orbits_table(spec, &branches)), ("bifurcations", bifurcations_table(&branches))];
@@ -63,8 +67,8 @@ pub fn run(spec: &OrbitsSpec, out: &Path, force: bool, threads: usize, plots: bo
     let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();
     folder.retire_tables(&files)?;
     folder.record_checksums(&files)?;
-    let figures = if plots && spec.plots { figures::draw_all(&folder)? } else { Vec::new() };
-    Ok(OrbitsDone { tables: written, figures, branches, wall_s })
+    let figures = if plots && spec.plots { figures::draw_all(folder)? } else { Vec::new() };
+    Ok(OrbitsDone { tables: written, figures, branches })
 }
 
 /// The summary lines: one per branch, one per located point.

@@ -155,7 +155,7 @@ impl Scheduler {
             if i < n && !st.done[i] {
                 st.done[i] = true;
                 st.done_tasks += 1;
-                st.done_runs += plan.tasks[i].runs.len();
+                st.done_runs += plan.tasks[i].weight();
             }
         }
         let d = plan.discovery_tasks;
@@ -178,6 +178,12 @@ impl Scheduler {
             started: Instant::now(),
             runs_at_start,
         })
+    }
+
+    /// A thread of this process computed a periodic orbit at `mach` (the progress of an
+    /// `[orbits]` sweep between its tasks' ends).
+    pub fn orbit_computed(&self, mach: f64) {
+        self.report.orbit(mach);
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, State> {
@@ -328,7 +334,7 @@ impl Scheduler {
     }
 
     fn mark_done(&self, st: &mut State, i: usize, worker: &str) {
-        let runs = self.plan.tasks[i].runs.len();
+        let runs = self.plan.tasks[i].weight();
         st.done[i] = true;
         st.done_tasks += 1;
         st.done_runs += runs;

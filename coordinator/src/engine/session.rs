@@ -22,14 +22,15 @@ use crate::tables::margins::grazing_summary;
 use crate::tables::runs::{Tables, metadata};
 use crate::tables::{branches, map, measures};
 
-/// A sweep ready to compute.
-pub struct Prepared {
-    pub spec: SweepSpec,
+/// A sweep ready to compute: its spec (a [`SweepSpec`], or an `[orbits]` sweep's
+/// `OrbitsSpec`), folder and scheduler.
+pub struct Prepared<S = SweepSpec> {
+    pub spec: S,
     pub folder: OutputFolder,
     pub scheduler: Arc<Scheduler>,
     /// Tasks found in the journal.
     pub from_journal: usize,
-    /// Runs still to compute.
+    /// Runs still to compute (units of an `[orbits]` sweep).
     pub pending_runs: usize,
     pub warnings: Vec<String>,
 }
@@ -66,6 +67,21 @@ pub fn prepare(
     stop_after: Option<usize>,
 ) -> Result<Prepared, Error> {
     let plan = Plan::new(&spec);
+    open(spec, plan, out, force, lease_time, stop_after, Box::new(crate::progress::SweepBar::new()))
+}
+
+/// Opens `out` for `plan` (of `spec`), locked, another plan's or build's results refused
+/// unless `force`; loads (and compacts) its journal and builds the scheduler reporting to
+/// `report`.
+pub fn open<S>(
+    spec: S,
+    plan: Plan,
+    out: &Path,
+    force: bool,
+    lease_time: Duration,
+    stop_after: Option<usize>,
+    report: Box<dyn crate::progress::Report>,
+) -> Result<Prepared<S>, Error> {
     let model = format!("{:016x}", lbsweep::protocol::build_fingerprint());
     let (folder, mut warnings) = OutputFolder::for_sweep(out, &plan.fingerprint(), &model, plan.tasks.len(), force)?;
     let dir = folder.journal_dir();
@@ -76,12 +92,25 @@ pub fn prepare(
         loaded = journal::load(&dir, &plan);
     }
     let from_journal = loaded.tasks.len();
-    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.tasks.contains_key(&t.id)).map(|t| t.runs.len()).sum();
+    let pending_runs: usize = plan.tasks.iter().filter(|t| !loaded.tasks.contains_key(&t.id)).map(|t| t.weight()).sum();
     let journal = Journal { writer, index: loaded };
     let key = folder.lease_key()?;
-    let bar = Box::new(crate::progress::SweepBar::new());
-    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, key, stop_after, bar)?);
+    let scheduler = Arc::new(Scheduler::new(Arc::new(plan), journal, lease_time, key, stop_after, report)?);
     Ok(Prepared { spec, folder, scheduler, from_journal, pending_runs, warnings })
+}
+
+/// Every task of `plan` is in the journal (after the sweep: else the journal was lost
+/// under it).
+pub fn all_journaled(plan: &Plan, loaded: &journal::Index) -> Result<(), Error> {
+    if loaded.tasks.len() != plan.tasks.len() {
+        return Err(Error::Internal(format!(
+            "the journal holds {} of {} tasks after the sweep: {}",
+            loaded.tasks.len(),
+            plan.tasks.len(),
+            loaded.warnings.join("; ")
+        )));
+    }
+    Ok(())
 }
 
 /// What a finished sweep wrote.
@@ -111,14 +140,7 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
     let plan = &p.scheduler.plan;
     let journal = p.scheduler.journal();
     let loaded = &journal.index;
-    if loaded.tasks.len() != plan.tasks.len() {
-        return Err(Error::Internal(format!(
-            "the journal holds {} of {} tasks after the sweep: {}",
-            loaded.tasks.len(),
-            plan.tasks.len(),
-            loaded.warnings.join("; ")
-        )));
-    }
+    all_journaled(plan, loaded)?;
     p.folder.forget_checksums()?;
     let mut out = Tables::open(&p.folder, &p.spec, plan)?;
     let mut ids = AttractorIds::new(p.spec.classify.attractor_tolerance);

@@ -6,17 +6,18 @@
 
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::Orbit;
+use lbsweep::sweep::Plan;
 use lbsweep::sweep::orbits::OrbitsSpec;
 use lbsweep::sweep::orbits_run::BranchRecord;
 
 use crate::output::table::{Column, Table};
 
 /// The key–value metadata of both tables.
-pub fn metadata(spec: &OrbitsSpec) -> Vec<(String, String)> {
+pub fn metadata(spec: &OrbitsSpec, plan: &Plan) -> Vec<(String, String)> {
     [
         ("lbsweep_version", env!("CARGO_PKG_VERSION").to_string()),
         ("model_fingerprint", lbsweep::model::params::parameters_fingerprint(&spec.model)),
-        ("plan_fingerprint", spec.fingerprint()),
+        ("plan_fingerprint", plan.fingerprint()),
         ("sweep_name", spec.name.clone()),
         ("sweep_kind", "orbits".to_string()),
         ("sweep_toml", spec.source.clone()),

@@ -10,6 +10,9 @@ use std::process::{Child, Command, Output};
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
+/// Periodic orbits: two seeds, three units (the Hopf branch up; a state on it, up and
+/// down), five orbits each.
+pub const ORBITS_THREE_UNITS: &str = "[orbits]\nmach = { from = 0.31, to = 0.3215 }\nmax_points = 5\nseeds = [\"hopf\", { state = [0.6028, 0.4126, 0.1229, 0.00626, 0.04897, 0.01959, 0.09507, 0.00418, 1.0323, 0.9963, 0, 0.9955, 0.2207, 0, 0.07018, -0.0096], mach = 0.3166 }]\n";
 /// Runs the `lbsweep` binary built for these tests.
 pub fn lbsweep(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_lbsweep")).args(args).output().expect("run lbsweep")

@@ -19,7 +19,7 @@
 use crate::ode::Dense;
 
 /// The switching surfaces that are levels of one state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Surface {
     X9Upper,
     X9Lower,

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::classify::Class;
 use super::margins::Margins;
+use super::orbit::BranchRecord;
 use crate::ode::stats::Stats;
 
 /// Where a run stopped early ([`super::library`]'s early exit), and on what.
@@ -148,4 +149,7 @@ impl RunResult {
 pub struct TaskResult {
     pub id: u64,
     pub runs: Vec<RunResult>,
+    /// The branches of a task of an `[orbits]` sweep (which has no runs), in the order
+    /// they were followed.
+    pub branches: Vec<BranchRecord>,
 }

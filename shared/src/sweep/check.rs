@@ -635,3 +635,12 @@ pub(super) fn structure_at_every_mach(cx: &Ctx, model: &ModelOptions, kind: &Kin
     }
     Ok(())
 }
+
+/// The `[run]` and `[classify]` of a file that gives neither: what a task of an `[orbits]`
+/// sweep carries (and does not use).
+pub(super) fn defaults() -> (RunConfig, ClassifyConfig) {
+    let cx = Ctx::new("(defaults)", "");
+    let run = run_config(&cx, &RunKeys::default(), false).expect("the default [run] is valid");
+    let classify = classify_config(&cx, &ClassifyKeys::default(), false, &run, false).expect("the default [classify] is valid");
+    (run, classify)
+}

@@ -35,4 +35,4 @@ pub use plan::{Plan, PlannedRun, RunMeta, Task};
 pub use read::read_sweep_file;
 pub use spec::{Continuation, Kind, SpecError, SweepSpec};
 pub use start::PlannedStart;
-pub use task::{Class, RunResult, RunStatus, TaskResult, execute};
+pub use task::{Class, RunResult, RunStatus, TaskResult, execute, execute_with};

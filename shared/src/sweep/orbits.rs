@@ -30,7 +30,7 @@ pub struct RunSeed {
 pub type SeedResolver<'a> = &'a dyn Fn(&RunRef) -> Result<RunSeed, String>;
 
 /// Where a branch starts.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Start {
     /// The small orbit of the first Hopf point along Mach.
     Hopf,
@@ -39,7 +39,7 @@ pub enum Start {
 }
 
 /// One seed of the file.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OrbitSeed {
     pub start: Start,
     /// Returns to the section per period.
@@ -53,7 +53,7 @@ pub struct OrbitSeed {
 }
 
 /// A checked `[orbits]` sweep.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OrbitsSpec {
     pub name: String,
     pub description: String,
@@ -174,13 +174,6 @@ impl OrbitsSpec {
             branch_switch: o.branch_switch.unwrap_or(true),
             plots: raw.output.plots.unwrap_or(true),
         })
-    }
-
-    /// A fingerprint of what the sweep computes: the file and what its seeds resolved to.
-    pub fn fingerprint(&self) -> String {
-        let seeds: Vec<String> = self.seeds.iter().map(|s| format!("{:?}", s)).collect();
-        let text = format!("{}\n{}\n{}", self.source, seeds.join("\n"), env!("CARGO_PKG_VERSION"));
-        format!("{:016x}", crate::codec::hash_encoded(&text, b"orbits").expect("a string encodes"))
     }
 }
 

@@ -11,7 +11,8 @@ use std::time::Instant;
 use super::orbits::{OrbitSeed, OrbitsSpec, Start};
 use crate::analysis::orbit::branch::{self, BranchOptions, BranchPoint};
 use crate::analysis::orbit::flow::FlowOptions;
-use crate::analysis::orbit::locate::{Bifurcation, Kind};
+use crate::analysis::orbit::locate::Kind;
+pub use crate::analysis::orbit::record::BranchRecord;
 use crate::analysis::orbit::shoot::{BranchVector, LEN, MACH, ParamsAt, Solution};
 use crate::analysis::orbit::{Orbit, OrbitError, Solver, seed};
 use crate::model::Params;
@@ -19,26 +20,13 @@ use crate::model::Params;
 /// Period-doubled branches are followed from a branch, from those, and so on, this deep.
 pub const MAX_DOUBLINGS: usize = 3;
 
-/// One continued branch.
-#[derive(Clone, Debug)]
-pub struct BranchRecord {
-    pub seed: usize,
-    pub returns: usize,
-    /// +1: continued towards higher Mach (or up the Hopf branch), −1: lower.
-    pub direction: f64,
-    /// The branch of the same unit (seed and direction) it was switched from at a period
-    /// doubling, counted from the unit's first branch.
-    pub parent: Option<usize>,
-    pub orbits: Vec<Orbit>,
-    pub bifurcations: Vec<Bifurcation>,
-    /// Why it ended.
-    pub end: String,
-    /// The seed's first orbit could not be found (then there are no orbits).
-    pub failed: Option<String>,
-    pub wall_s: f64,
-}
-
 impl OrbitsSpec {
+    /// The sweep as its tasks carry it: what computes, without the name, description and
+    /// file text (which only describe).
+    pub fn computed(&self) -> OrbitsSpec {
+        OrbitsSpec { name: String::new(), description: String::new(), source: String::new(), plots: false, ..self.clone() }
+    }
+
     pub fn solver(&self, returns: usize) -> Solver {
         let mut s = Solver::new(returns, self.section);
         s.flow = FlowOptions { rtol: self.rtol, atol: self.atol, ..FlowOptions::default() };
@@ -68,6 +56,23 @@ pub fn first_orbit(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed) -> Res
 /// The independent units of work of a sweep: (seed, direction), in table order.
 pub fn units(spec: &OrbitsSpec) -> Vec<(usize, f64)> {
     spec.seeds.iter().enumerate().flat_map(|(i, s)| s.directions.iter().map(move |d| (i, *d))).collect()
+}
+
+/// The work of one task of an `[orbits]` sweep: seed `seed` of `spec`, continued in
+/// `direction` ([`run_seed`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OrbitUnit {
+    /// The sweep as it computes ([`OrbitsSpec::computed`]).
+    pub spec: OrbitsSpec,
+    pub seed: usize,
+    pub direction: f64,
+}
+
+impl OrbitUnit {
+    /// Its branches; `progress` hears of every orbit.
+    pub fn run(&self, progress: &(dyn Fn(&Orbit) + Sync)) -> Vec<BranchRecord> {
+        run_seed(&self.spec, self.seed, self.direction, progress)
+    }
 }
 
 /// A branch still to follow: its first orbit, the way to head, its returns per period,

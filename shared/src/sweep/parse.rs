@@ -57,7 +57,7 @@ impl SweepSpec {
             return Err(cx.err(
                 &["orbits"],
                 None,
-                "an [orbits] sweep continues periodic orbits and has no runs to plan: `lbsweep run` computes it (super::orbits::OrbitsSpec); `serve` does not",
+                "an [orbits] sweep continues periodic orbits and has no runs to plan: it is read as one (super::orbits::OrbitsSpec, Plan::orbits), which `lbsweep run` and `serve` do",
             ));
         }
         if raw.list.is_some() && raw.runs.is_none() {

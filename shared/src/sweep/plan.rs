@@ -42,6 +42,8 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::component::Component;
+use super::orbits::OrbitsSpec;
+use super::orbits_run::{OrbitUnit, units};
 use super::spec::{ClassifyConfig, Continuation, Coordinates, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec, map_point};
 use super::start::{BaseState, PlannedStart, SampleDesign};
 use crate::analysis::library::Library;
@@ -118,6 +120,17 @@ pub struct Task {
     /// ids need the last period's points, and a million cells' sections would fill the
     /// journal. The discovery pass keeps all (its points describe nonperiodic attractors).
     pub section_keep: Option<usize>,
+    /// The work of a task of an `[orbits]` sweep, whose `runs` are empty: one seed in one
+    /// direction ([`super::orbits_run::run_seed`]). Its `run` and `classify` are an empty
+    /// file's and unused.
+    pub orbits: Option<Box<OrbitUnit>>,
+}
+
+impl Task {
+    /// What the task counts for in progress and status: its runs, or one unit of orbits.
+    pub fn weight(&self) -> usize {
+        if self.orbits.is_some() { 1 } else { self.runs.len() }
+    }
 }
 
 /// The tasks of a sweep.
@@ -369,6 +382,32 @@ impl Plan {
         Plan { tasks: b.tasks, runs, discovery_tasks, fingerprint: std::sync::OnceLock::new() }
     }
 
+    /// The plan of an `[orbits]` sweep: a task per unit (seed, direction) of
+    /// [`super::orbits_run::units`], in table order. Its fingerprint is of what the tasks
+    /// compute (the spec without its name, description and text: a comment added to the
+    /// file keeps the folder's results).
+    pub fn orbits(spec: &OrbitsSpec) -> Plan {
+        let (run, classify) = super::check::defaults();
+        let computed = spec.computed();
+        let tasks: Vec<Task> = units(spec)
+            .into_iter()
+            .enumerate()
+            .map(|(id, (seed, direction))| Task {
+                id: id as u64,
+                model: spec.model,
+                run: run.clone(),
+                classify: classify.clone(),
+                section: spec.section,
+                record_events: false,
+                runs: Vec::new(),
+                library: None,
+                section_keep: None,
+                orbits: Some(Box::new(OrbitUnit { spec: computed.clone(), seed, direction })),
+            })
+            .collect();
+        Plan { runs: tasks.len(), tasks, discovery_tasks: 0, fingerprint: std::sync::OnceLock::new() }
+    }
+
     /// A fingerprint of the plan (tasks and this build's version): a different sweep in
     /// the same output folder has a different one.
     pub fn fingerprint(&self) -> String {
@@ -482,6 +521,7 @@ impl Builder<'_> {
             runs,
             library: None,
             section_keep: self.section_keep,
+            orbits: None,
         });
     }
 }

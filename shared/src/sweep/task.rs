@@ -10,6 +10,7 @@ use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::library::Matcher;
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::margins::Extremes;
+use crate::analysis::orbit::Orbit;
 pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
@@ -260,14 +261,23 @@ fn extensions(cfg: &ClassifyConfig, record: f64, events: bool) -> u32 {
     (span / record * (1.0 + 1e-12)).floor() as u32
 }
 
-/// Executes every run of `task` in order.
+/// Executes `task`: every run in order, or its unit of orbits.
 pub fn execute(task: &Task) -> TaskResult {
+    execute_with(task, &|_| {})
+}
+
+/// [`execute`], telling `on_orbit` of every periodic orbit computed (local mode's
+/// progress; a task of runs computes none).
+pub fn execute_with(task: &Task, on_orbit: &(dyn Fn(&Orbit) + Sync)) -> TaskResult {
+    if let Some(unit) = &task.orbits {
+        return TaskResult { id: task.id, runs: Vec::new(), branches: unit.run(on_orbit) };
+    }
     let mut runs: Vec<RunResult> = Vec::with_capacity(task.runs.len());
     for r in &task.runs {
         let prev = runs.last().filter(|p| p.status == RunStatus::Ok).map(|p| (p.final_state, p.final_tau_v));
         runs.push(execute_run(task, r, prev));
     }
-    TaskResult { id: task.id, runs }
+    TaskResult { id: task.id, runs, branches: Vec::new() }
 }
 
 fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {

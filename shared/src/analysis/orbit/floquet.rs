@@ -12,6 +12,35 @@ use nalgebra::{Complex, DMatrix};
 
 use super::variational::CLOCK;
 
+/// Complex numbers in records as (re, im) pairs (nalgebra's own serde support is a
+/// feature this crate leaves off: it would build serde for all of nalgebra's types).
+pub mod complex_pairs {
+    use nalgebra::Complex;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[Complex<f64>], s: S) -> Result<S::Ok, S::Error> {
+        v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Complex<f64>>, D::Error> {
+        Ok(Vec::<(f64, f64)>::deserialize(d)?.into_iter().map(|(re, im)| Complex::new(re, im)).collect())
+    }
+
+    /// The same for one optional number.
+    pub mod option {
+        use nalgebra::Complex;
+        use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+        pub fn serialize<S: Serializer>(v: &Option<Complex<f64>>, s: S) -> Result<S::Ok, S::Error> {
+            v.map(|z| (z.re, z.im)).serialize(s)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Complex<f64>>, D::Error> {
+            Ok(Option::<(f64, f64)>::deserialize(d)?.map(|(re, im)| Complex::new(re, im)))
+        }
+    }
+}
+
 /// The multipliers of one orbit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Multipliers {

@@ -17,7 +17,7 @@ use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, O
 
 /// A point of the extended state: the 16 states and the vortex clock (None: no vortex
 /// shed yet, τ_v = +∞ [D8]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Point {
     pub y: [f64; 16],
     pub tau_v: Option<f64>,

@@ -15,7 +15,7 @@ use super::shoot::{ParamsAt, Solver};
 use crate::analysis::margins::Surface;
 
 /// What happens at a located point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Kind {
     /// A turning point in Mach: a multiplier through +1, two orbits merge.
     Fold,
@@ -70,7 +70,7 @@ impl Kind {
 }
 
 /// A located bifurcation.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bifurcation {
     pub kind: Kind,
     pub mach: f64,
@@ -79,6 +79,7 @@ pub struct Bifurcation {
     pub period_s: f64,
     /// The multiplier that crosses (fold: nearest +1, period doubling: nearest −1,
     /// Neimark–Sacker: the complex one nearest the unit circle).
+    #[serde(with = "super::floquet::complex_pairs::option")]
     pub multiplier: Option<Complex<f64>>,
     /// The orbit's point on the section at the bracket's end before the point.
     pub point: Point,

@@ -8,13 +8,15 @@
 //!
 //! Layers inside: `variational` (the augmented right-hand side, saltations) ← `watched`
 //! (the model and its section as one hybrid system) ← `flow` ← `shoot` ← `seed`, `arc`
-//! (one arclength step) ← `locate` ← `branch`; `floquet` and `summary` read a solution.
+//! (one arclength step) ← `locate` ← `branch`; `floquet` and `summary` read a solution;
+//! `record` is a branch as a sweep reports it.
 
 pub mod arc;
 pub mod branch;
 pub mod floquet;
 pub mod flow;
 pub mod locate;
+pub mod record;
 pub mod seed;
 pub mod shoot;
 pub mod summary;
@@ -23,5 +25,6 @@ pub mod watched;
 
 pub use floquet::Multipliers;
 pub use flow::{FlowOptions, OrbitError, Point};
+pub use record::BranchRecord;
 pub use shoot::{Constraint, Solution, Solver, correct};
 pub use summary::Orbit;

@@ -10,7 +10,7 @@ use super::shoot::Solution;
 use crate::analysis::margins::{Margins, Surface};
 
 /// One orbit, reported.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Orbit {
     pub mach: f64,
     /// Returns to the section per period (period-k).
@@ -20,6 +20,7 @@ pub struct Orbit {
     pub alpha_min_deg: f64,
     pub stable: bool,
     /// All multipliers, the trivial one first ([`super::floquet::Multipliers::listed`]).
+    #[serde(with = "super::floquet::complex_pairs")]
     pub multipliers: Vec<Complex<f64>>,
     pub max_abs_multiplier: f64,
     pub x9_crossings: u32,
