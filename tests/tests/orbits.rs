@@ -1,8 +1,11 @@
 //! Periodic orbits by shooting (shared/src/analysis/orbit): the monodromy matrix against
 //! finite differences of the return map on three kinds of orbit, the trivial
 //! multiplier, the saltation matrix on a relay oscillator whose orbit and multiplier are
-//! known in closed form, stability against brute force, and the Hopf branch's grazing of
-//! x9 = −C_N1 located the same under a tighter tolerance.
+//! known in closed form, stability against brute force, and two grazings located the
+//! same under a tighter tolerance: the Hopf branch's of x9 = −C_N1 (approached from the
+//! side that does not cross it) and the upper stall orbit's of +C_N1 (approached from the
+//! side that crosses it, where no orbit is found closer than a margin of ~1e-6 and the
+//! point is extrapolated on the margin's square-root law).
 
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{self, BranchOptions, End};
@@ -204,4 +207,33 @@ fn hopf_branch_ends_at_its_grazing_located_the_same_under_rtol() {
     eprintln!("grazing of x9 = -CN1 at M = {:.9} (rtol 1e-10), {:.9} (rtol 1e-12)", found[0], found[1]);
     assert!((found[0] - found[1]).abs() <= 1e-6);
     assert!((0.3214..0.3217).contains(&found[0]), "near 0.32154 where the brute-force diagram loses the orbit");
+}
+
+/// The upper stall orbit continued down from M = 0.322: a fold near 0.3206, then its
+/// unstable part back up to where it grazes x9 = +C_N1 and ends. Its orbits cross +C_N1
+/// there and the corrector loses them at a margin of ~1e-6, so the point is extrapolated
+/// (on √margin, linear in Mach): to 1e-6 in Mach, at rtol 1e-10 and 1e-12 alike.
+#[test]
+fn the_upper_orbit_s_grazing_from_the_crossing_side_is_located_the_same_under_rtol() {
+    let mut found = Vec::new();
+    for rtol in [1e-10, 1e-12] {
+        let mut solver = Solver::new(1, Section::ALPHA_MAXIMA);
+        solver.flow = FlowOptions { rtol, atol: rtol * 1e-2, ..FlowOptions::default() };
+        let (_, start) = brute(0.322, 0.3, 0.1, 3000.0, 4000.0);
+        let sol = correct(&params_at, &start, 0.322, &solver, Constraint::Mach, true).unwrap();
+        let mut towards = [0.0; LEN];
+        towards[lbsweep::analysis::orbit::shoot::MACH] = -1.0;
+        let first = branch::first(sol, &towards).unwrap();
+        let opts = BranchOptions { mach: (0.315, 0.33), ..BranchOptions::default() };
+        let b = branch::follow(&params_at, first, &solver, &opts, |_| {});
+        assert_eq!(b.end, End::Grazing(Surface::X9Upper), "rtol {rtol}");
+        let fold = b.bifurcations.iter().find(|x| x.kind == Kind::Fold).expect("the fold is reported");
+        assert!((0.3205..0.3207).contains(&fold.mach) && fold.mach_error <= 1e-6, "rtol {rtol}: fold {fold:?}");
+        let g = b.bifurcations.iter().find(|x| x.kind == Kind::Grazing(Surface::X9Upper)).expect("the grazing is reported");
+        assert!(g.extrapolated && g.test_value < 0.0, "rtol {rtol}: approached from the crossing side");
+        assert!(g.mach_error <= 1e-6 && g.mach > fold.mach, "rtol {rtol}: {} +- {}", g.mach, g.mach_error);
+        found.push(g.mach);
+    }
+    eprintln!("grazing of x9 = +CN1 at M = {:.9} (rtol 1e-10), {:.9} (rtol 1e-12)", found[0], found[1]);
+    assert!((found[0] - found[1]).abs() <= 1e-6);
 }

@@ -199,11 +199,21 @@ pub fn locate(
 }
 
 /// A grazing approached by the last two orbits `prev`, `last` of a branch (their margin
-/// test `k` of [`BranchPoint::tests`] shrinks towards 0, on either side), located in Mach: secant steps on
-/// the margin from the side the orbits are on, and regula falsi (bisection where no orbit
-/// is found) once an orbit fails or is found on the other side. Used where the arclength
-/// cannot cross: no orbit exists past the grazing (the branch ends there), or the branch
-/// folds next to it. None when the margin is not shrinking.
+/// test `k` of [`BranchPoint::tests`] shrinks towards 0, on either side), located in Mach:
+/// secant steps from the side the orbits are on, and regula falsi (bisection where no
+/// orbit is found) once an orbit fails or is found on the other side. Used where the
+/// arclength cannot cross: no orbit exists past the grazing (the branch ends there), or
+/// the branch folds next to it. None when the margin is not shrinking.
+///
+/// The secant runs on the margin's law near the grazing. From the side where the orbits
+/// do not cross the surface they are smooth in Mach up to the touch, so the margin goes
+/// to 0 linearly. From the side where they cross it, the switch happens at a time
+/// √(2 d / |ẍ|) before the excursion's peak (d its depth), so the orbit depends on √d and
+/// d = O((M − M*)²): the secant runs on √d there, which is linear in Mach, and so does the
+/// predictor of the next orbit (linear in Mach from the last two: the orbit's state is
+/// smooth in √d). Measured on the upper stall orbit's grazing of +C_N1
+/// (sweeps/orbits-upper.toml): the margin's own secant left an error bar of 1.1e-5 in
+/// Mach; on √d it is closed to the bracket.
 pub fn grazing_end(
     params_at: ParamsAt,
     prev: &BranchPoint,
@@ -215,22 +225,28 @@ pub fn grazing_end(
     use super::shoot::{Constraint, correct};
     use super::summary::Orbit;
     // Test `k` (a margin, of the period or of one turn), signed so that the side of
-    // `last` is positive.
+    // `last` is positive; on the crossing side, its signed square root.
     let (kind, detail) = Kind::of_test(k, last.orbit.returns);
     let value = |o: &Orbit| o.margin_tests().get(k - 3).copied().unwrap_or(f64::NAN);
-    let side = value(&last.orbit).signum();
-    let margin = |o: &Orbit| side * value(o);
+    let raw = value(&last.orbit);
+    let side = raw.signum();
+    let crossing = raw < 0.0;
+    let law = |g: f64| if crossing { g.signum() * g.abs().sqrt() } else { g };
+    let margin = |o: &Orbit| law(side * value(o));
     let (m1, g1) = (prev.solution.mach, margin(&prev.orbit));
     let (m2, g2) = (last.solution.mach, margin(&last.orbit));
     if !(g2 > 0.0 && g2 < g1 && m1 != m2) {
         return None;
     }
-    // lo: the last orbit that exists with a positive margin; hi: the nearest Mach number
-    // past it where none does (or it crosses).
+    // lo: the last orbit that exists with a positive margin; before: the one found before
+    // it (their states predict the next orbit); hi: the nearest Mach number past lo where
+    // none does (or it crosses).
     let mut lo = (m2, g2, last.orbit.clone(), last.solution.start);
-    let mut before = (m1, g1);
+    let mut before = (m1, g1, prev.solution.start);
     let mut hi: Option<(f64, f64)> = None;
-    let (mut iterations, mut stuck) = (0, 0u32);
+    let (mut iterations, mut stuck, mut reopened) = (0, 0u32, 0);
+    // Every orbit of the family found: (Mach, margin on its law).
+    let mut found = vec![(m1, g1), (m2, g2)];
     while iterations < 40 {
         iterations += 1;
         let m = match hi {
@@ -246,10 +262,12 @@ pub fn grazing_end(
             Some((mh, gh)) if gh.is_finite() && stuck < 2 => lo.0 - lo.1 * (mh - lo.0) / (gh - lo.1),
             Some((mh, _)) => 0.5 * (lo.0 + mh),
         };
-        match correct(params_at, &lo.3, m, solver, Constraint::Mach, false).map(|s| (Orbit::of(&s), s.start)) {
+        let guess = predict(&before.2, before.0, &lo.3, lo.0, m);
+        match correct(params_at, &guess, m, solver, Constraint::Mach, false).map(|s| (Orbit::of(&s), s.start)) {
             Ok((o, start)) if margin(&o) > 0.0 => {
-                before = (lo.0, lo.1);
+                before = (lo.0, lo.1, lo.3);
                 lo = (m, margin(&o), o, start);
+                found.push((lo.0, lo.1));
                 stuck += hi.is_some() as u32;
             }
             Ok((o, _)) => {
@@ -262,19 +280,27 @@ pub fn grazing_end(
             }
         }
         let closed = hi.is_some_and(|(mh, _)| (mh - lo.0).abs() <= 2.0 * mach_tol);
+        // A bracket closed while the secant says the family goes on past its far end: that
+        // end was a failure of a poor guess (or another orbit found), made before the
+        // orbits came close enough to predict well. Try past it again, a few times.
+        let reach = (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
+        if closed && reach > 2.0 * mach_tol && reopened < REOPEN {
+            reopened += 1;
+            hi = None;
+            continue;
+        }
         if closed || lo.1 < 1e-12 {
             break;
         }
     }
-    // The bracket, or the distance to where the margin's secant reaches 0 if that is
-    // larger (the last orbit found may still be a margin away from touching).
+    // The bracket, or the distance to where the secant reaches 0 if that is larger (the
+    // last orbit found may still be a margin away from touching).
     let reach = (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
     let bracket = hi.map_or(f64::INFINITY, |(mh, _)| 0.5 * (mh - lo.0).abs());
     let extrapolated = hi.is_none() || !(reach <= bracket);
-    let mach_error = if extrapolated { reach } else { bracket };
-    let mach = match hi {
-        Some((mh, _)) if !extrapolated => 0.5 * (mh + lo.0),
-        _ => lo.0 + (lo.0 - before.0).signum() * reach,
+    let (mach, mach_error) = match hi {
+        Some((mh, _)) if !extrapolated => (0.5 * (mh + lo.0), bracket),
+        _ => extrapolate(&found).unwrap_or((lo.0 + (lo.0 - before.0).signum() * reach, reach)),
     };
     Some(Bifurcation {
         kind,
@@ -286,8 +312,46 @@ pub fn grazing_end(
         iterations,
         detail,
         extrapolated,
-        test_value: side * lo.1,
+        test_value: side * if crossing { lo.1 * lo.1 } else { lo.1 },
     })
+}
+
+/// The Mach number where the margin (on its law) of the orbits `found` reaches 0, and
+/// its error, when the orbits stop short of it: the root of the secant through the last
+/// orbit and the latest one whose margin is at least [`SPREAD`] times larger, and as the
+/// error its distance to the root of the secant through that one and the next such
+/// before it. (For a margin smooth in Mach, a secant's root is off by about c·s₁·s₂, s
+/// the two margins: the two roots differ by more than the error of the first.) None with
+/// fewer than three such orbits, or a root behind the last orbit.
+fn extrapolate(found: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let &n = found.last()?;
+    let larger = |than: f64, upto: usize| (0..upto).rev().find(|&k| found[k].1 >= SPREAD * than);
+    let j = larger(n.1, found.len() - 1)?;
+    let i = larger(found[j].1, j)?;
+    let root = |a: (f64, f64), b: (f64, f64)| b.0 - b.1 * (b.0 - a.0) / (b.1 - a.1);
+    let (r1, r0) = (root(found[j], n), root(found[i], found[j]));
+    let ahead = (r1 - n.0) * (n.0 - found[j].0) >= 0.0;
+    (ahead && r1.is_finite() && r0.is_finite()).then_some((r1, (r1 - r0).abs()))
+}
+
+/// Margins this far apart make the secants of [`extrapolate`].
+const SPREAD: f64 = 1.5;
+
+/// How often [`grazing_end`] opens a closed bracket again.
+const REOPEN: usize = 3;
+
+/// The orbit at Mach `m`, predicted linearly from the orbits `a` at `ma` and `b` at `mb`
+/// (the clock too, where both have one).
+fn predict(a: &Point, ma: f64, b: &Point, mb: f64, m: f64) -> Point {
+    let t = (m - mb) / (mb - ma);
+    let lin = |x: f64, y: f64| y + t * (y - x);
+    Point {
+        y: std::array::from_fn(|i| lin(a.y[i], b.y[i])),
+        tau_v: match (a.tau_v, b.tau_v) {
+            (Some(x), Some(y)) => Some(lin(x, y)),
+            (_, t) => t,
+        },
+    }
 }
 
 /// Are two switching sequences the same cycle? The section sliding past a switch (an α
