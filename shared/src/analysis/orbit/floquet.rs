@@ -97,3 +97,36 @@ impl Multipliers {
 
 /// |Im μ| above which a multiplier counts as complex.
 const COMPLEX: f64 = 1e-9;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A monodromy with the trivial multiplier 1, a real multiplier `r` and a complex pair
+    /// ρ e^{±iθ} (a rotation block), in a basis that is not the eigenbasis.
+    fn monodromy(r: f64, rho: f64, theta: f64) -> DMatrix<f64> {
+        let mut d = DMatrix::identity(4, 4);
+        d[(1, 1)] = r;
+        let (c, s) = (rho * theta.cos(), rho * theta.sin());
+        (d[(2, 2)], d[(2, 3)], d[(3, 2)], d[(3, 3)]) = (c, -s, s, c);
+        let b = DMatrix::from_fn(4, 4, |i, j| if i == j { 2.0 } else { 0.1 * (i + 2 * j) as f64 });
+        &b * d * b.try_inverse().unwrap()
+    }
+
+    #[test]
+    fn the_trivial_multiplier_and_the_test_functions_of_flip_and_torus() {
+        let m = Multipliers::of(&monodromy(-0.9, 0.8, 2.0), true);
+        assert!((m.trivial - 1.0).norm() < 1e-12, "{m:?}");
+        assert!((m.max_abs() - 0.9).abs() < 1e-12 && m.stable(), "{m:?}");
+        assert_eq!(m.complex_pairs(), 1);
+        // A real multiplier through −1 flips the sign of the flip test only; a pair
+        // through the unit circle the sign of the torus test only.
+        let past_flip = Multipliers::of(&monodromy(-1.1, 0.8, 2.0), true);
+        assert!(m.flip_test() > 0.0 && past_flip.flip_test() < 0.0);
+        assert!(m.torus_test() * past_flip.torus_test() > 0.0);
+        let past_torus = Multipliers::of(&monodromy(-0.9, 1.2, 2.0), true);
+        assert!(m.torus_test() < 0.0 && past_torus.torus_test() > 0.0);
+        assert!(m.flip_test() * past_torus.flip_test() > 0.0);
+        assert!(!past_flip.stable() && !past_torus.stable());
+    }
+}
