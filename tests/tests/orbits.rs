@@ -5,7 +5,8 @@
 //! same under a tighter tolerance: the Hopf branch's of x9 = −C_N1 (approached from the
 //! side that does not cross it) and the upper stall orbit's of +C_N1 (approached from the
 //! side that crosses it, where no orbit is found closer than a margin of ~1e-6 and the
-//! point is extrapolated on the margin's square-root law).
+//! point is extrapolated on the margin's square-root law). At a lower pitch frequency a
+//! period doubling is located and the doubled branch switched to.
 
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{self, BranchOptions, End};
@@ -15,7 +16,9 @@ use lbsweep::analysis::orbit::shoot::{LEN, Solution};
 use lbsweep::analysis::orbit::variational::{CLOCK, saltation_matrix};
 use lbsweep::analysis::orbit::{Constraint, Multipliers, Orbit, Solver, correct, seed};
 use lbsweep::analysis::section::{Section, SectionRecorder};
-use lbsweep::model::{AeroStart, Aeroelastic, InitialCondition, ModelOptions, Motion, Params, Switching};
+use lbsweep::model::{
+    AeroStart, Aeroelastic, InitialCondition, ModelOptions, Motion, Parameter, Params, Switching, with_overrides,
+};
 use lbsweep::ode::{Options, integrate};
 use nalgebra::{DMatrix, DVector};
 
@@ -26,7 +29,12 @@ fn params_at(m: f64) -> Result<Params, lbsweep::error::ModelError> {
 /// Brute force from (α0, ξ0) at rest: the α maxima after `transient` (degrees) and the
 /// first section point after `span`.
 fn brute(mach: f64, alpha0: f64, xi0: f64, transient: f64, span: f64) -> (Vec<f64>, Point) {
-    let p = params_at(mach).unwrap();
+    brute_in(&ModelOptions::default(), mach, alpha0, xi0, transient, span)
+}
+
+/// [`brute`] in the model `model`.
+fn brute_in(model: &ModelOptions, mach: f64, alpha0: f64, xi0: f64, transient: f64, span: f64) -> (Vec<f64>, Point) {
+    let p = Params::at_mach(mach, model).unwrap();
     let ic = InitialCondition { alpha: alpha0, alpha_dot: 0.0, xi: xi0, xi_dot: 0.0, aero: AeroStart::Rest };
     let y0 = ic.state(&p, &Motion::Free, 0.0).unwrap();
     let mut sys = Aeroelastic::new(p, Motion::Free, Switching::Events, 0.0, &y0, None);
@@ -236,4 +244,39 @@ fn the_upper_orbit_s_grazing_from_the_crossing_side_is_located_the_same_under_rt
     }
     eprintln!("grazing of x9 = +CN1 at M = {:.9} (rtol 1e-10), {:.9} (rtol 1e-12)", found[0], found[1]);
     assert!((found[0] - found[1]).abs() <= 1e-6);
+}
+
+/// At ω̄ = 0.6 the period-1 orbit loses stability at a period doubling between
+/// M = 0.3345 and 0.335, where brute force goes from period 1 to period 2
+/// (sweeps/map-mach-omega.toml, the line ω̄ = 0.6): located to 1e-6 with its multiplier
+/// at −1, and the doubled branch's first orbit is a true period-2 orbit of twice the
+/// period, born there.
+#[test]
+fn a_period_doubling_is_located_and_the_doubled_branch_starts_from_it() {
+    let model = with_overrides(&ModelOptions::default(), &[(Parameter::OmegaBar, 0.6)]);
+    let params_at = |m: f64| Params::at_mach(m, &model);
+    let solver = Solver::new(1, Section::ALPHA_MAXIMA);
+    let (maxima, start) = brute_in(&model, 0.3345, 0.05, 0.0, 3000.0, 4000.0);
+    let sol = correct(&params_at, &start, 0.3345, &solver, Constraint::Mach, true).unwrap();
+    let o = Orbit::of(&sol);
+    let top = maxima.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!(o.stable && (o.alpha_max_deg - top).abs() < 0.01, "the period-1 attractor at 0.3345: {o:?} vs {top}");
+    let mut towards = [0.0; LEN];
+    towards[lbsweep::analysis::orbit::shoot::MACH] = 1.0;
+    let opts = BranchOptions { mach: (0.334, 0.3352), ..BranchOptions::default() };
+    let b = branch::follow(&params_at, branch::first(sol, &towards).unwrap(), &solver, &opts, |_| {});
+    let pd = b.bifurcations.iter().find(|x| x.kind == Kind::PeriodDoubling).expect("a period doubling is located");
+    assert!((0.3345..0.335).contains(&pd.mach) && pd.mach_error <= 1e-6, "{} +- {}", pd.mach, pd.mach_error);
+    let mu = pd.multiplier.expect("its multiplier");
+    assert!((mu.re + 1.0).abs() < 1e-2 && mu.im == 0.0, "multiplier {mu}");
+    // Below it the orbits are stable, past it not.
+    assert!(b.points.iter().all(|p| p.orbit.stable == (p.orbit.mach < pd.mach)), "stability changes at the doubling");
+    let d = seed::doubled(&params_at, &pd.point, pd.mach, &solver).unwrap();
+    let od = Orbit::of(&d);
+    eprintln!("period doubling at M = {:.9}, doubled orbit at {:.9}, period {} s", pd.mach, d.mach, od.period_s);
+    assert_eq!(od.returns, 2);
+    assert!((d.mach - pd.mach).abs() < 1e-4, "born at the doubling: {}", d.mach);
+    assert!((od.period_s - 2.0 * pd.period_s).abs() < 1e-3 * pd.period_s, "{} vs twice {}", od.period_s, pd.period_s);
+    let (a, b) = (od.section_alpha_deg[0], od.section_alpha_deg[1]);
+    assert!((a - b).abs() > 1e-4, "its two maxima differ: {a} vs {b}");
 }
