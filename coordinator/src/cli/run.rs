@@ -38,15 +38,21 @@ pub fn run(a: RunArgs) -> Result<(), Error> {
     // Only local threads compute here, and their leases never expire.
     let p = session::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
     announce(&p, &format!("{threads} threads"));
-    let t0 = Instant::now();
-    let handle = local::spawn(p.scheduler.clone(), threads)?;
-    let waited = p.scheduler.wait();
-    let _ = handle.join();
-    waited?;
-    let wall = t0.elapsed().as_secs_f64();
+    let wall = compute_here(&p.scheduler, threads)?;
     let f = session::finish(&p, !t.no_plots)?;
     summary(&f, p.pending_runs, wall, &format!("{threads} threads"));
     written(&out, &f)
+}
+
+/// Computes the pending tasks of `sched` on `threads` threads of this process; the wall
+/// time.
+fn compute_here(sched: &std::sync::Arc<crate::engine::scheduler::Scheduler>, threads: usize) -> Result<f64, Error> {
+    let t0 = Instant::now();
+    let handle = local::spawn(sched.clone(), threads)?;
+    let waited = sched.wait();
+    let _ = handle.join();
+    waited?;
+    Ok(t0.elapsed().as_secs_f64())
 }
 
 /// An `[orbits]` sweep (periodic orbits continued in Mach): a task per seed and
@@ -56,12 +62,7 @@ fn run_orbits(a: &RunArgs, spec: OrbitsSpec, threads: usize) -> Result<(), Error
     let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
     let p = orbits::prepare(spec, &out, t.force, LOCAL_LEASE, a.stop_after)?;
     announce_orbits(&p, &format!("{threads} threads"));
-    let t0 = Instant::now();
-    let handle = local::spawn(p.scheduler.clone(), threads)?;
-    let waited = p.scheduler.wait();
-    let _ = handle.join();
-    waited?;
-    let wall = t0.elapsed().as_secs_f64();
+    let wall = compute_here(&p.scheduler, threads)?;
     let done = orbits::finish(&p, !t.no_plots)?;
     orbits_summary(&p, &done, wall, &format!("{threads} threads"));
     orbits_written(&out, &done)
