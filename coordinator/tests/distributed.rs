@@ -146,6 +146,34 @@ fn coordinator_and_two_workers_give_the_tables_of_local_mode() {
     }
 }
 
+/// The summary's counts of attractor libraries: (sent, to workers, named by digest).
+fn libraries_line(so: &str) -> (u64, u64, u64) {
+    let line = so.lines().find(|l| l.starts_with("attractor libraries:")).unwrap_or_else(|| panic!("{so}"));
+    let n: Vec<u64> = line.split(|c: char| !c.is_ascii_digit()).filter_map(|t| t.parse().ok()).collect();
+    (n[0], n[1], n[2])
+}
+
+#[test]
+fn the_attractor_library_is_sent_once_per_worker() {
+    // One worker of three threads, whose lease queries all wait while the discovery pass
+    // runs and are answered together when it ends: the early exit's library (one: the
+    // grid has one Mach number) is fetched once; every task after the pass names it.
+    let d = tmp("dist-library");
+    let f = file(&d, "basins.toml", BASINS);
+    let local = run_local(&d, &f, "basins-local");
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("served");
+    let mut s = serve(&d, "serve", &f, &out, &ep, &[]);
+    let mut w = start(&d, "w", &worker_bin(), &["--connect", &ep, "--threads", "3", "--wait-secs", "60"]);
+    expect_exit(&mut s, &d, "serve", 0, 180);
+    expect_exit(&mut w, &d, "w", 0, 30);
+    same_tables(&local, &out);
+    let (sent, to, named) = libraries_line(&text(&d, "serve.out"));
+    assert_eq!((sent, to), (1, 1), "once for the one worker");
+    // 24 cells in blocks of 2, the 4 discovery cells in 2 of them: 10 tasks after.
+    assert!(named >= 10, "named by {named} tasks");
+}
+
 #[test]
 fn an_orbits_sweep_served_to_two_workers_gives_the_tables_of_local_mode() {
     let d = tmp("dist-orbits");

@@ -11,7 +11,13 @@
 //!    the coordinator first, so idle workers do not spin), or `Done`. A refusal (other
 //!    code, another protocol or sweep) is an error reply in plain text, readable by a
 //!    worker of any version. A worker gets work only while its liveliness token (6.) is
-//!    present, and at most as many leases as it declares threads.
+//!    present, and at most as many leases as it declares threads. The attractor library
+//!    of the early exit (up to ~130 kB per nonperiodic attractor) travels by reference:
+//!    a task names its library by digest ([`crate::analysis::library::Library::digest`]), and a worker that does
+//!    not hold it asks for it at `lbsweep/<sweep>/library` ([`LibraryRequest`]; reply
+//!    kind `Library`), one thread at a time, so each worker is sent each library once.
+//!    (Attached to the first lease instead, it would go to every thread of a worker
+//!    whose lease queries were held while the discovery pass ran.)
 //! 2. `lbsweep/<sweep>/renew`: while it computes, a worker renews its leases ([`Renew`])
 //!    every third of the lease; a frozen worker stops renewing and its task is re-leased.
 //!    Only the caller's own leases are renewed: a task that is pending again is leased
@@ -68,13 +74,21 @@ pub struct Keys {
     pub result: String,
     pub fail: String,
     pub status: String,
+    pub library: String,
 }
 
 impl Keys {
     pub fn for_sweep(sweep: &str) -> Keys {
         let s = if sweep == "*" { "*".to_string() } else { key_chunk(sweep) };
         let k = |leaf: &str| format!("{ROOT}/{s}/{leaf}");
-        Keys { lease: k("lease"), renew: k("renew"), result: k("result"), fail: k("fail"), status: k("status") }
+        Keys {
+            lease: k("lease"),
+            renew: k("renew"),
+            result: k("result"),
+            fail: k("fail"),
+            status: k("status"),
+            library: k("library"),
+        }
     }
 }
 
@@ -95,12 +109,26 @@ pub struct LeaseRequest {
     pub canary: u64,
 }
 
+/// The most libraries a worker keeps (a sweep's tasks need one per set of Mach numbers a
+/// task spans: one for a basin grid, one per Mach number of a basin sweep across Mach);
+/// beyond it the oldest is dropped (and fetched again if named again).
+pub const MAX_HELD_LIBRARIES: usize = 64;
+
+/// A worker asks for the attractor library of this digest (a leased task named it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LibraryRequest {
+    pub worker: String,
+    pub digest: u64,
+}
+
 /// The coordinator's answer to a lease request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum LeaseReply {
     /// Compute this task; renew the lease every `lease_ms / 3`, showing `tag` (the
-    /// coordinator's signature of this lease, which a renewal must carry).
-    Task { sweep: String, lease_ms: u64, tag: u64, task: Box<Task> },
+    /// coordinator's signature of this lease, which a renewal must carry). `library` is
+    /// the digest of the task's attractor library (early exit), which the task does not
+    /// carry: the worker fills it in from the libraries it holds, fetching it once.
+    Task { sweep: String, lease_ms: u64, tag: u64, task: Box<Task>, library: Option<u64> },
     /// Nothing to lease now (every pending task is leased); ask again.
     Wait { retry_ms: u64 },
     /// The sweep is complete: exit.

@@ -42,12 +42,16 @@ pub enum RecordKind {
     RenewReply = 5,
     Failure = 6,
     Ack = 7,
+    LibraryRequest = 8,
+    Library = 9,
 }
 
 impl RecordKind {
     fn from_u16(v: u16) -> Option<RecordKind> {
         use RecordKind::*;
-        [TaskResult, LeaseRequest, LeaseReply, Renew, RenewReply, Failure, Ack].into_iter().find(|k| *k as u16 == v)
+        [TaskResult, LeaseRequest, LeaseReply, Renew, RenewReply, Failure, Ack, LibraryRequest, Library]
+            .into_iter()
+            .find(|k| *k as u16 == v)
     }
 }
 

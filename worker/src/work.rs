@@ -2,18 +2,21 @@
 //! computes it with `lbsweep::sweep::execute` (the code local mode runs), returns the
 //! result record and leases again; a renewal thread keeps the leases of running tasks
 //! alive. When the coordinator stops answering, the session is dropped and opened again
-//! (with a fresh liveliness token), and results computed meanwhile are sent first.
+//! (with a fresh liveliness token), and results computed meanwhile are sent first. A task
+//! names its attractor library by digest; the worker fetches each library once and keeps
+//! it.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use lbsweep::analysis::library::Library;
 use lbsweep::net::{self, NetError};
-use lbsweep::protocol::{self, Ack, Failure, Keys, LeaseReply, LeaseRequest, Renew, RenewReply};
+use lbsweep::protocol::{self, Ack, Failure, Keys, LeaseReply, LeaseRequest, LibraryRequest, Renew, RenewReply};
 use lbsweep::record::{self, RecordKind};
-use lbsweep::sweep::execute;
+use lbsweep::sweep::{Task, execute};
 use zenoh::{Session, Wait};
 
 use crate::{Args, End, connect, secs};
@@ -51,9 +54,61 @@ struct Shared {
     runs: AtomicU64,
     /// Warnings already printed (once each).
     said: Mutex<std::collections::BTreeSet<String>>,
+    /// The attractor libraries this worker fetched, by digest, newest first (at most
+    /// `protocol::MAX_HELD_LIBRARIES`), and the lock one fetch holds.
+    libraries: Mutex<VecDeque<(u64, Arc<Library>)>>,
+    fetching: Mutex<()>,
 }
 
 impl Shared {
+    /// `task` with its attractor library of digest `library`, from those held, or
+    /// fetched from the coordinator (and kept) if not held. One thread fetches at a time,
+    /// so threads waiting for the same library get the one fetch.
+    fn with_library(
+        &self,
+        session: &Session,
+        sweep: &str,
+        plan: u64,
+        mut task: Box<Task>,
+        library: Option<u64>,
+    ) -> Result<Box<Task>, String> {
+        let Some(digest) = library else { return Ok(task) };
+        let _one_fetch = self.fetching.lock().expect("fetching");
+        let held = self.libraries.lock().expect("libraries").iter().find(|l| l.0 == digest).map(|l| l.1.clone());
+        let lib = match held {
+            Some(lib) => lib,
+            None => {
+                let lib = Arc::new(self.fetch_library(session, sweep, plan, digest)?);
+                let mut held = self.libraries.lock().expect("libraries");
+                held.push_front((digest, lib.clone()));
+                held.truncate(protocol::MAX_HELD_LIBRARIES);
+                lib
+            }
+        };
+        task.library = Some((*lib).clone());
+        Ok(task)
+    }
+
+    /// The library of `digest`, from the coordinator; checked against its digest.
+    fn fetch_library(&self, session: &Session, sweep: &str, plan: u64, digest: u64) -> Result<Library, String> {
+        let selector = format!("{}?worker={}", Keys::for_sweep(sweep).library, self.id);
+        let msg = self.frame(RecordKind::LibraryRequest, plan, &LibraryRequest { worker: self.id.clone(), digest });
+        let expect = protocol::expect_from_coordinator(RecordKind::Library);
+        let fetch = |_| {
+            net::request(session, &selector, msg.clone(), Duration::from_secs(60), &expect)
+                .and_then(|(_, body)| net::decode::<Library>(&selector, &body))
+        };
+        // A few tries: a lost reply must not cost the task.
+        let lib = (0..3)
+            .map(fetch)
+            .find_map(Result::ok)
+            .ok_or_else(|| format!("the attractor library {digest:016x} could not be fetched from the coordinator"))?;
+        if lib.digest() != digest {
+            return Err(format!("the attractor library fetched as {digest:016x} has digest {:016x}", lib.digest()));
+        }
+        Ok(lib)
+    }
+
     fn frame<T: serde::Serialize>(&self, kind: RecordKind, plan: u64, v: &T) -> Vec<u8> {
         let body = lbsweep::codec::encode(v).expect("messages encode");
         record::frame_as_version(self.version, kind, plan, self.model, &body)
@@ -126,6 +181,8 @@ pub fn run(a: &Args) -> End {
         tasks: AtomicU64::new(0),
         runs: AtomicU64::new(0),
         said: Mutex::new(Default::default()),
+        libraries: Mutex::new(VecDeque::new()),
+        fetching: Mutex::new(()),
     });
     let pool = match rayon::ThreadPoolBuilder::new()
         .num_threads(threads as usize)
@@ -242,11 +299,17 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
             sh.answered.store(true, Ordering::SeqCst);
         }
         match reply {
-            Ok((h, LeaseReply::Task { sweep, lease_ms, tag, task })) => {
+            Ok((h, LeaseReply::Task { sweep, lease_ms, tag, task, library })) => {
                 misses = 0;
                 sh.lease_ms.store(lease_ms.max(300), Ordering::SeqCst);
-                if let Some(o) = compute(session, sh, &sweep, h.plan, tag, &task) {
-                    return o;
+                let id = task.id;
+                match sh.with_library(session, &sweep, h.plan, task, library) {
+                    Ok(task) => {
+                        if let Some(o) = compute(session, sh, &sweep, h.plan, tag, &task) {
+                            return o;
+                        }
+                    }
+                    Err(why) => report_failure(session, sh, &Keys::for_sweep(&sweep).fail, h.plan, id, why),
                 }
             }
             Ok((_, LeaseReply::Wait { retry_ms })) => {
@@ -279,7 +342,7 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
 }
 
 /// Computes one task and delivers its result; Some(outcome) if the thread must stop.
-fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, task: &lbsweep::sweep::Task) -> Option<Outcome> {
+fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, task: &Task) -> Option<Outcome> {
     sh.held.lock().expect("held").insert(task.id, (sweep.to_string(), plan, tag));
     let result = catch_unwind(AssertUnwindSafe(|| execute(task)));
     sh.held.lock().expect("held").remove(&task.id);

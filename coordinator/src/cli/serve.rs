@@ -149,6 +149,12 @@ fn workers_summary(sched: &Scheduler) {
         snap.rejected,
         snap.failed_tasks
     );
+    let sent: u64 = snap.workers.values().map(|w| w.libraries_sent).sum();
+    let named: u64 = snap.workers.values().map(|w| w.libraries_by_reference).sum();
+    if sent + named > 0 {
+        let to = snap.workers.values().filter(|w| w.libraries_sent > 0).count();
+        crate::outln!("attractor libraries: {sent} sent, to {to} workers; named by digest in {named} leased tasks");
+    }
     if snap.arithmetic_refused > 0 {
         crate::outln!(
             "refused {} workers whose floating-point results differ from this host's (canary)",

@@ -130,6 +130,8 @@ pub struct Scheduler {
     journal: Mutex<Journal>,
     /// The attractors of the discovery pass, once it is done (early exit).
     library: Mutex<Option<Arc<Library>>>,
+    /// The libraries leased tasks named (each a part of `library`), by digest.
+    by_digest: Mutex<HashMap<u64, Arc<Library>>>,
     /// Where progress and lines for the user go (the terminal's bar, or nowhere).
     report: Box<dyn Report>,
     started: Instant,
@@ -174,6 +176,7 @@ impl Scheduler {
             changed: Condvar::new(),
             journal: Mutex::new(journal),
             library: Mutex::new(library),
+            by_digest: Mutex::new(HashMap::new()),
             report,
             started: Instant::now(),
             runs_at_start,
@@ -383,6 +386,26 @@ impl Scheduler {
             }
             _ => Cow::Borrowed(task),
         }
+    }
+
+    /// Task `i` for the remote `worker`: the task without its attractor library, and the
+    /// library's digest (the worker fetches a library it lacks: [`Scheduler::library`]).
+    pub fn leased_task_for(&self, i: usize, worker: &str) -> (Task, Option<u64>) {
+        let mut task = self.leased_task(i).into_owned();
+        let Some(lib) = task.library.take() else { return (task, None) };
+        let digest = lib.digest();
+        self.by_digest.lock().expect("libraries").entry(digest).or_insert_with(|| Arc::new(lib));
+        let mut st = self.lock();
+        st.workers.entry(clip(worker)).or_default().libraries_by_reference += 1;
+        (task, Some(digest))
+    }
+
+    /// The library of `digest` that a leased task named, for `worker` (counted: each
+    /// worker fetches each library once).
+    pub fn library(&self, worker: &str, digest: u64) -> Option<Arc<Library>> {
+        let lib = self.by_digest.lock().expect("libraries").get(&digest).cloned()?;
+        self.lock().workers.entry(clip(worker)).or_default().libraries_sent += 1;
+        Some(lib)
     }
 
     /// Records that task `task` failed on `worker`. After [`MAX_FAILURES`] (different

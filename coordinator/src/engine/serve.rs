@@ -9,7 +9,8 @@
 //! - result: checked as a journal record (framing, plan, model, task) and journaled
 //!   unchanged; the reply is the acknowledgement.
 //! - renew and status: answered on Zenoh's callback (no disk, no wait); fail: on a
-//!   thread of ours (a failure may be journaled, which fsyncs).
+//!   thread of ours (a failure may be journaled, which fsyncs); library (a task's
+//!   attractor library, fetched by digest once per worker): on a thread of ours.
 //! - worker tokens: a worker whose liveliness token disappears (killed, or frozen past
 //!   its transport lease) has its leases returned to pending at once.
 //!
@@ -157,6 +158,20 @@ impl Server {
                     .map_err(z)?,
             );
         }
+        // Libraries (encoding one may take a while for large clouds): on a thread of ours.
+        let library_q = session.declare_queryable(&keys.library).complete(true).wait().map_err(z)?;
+        {
+            let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
+            threads.push(std::thread::spawn(move || {
+                while !stop.load(Ordering::SeqCst) {
+                    match library_q.recv_timeout(Duration::from_millis(200)) {
+                        Ok(Some(q)) => library(&q, &sched, &log),
+                        Ok(None) => {}
+                        Err(_) => break,
+                    }
+                }
+            }));
+        }
         // Failure reports journal (fsync): on a thread of ours, not on a zenoh runtime thread.
         let fail_q = session.declare_queryable(&keys.fail).complete(true).wait().map_err(z)?;
         {
@@ -283,12 +298,16 @@ fn lease_loop(
         // (A worker without its liveliness token, or at its lease cap, is told to wait:
         // the scheduler decides.)
         let reply = match sched.lease(worker) {
-            Leased::Task(i) => LeaseReply::Task {
-                sweep: sweep.to_string(),
-                lease_ms,
-                tag: sched.lease_tag(i, worker),
-                task: Box::new(sched.leased_task(i).into_owned()),
-            },
+            Leased::Task(i) => {
+                let (task, library) = sched.leased_task_for(i, worker);
+                LeaseReply::Task {
+                    sweep: sweep.to_string(),
+                    lease_ms,
+                    tag: sched.lease_tag(i, worker),
+                    task: Box::new(task),
+                    library,
+                }
+            }
             Leased::Done => {
                 told.lock().expect("told").insert(worker.to_string());
                 LeaseReply::Done
@@ -376,6 +395,19 @@ fn renew(q: &Query, sched: &Scheduler, log: &Log) {
         let lost = sched.renew(&worker, &r.tasks);
         let bytes = protocol::frame(RecordKind::RenewReply, sched.plan_fp, &RenewReply { lost }).expect("replies encode");
         reply_bytes(q, bytes);
+    }
+}
+
+fn library(q: &Query, sched: &Scheduler, log: &Log) {
+    if let Some((worker, r)) =
+        accept::<protocol::LibraryRequest>(q, RecordKind::LibraryRequest, Some(sched.plan_fp), sched, log, "library request")
+    {
+        match sched.library(&worker, r.digest) {
+            Some(lib) => {
+                reply_bytes(q, protocol::frame(RecordKind::Library, sched.plan_fp, &*lib).expect("libraries encode"));
+            }
+            None => reply_text(q, &format!("rejected: no leased task named attractor library {:016x}", r.digest)),
+        }
     }
 }
 

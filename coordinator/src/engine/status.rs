@@ -15,6 +15,9 @@ pub struct WorkerStats {
     pub host: String,
     pub threads: u32,
     pub alive: bool,
+    /// Attractor libraries sent to the worker, and leased tasks that named theirs.
+    pub libraries_sent: u64,
+    pub libraries_by_reference: u64,
 }
 
 /// Figures for the summary and the status key.

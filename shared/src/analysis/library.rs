@@ -185,6 +185,12 @@ impl Library {
         Library { attractors: self.attractors.iter().filter(|k| at(k.mach)).cloned().collect() }
     }
 
+    /// A digest of the library's encoding: a worker keeps the libraries it was sent by
+    /// their digests, and a leased task names its library by it (`crate::protocol`).
+    pub fn digest(&self) -> u64 {
+        crate::codec::hash_encoded(self, b"library").expect("libraries encode")
+    }
+
     /// The attractors at Mach number `mach`.
     pub fn at(&self, mach: f64) -> Vec<&Known> {
         self.attractors.iter().filter(|k| k.mach.to_bits() == mach.to_bits()).collect()
