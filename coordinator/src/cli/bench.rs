@@ -9,7 +9,8 @@
 //!    step), guard evaluations and the error against an event-located run at rtol 1e-13,
 //!    for events and for the plain formulation at rtol 1e-8, 1e-10, 1e-12.
 //!
-//! With `--orbits`, the figures of periodic orbits instead ([`super::bench_orbits`]).
+//! With `--orbits`, the figures of periodic orbits instead ([`super::bench_orbits`]);
+//! with `--distributed`, the coordinator's capacity ([`super::bench_distributed`]).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -38,6 +39,24 @@ pub struct BenchArgs {
     /// one, a Newton solve, the Hopf branch); ends with `hopf_branch_s = …`.
     #[arg(long)]
     pub orbits: bool,
+    /// Instead: the coordinator's capacity on loopback, serving tiny tasks to --workers
+    /// worker processes (results per second, CPU per result, results per fsync, lease
+    /// service time); ends with `wall_s = …`.
+    #[arg(long)]
+    pub distributed: bool,
+    /// Worker processes of --distributed (one thread each).
+    #[arg(long, default_value_t = 64, value_name = "N")]
+    pub workers: usize,
+    /// Tasks of --distributed's synthetic sweep.
+    #[arg(long, default_value_t = 20_000, value_name = "N")]
+    pub tasks: usize,
+    /// The `lbsweep` binary --distributed serves with (default: this one), to compare
+    /// builds in one session.
+    #[arg(long, value_name = "FILE")]
+    pub serve_bin: Option<std::path::PathBuf>,
+    /// The `lbsweep-worker` binary of --distributed (default: the one next to this).
+    #[arg(long, value_name = "FILE")]
+    pub worker_bin: Option<std::path::PathBuf>,
 }
 
 /// Collects the states at step ends (inputs of the RHS throughput loop).
@@ -90,6 +109,15 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     check(&a)?;
     if a.orbits {
         return super::bench_orbits::run(a.repeat);
+    }
+    if a.distributed {
+        let o = super::bench_distributed::Options {
+            workers: a.workers,
+            tasks: a.tasks,
+            serve_bin: a.serve_bin.clone(),
+            worker_bin: a.worker_bin.clone(),
+        };
+        return super::bench_distributed::run(&o);
     }
     // 1. RHS throughput.
     let spec = reference(a.span, Switching::Events, 1e-8);

@@ -3,6 +3,7 @@
 
 mod args;
 mod bench;
+mod bench_distributed;
 mod bench_orbits;
 mod inspect;
 mod orbit;

@@ -60,12 +60,12 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
         let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
         let p = orbits::prepare(spec, &out, t.force, lease, None)?;
         announce_orbits(&p, &here);
-        let (server, wall) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
+        let (server, wall, cpu) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
         let finished = orbits::finish(&p, !t.no_plots);
         server.shutdown(linger(&a));
         let done = finished?;
         orbits_summary(&p, &done, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
-        workers_summary(&p.scheduler);
+        workers_summary(&p.scheduler, cpu);
         return orbits_written(&out, &done);
     }
     let spec = session::read_spec(&t.sweep)?;
@@ -74,25 +74,25 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
     let p = session::prepare(spec, &out, t.force, lease, None)?;
     announce(&p, &here);
-    let (server, wall) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
+    let (server, wall, cpu) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
     let finished = session::finish(&p, !t.no_plots);
     server.shutdown(linger(&a));
     let f = finished?;
     summary(&f, p.pending_runs, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
-    workers_summary(&p.scheduler);
+    workers_summary(&p.scheduler, cpu);
     written(&out, &f)
 }
 
 /// Serves `sched` as sweep `name` (and computes on `--threads` of this process) until
 /// every task is done; the server is still up, for the tables to be written before the
-/// workers are let go. Returns it and the wall time.
+/// workers are let go. Returns it, the wall time and this process's CPU time by then.
 fn serve_until_done(
     a: &ServeArgs,
     zsession: zenoh::Session,
     endpoints: &[String],
     sched: &Arc<Scheduler>,
     name: &str,
-) -> Result<(serve::Server, f64), Error> {
+) -> Result<(serve::Server, f64, Option<f64>), Error> {
     let t0 = Instant::now();
     let server = serve::Server::start(zsession, sched.clone(), name)?;
     // Printed once the sweep is served: a worker started on this line finds its keys.
@@ -109,7 +109,17 @@ fn serve_until_done(
         server.shutdown(Duration::ZERO);
         return Err(e);
     }
-    Ok((server, t0.elapsed().as_secs_f64()))
+    Ok((server, t0.elapsed().as_secs_f64(), process_cpu_s()))
+}
+
+/// This process's CPU time (user + system, all threads) in seconds, from /proc (Linux;
+/// None elsewhere). The clock ticks are Linux's USER_HZ, 100 per second.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// How long the server stays up after the tables are written: workers are told the sweep
@@ -119,10 +129,23 @@ fn linger(a: &ServeArgs) -> Duration {
     Duration::from_secs_f64((a.lease_secs / 3.0 + 1.0).clamp(3.0, 15.0))
 }
 
-/// The busiest workers by name, the rest summed (a sweep may have thousands), and what
-/// the scheduler re-leased, dropped and refused.
-fn workers_summary(sched: &Scheduler) {
+/// The busiest workers by name, the rest summed (a sweep may have thousands), what the
+/// scheduler re-leased, dropped and refused, and the coordinator's own cost: results per
+/// journal write, results per second, lease service times and CPU (`cpu` s while serving).
+fn workers_summary(sched: &Scheduler, cpu: Option<f64>) {
     let snap = sched.snapshot();
+    let results: u64 = snap.workers.values().map(|w| w.tasks).sum();
+    if results > 0 {
+        let per_write = results as f64 / snap.journal_writes.max(1) as f64;
+        let rate = if snap.results_span_s > 0.0 { results as f64 / snap.results_span_s } else { f64::NAN };
+        let lease =
+            sched.lease_latency().map_or(String::new(), |(p50, p99)| format!("; lease service p50 {p50} us, p99 {p99} us"));
+        let cpu = cpu.map_or(String::new(), |c| format!("; CPU {c:.2} s, {:.0} us per result", c / results as f64 * 1e6));
+        crate::outln!(
+            "coordinator: {results} results journaled in {} writes ({per_write:.1} per fsync), {rate:.0} results/s between the first and the last{lease}{cpu}",
+            snap.journal_writes
+        );
+    }
     let mut busy: Vec<_> = snap.workers.iter().filter(|(_, w)| w.tasks > 0).collect();
     busy.sort_by(|a, b| b.1.tasks.cmp(&a.1.tasks).then(a.0.cmp(b.0)));
     for (id, w) in busy.iter().take(SUMMARY_WORKERS) {

@@ -282,8 +282,16 @@ pub struct Journal {
 impl Journal {
     /// Appends the record of task `id` durably and indexes it.
     pub fn append(&mut self, id: u64, rec: &[u8]) -> Result<(), Error> {
-        let (segment, offset) = self.writer.append(rec)?;
-        self.index.locate(id, segment, offset, rec.len());
+        self.append_all(&[(id, rec.to_vec())])
+    }
+
+    /// Appends the records of a group of tasks (task id, record) with one fsync, and
+    /// indexes them once they are durable (group commit).
+    pub fn append_all(&mut self, recs: &[(u64, Vec<u8>)]) -> Result<(), Error> {
+        let (segment, offsets) = self.writer.append_all(recs.iter().map(|r| r.1.as_slice()))?;
+        for ((id, rec), offset) in recs.iter().zip(offsets) {
+            self.index.locate(*id, segment.clone(), offset, rec.len());
+        }
         Ok(())
     }
 }
@@ -320,11 +328,22 @@ impl Writer {
     /// Appends one record durably: when this returns Ok, the record survives a power cut.
     /// Returns the segment and offset it went to.
     pub fn append(&mut self, rec: &[u8]) -> Result<(PathBuf, u64), Error> {
+        let (p, at) = self.append_all(std::iter::once(rec))?;
+        Ok((p, at[0]))
+    }
+
+    /// Appends records to one segment with one fsync: when this returns Ok, all of them
+    /// survive a power cut. Returns the segment and each record's offset.
+    pub fn append_all<'a>(&mut self, recs: impl Iterator<Item = &'a [u8]>) -> Result<(PathBuf, Vec<u64>), Error> {
         let (f, p, len) = self.segment()?;
-        f.write_all(rec).and_then(|_| f.sync_data()).map_err(|e| Error::io("writing", p, e))?;
-        let at = *len;
-        *len += rec.len() as u64;
-        Ok((p.clone(), at))
+        let mut offsets = Vec::new();
+        for rec in recs {
+            f.write_all(rec).map_err(|e| Error::io("writing", p, e))?;
+            offsets.push(*len);
+            *len += rec.len() as u64;
+        }
+        f.sync_data().map_err(|e| Error::io("writing", p, e))?;
+        Ok((p.clone(), offsets))
     }
 
     /// Moves the records of this sweep in segments to compact into the current segment and

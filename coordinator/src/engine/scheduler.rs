@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use lbsweep::analysis::library::Library;
 use lbsweep::protocol::{self, Ack};
 use lbsweep::record::RecordKind;
-use lbsweep::sweep::{Plan, Task, failed_result};
+use lbsweep::sweep::{Plan, Task, TaskResult, failed_result};
 
 use super::journal::{Journal, check_result};
 use super::status::{Snapshot, WorkerStats};
@@ -51,6 +51,9 @@ pub fn is_local(worker: &str) -> bool {
 
 /// The lease of a local thread: a year (it ends with the process).
 pub const LOCAL_LEASE: Duration = Duration::from_secs(365 * 24 * 3600);
+
+/// Lease service times kept for the summary's percentiles.
+const MAX_LATENCIES: usize = 1 << 20;
 
 /// Longest worker id or host name kept from the network.
 const MAX_NAME: usize = 128;
@@ -109,6 +112,25 @@ struct State {
     stop_after: Option<usize>,
     /// A journal write failed: the sweep cannot go on.
     fatal: Option<String>,
+    /// Tasks whose result is being journaled (group commit).
+    committing: std::collections::HashSet<usize>,
+    /// When this session's first and last results were journaled.
+    first_result: Option<Instant>,
+    last_result: Option<Instant>,
+}
+
+/// The group commit's queue ([`Scheduler::commit`]): records waiting, sequence numbers
+/// (every record below `settled` is written or failed), whether a write is under way, and
+/// the first failure (from its sequence number on, every record fails).
+#[derive(Default)]
+struct Commits {
+    queue: Vec<(u64, Vec<u8>)>,
+    next: u64,
+    settled: u64,
+    writing: bool,
+    failed: Option<(u64, String)>,
+    /// Writes (fsyncs) made.
+    batches: u64,
 }
 
 impl State {
@@ -128,10 +150,15 @@ pub struct Scheduler {
     state: Mutex<State>,
     changed: Condvar,
     journal: Mutex<Journal>,
+    commits: Mutex<Commits>,
+    committed: Condvar,
+    /// Lease service times (µs), the first [`MAX_LATENCIES`].
+    lease_micros: Mutex<Vec<u32>>,
     /// The attractors of the discovery pass, once it is done (early exit).
     library: Mutex<Option<Arc<Library>>>,
-    /// The libraries leased tasks named (each a part of `library`), by digest.
-    by_digest: Mutex<HashMap<u64, Arc<Library>>>,
+    /// The parts of `library` leased tasks named: the digest of each set of Mach numbers
+    /// (their bits), and each part by its digest.
+    by_digest: Mutex<(HashMap<Vec<u64>, u64>, HashMap<u64, Arc<Library>>)>,
     /// Where progress and lines for the user go (the terminal's bar, or nowhere).
     report: Box<dyn Report>,
     started: Instant,
@@ -175,8 +202,11 @@ impl Scheduler {
             state: Mutex::new(st),
             changed: Condvar::new(),
             journal: Mutex::new(journal),
+            commits: Mutex::new(Commits::default()),
+            committed: Condvar::new(),
+            lease_micros: Mutex::new(Vec::new()),
             library: Mutex::new(library),
-            by_digest: Mutex::new(HashMap::new()),
+            by_digest: Mutex::new((HashMap::new(), HashMap::new())),
             report,
             started: Instant::now(),
             runs_at_start,
@@ -187,6 +217,25 @@ impl Scheduler {
     /// `[orbits]` sweep between its tasks' ends).
     pub fn orbit_computed(&self, mach: f64) {
         self.report.orbit(mach);
+    }
+
+    /// A lease query was answered with a task `d` after it arrived (not held).
+    pub fn lease_served(&self, d: Duration) {
+        let mut l = self.lease_micros.lock().expect("latencies");
+        if l.len() < MAX_LATENCIES {
+            l.push(d.as_micros().min(u32::MAX as u128) as u32);
+        }
+    }
+
+    /// The median and 99th percentile of the lease service times (µs), if any.
+    pub fn lease_latency(&self) -> Option<(u32, u32)> {
+        let mut l = self.lease_micros.lock().expect("latencies").clone();
+        if l.is_empty() {
+            return None;
+        }
+        l.sort_unstable();
+        let at = |q: f64| l[((l.len() - 1) as f64 * q).round() as usize];
+        Some((at(0.5), at(0.99)))
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, State> {
@@ -308,35 +357,107 @@ impl Scheduler {
     }
 
     /// Accepts a result record from `worker`: checked (framing, plan, model, task), then
-    /// journaled. The record's bytes are appended unchanged.
+    /// journaled. The record's bytes are appended unchanged. See [`Scheduler::complete_all`].
     pub fn complete(&self, worker: &str, rec: &[u8]) -> Ack {
-        let result = match check_result(rec, &self.plan, self.plan_fp) {
-            Ok(r) => r,
-            Err(e) => {
-                self.lock().rejected += 1;
-                return Ack::Rejected(e);
+        self.complete_all(&[(worker, rec)]).pop().expect("one answer")
+    }
+
+    /// Accepts result records (worker, record), answering each: decoded and checked off
+    /// the lock; journaled together by group commit ([`Scheduler::commit`]) with the
+    /// state lock released (leases and renewals go on meanwhile); `Accepted` only once
+    /// on disk. A second copy of a result, in the same group or arriving while the first
+    /// is being written, is a duplicate.
+    pub fn complete_all(&self, items: &[(&str, &[u8])]) -> Vec<Ack> {
+        let checked: Vec<Result<TaskResult, String>> =
+            items.iter().map(|(_, rec)| check_result(rec, &self.plan, self.plan_fp)).collect();
+        let mut acks: Vec<Option<Ack>> = (0..items.len()).map(|_| None).collect();
+        let mut writes: Vec<(usize, usize)> = Vec::new();
+        {
+            let mut st = self.lock();
+            for (k, c) in checked.into_iter().enumerate() {
+                acks[k] = match c {
+                    Err(e) => {
+                        st.rejected += 1;
+                        Some(Ack::Rejected(e))
+                    }
+                    Ok(r) if st.done[r.id as usize] || st.committing.contains(&(r.id as usize)) => {
+                        st.duplicates += 1;
+                        Some(Ack::Duplicate)
+                    }
+                    Ok(_) if st.fatal.is_some() => Some(Ack::Retry("the coordinator cannot journal results".into())),
+                    Ok(r) => {
+                        st.committing.insert(r.id as usize);
+                        writes.push((k, r.id as usize));
+                        None
+                    }
+                };
             }
-        };
-        let i = result.id as usize;
-        let mut st = self.lock();
-        if st.done[i] {
-            st.duplicates += 1;
-            return Ack::Duplicate;
         }
-        if st.fatal.is_some() {
-            return Ack::Retry("the coordinator cannot journal results".into());
-        }
-        // Journaled under the state lock: a result is done exactly when it is on disk.
-        if let Err(e) = self.journal.lock().expect("journal").append(result.id, rec) {
-            st.fatal = Some(e.to_string());
+        if !writes.is_empty() {
+            let written = self.commit(writes.iter().map(|&(k, i)| (i as u64, items[k].1.to_vec())).collect());
+            let mut st = self.lock();
+            for &(k, i) in &writes {
+                st.committing.remove(&i);
+                acks[k] = Some(match &written {
+                    Ok(()) => {
+                        self.mark_done(&mut st, i, items[k].0);
+                        Ack::Accepted
+                    }
+                    Err(e) => {
+                        st.fatal.get_or_insert(e.clone());
+                        Ack::Retry(format!("the coordinator cannot journal results: {e}"))
+                    }
+                });
+            }
             self.changed.notify_all();
-            return Ack::Retry(format!("the coordinator cannot journal results: {e}"));
         }
-        self.mark_done(&mut st, i, worker);
-        Ack::Accepted
+        acks.into_iter().map(|a| a.expect("every result is answered")).collect()
+    }
+
+    /// Journals `recs` (task id, record) durably, in a group: the first caller to find no
+    /// write under way writes every record queued so far with one fsync, while the
+    /// others queue theirs and wait for the group that holds them. One fsync serves all
+    /// the results that arrived during the previous one.
+    fn commit(&self, recs: Vec<(u64, Vec<u8>)>) -> Result<(), String> {
+        let mut g = self.commits.lock().expect("commits");
+        let last = g.next + recs.len() as u64;
+        g.next = last;
+        g.queue.extend(recs);
+        loop {
+            if g.settled >= last {
+                return match &g.failed {
+                    Some((from, e)) if last > *from => Err(e.clone()),
+                    _ => Ok(()),
+                };
+            }
+            if !g.writing {
+                g.writing = true;
+                let (batch, from, upto) = (std::mem::take(&mut g.queue), g.settled, g.next);
+                let already = g.failed.is_some();
+                drop(g);
+                let written = if already {
+                    Err("an earlier write failed".to_string())
+                } else {
+                    self.journal.lock().expect("journal").append_all(&batch).map_err(|e| e.to_string())
+                };
+                g = self.commits.lock().expect("commits");
+                g.writing = false;
+                g.settled = upto;
+                g.batches += 1;
+                if let Err(e) = written {
+                    g.failed.get_or_insert((from, e));
+                }
+                self.committed.notify_all();
+                continue;
+            }
+            g = self.committed.wait(g).expect("commits");
+        }
     }
 
     fn mark_done(&self, st: &mut State, i: usize, worker: &str) {
+        let now = Instant::now();
+        st.first_result.get_or_insert(now);
+        st.last_result = Some(now);
         let runs = self.plan.tasks[i].weight();
         st.done[i] = true;
         st.done_tasks += 1;
@@ -390,20 +511,35 @@ impl Scheduler {
 
     /// Task `i` for the remote `worker`: the task without its attractor library, and the
     /// library's digest (the worker fetches a library it lacks: [`Scheduler::library`]).
+    /// The part of the library for each set of Mach numbers is made and hashed once.
     pub fn leased_task_for(&self, i: usize, worker: &str) -> (Task, Option<u64>) {
-        let mut task = self.leased_task(i).into_owned();
-        let Some(lib) = task.library.take() else { return (task, None) };
-        let digest = lib.digest();
-        self.by_digest.lock().expect("libraries").entry(digest).or_insert_with(|| Arc::new(lib));
+        let task = &self.plan.tasks[i];
+        let Some(lib) = self.library.lock().expect("library").clone().filter(|_| i >= self.plan.discovery_tasks) else {
+            return (task.clone(), None);
+        };
+        let machs: Vec<f64> = task.runs.iter().map(|r| r.mach).collect();
+        let key: Vec<u64> = machs.iter().map(|m| m.to_bits()).collect();
+        let mut parts = self.by_digest.lock().expect("libraries");
+        let digest = match parts.0.get(&key) {
+            Some(d) => *d,
+            None => {
+                let part = lib.only_at(&machs);
+                let d = part.digest();
+                parts.0.insert(key, d);
+                parts.1.insert(d, Arc::new(part));
+                d
+            }
+        };
+        drop(parts);
         let mut st = self.lock();
         st.workers.entry(clip(worker)).or_default().libraries_by_reference += 1;
-        (task, Some(digest))
+        (task.clone(), Some(digest))
     }
 
     /// The library of `digest` that a leased task named, for `worker` (counted: each
     /// worker fetches each library once).
     pub fn library(&self, worker: &str, digest: u64) -> Option<Arc<Library>> {
-        let lib = self.by_digest.lock().expect("libraries").get(&digest).cloned()?;
+        let lib = self.by_digest.lock().expect("libraries").1.get(&digest).cloned()?;
         self.lock().workers.entry(clip(worker)).or_default().libraries_sent += 1;
         Some(lib)
     }
@@ -604,6 +740,8 @@ impl Scheduler {
             workers: st.workers.clone(),
             elapsed_s: self.started.elapsed().as_secs_f64(),
             session_runs: st.done_runs - self.runs_at_start,
+            journal_writes: self.commits.lock().expect("commits").batches,
+            results_span_s: st.first_result.zip(st.last_result).map_or(0.0, |(a, b)| (b - a).as_secs_f64()),
         }
     }
 }

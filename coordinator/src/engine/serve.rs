@@ -1,13 +1,18 @@
 //! The Zenoh executor: the [`Scheduler`] served to remote workers over a Zenoh session in
-//! router mode (protocol in `lbsweep::protocol`). Queries are answered on our own threads,
-//! never on Zenoh's runtime threads (a result is fsynced to the journal before it is
-//! acknowledged, and lease queries are held):
+//! router mode (protocol in `lbsweep::protocol`). What waits — a result, fsynced to the
+//! journal before it is acknowledged; a lease query held for a task to free up — waits on
+//! threads of ours, never on Zenoh's runtime threads; what answers at once from memory is
+//! answered on Zenoh's callback (a thread hand-off costs a context switch, which on a
+//! busy host is most of a query's cost: `lbsweep bench --distributed`):
 //!
-//! - lease: a query that finds no free task is held up to [`HOLD`] and answered as soon as
-//!   a task frees up (a lease expires, a worker vanishes), else with `Wait`; idle workers
-//!   do not spin. Once the sweep is complete every lease query gets `Done`.
+//! - lease: answered on Zenoh's callback when a task is free; a query that finds none is
+//!   handed to a thread of ours, held up to [`HOLD`] and answered as soon as a task frees
+//!   up (a lease expires, a worker vanishes), else with `Wait`; idle workers do not spin.
+//!   Once the sweep is complete every lease query gets `Done`.
 //! - result: checked as a journal record (framing, plan, model, task) and journaled
-//!   unchanged; the reply is the acknowledgement.
+//!   unchanged; the results queued while one group is written make the next group, with
+//!   one fsync (group commit, [`RESULT_GROUP`] at most; `Scheduler::complete_all`); the
+//!   reply is the acknowledgement, sent once the record is on disk.
 //! - renew and status: answered on Zenoh's callback (no disk, no wait); fail: on a
 //!   thread of ours (a failure may be journaled, which fsyncs); library (a task's
 //!   attractor library, fetched by digest once per worker): on a thread of ours.
@@ -34,6 +39,11 @@ use zenoh::{Session, Wait};
 
 use super::scheduler::{Leased, Scheduler, is_local};
 use crate::error::Error;
+
+/// Most results journaled in one group, and queued waiting for it (senders wait rather
+/// than memory grow); a group also closes at [`GROUP_BYTES`].
+pub const RESULT_GROUP: usize = 64;
+const GROUP_BYTES: usize = 64 << 20;
 
 /// How long a lease query is held when no task is free.
 pub const HOLD: Duration = Duration::from_millis(1000);
@@ -129,24 +139,49 @@ impl Server {
 
         // This host's arithmetic, which every worker's must match (a few ms, once).
         let canary = lbsweep::sweep::canary::digest();
-        let lease_q = session.declare_queryable(&keys.lease).complete(true).wait().map_err(z)?;
+        // Lease queries are answered on Zenoh's callback when a task is free (no disk, no
+        // wait: one thread hand-off less per task); those that must wait go to a thread
+        // of ours that holds them.
+        let leases = Arc::new(Leases {
+            sched: sched.clone(),
+            told: told_done.clone(),
+            log: log.clone(),
+            sweep: sweep.to_string(),
+            lease_ms: sched.lease_time.as_millis() as u64,
+            canary,
+        });
+        let (to_hold, held) = std::sync::mpsc::channel::<Held>();
+        let to_hold = Mutex::new(to_hold);
+        let lease_q = {
+            let leases = leases.clone();
+            session
+                .declare_queryable(&keys.lease)
+                .complete(true)
+                .callback(move |q| {
+                    if let Some(h) = leases.arrived(q) {
+                        let _ = to_hold.lock().expect("hold queue").send(h);
+                    }
+                })
+                .wait()
+                .map_err(z)?
+        };
         {
-            let (sched, stop, told, log, sweep) =
-                (sched.clone(), stop.clone(), told_done.clone(), log.clone(), sweep.to_string());
-            threads.push(std::thread::spawn(move || lease_loop(lease_q, &sched, &stop, &told, &log, &sweep, canary)));
+            let (leases, stop) = (leases.clone(), stop.clone());
+            threads.push(std::thread::spawn(move || leases.hold(&held, &stop)));
         }
-        // A few results queue at most (each may be large): senders wait, memory does not grow.
+        // Results queue while a group is written, and are taken as the next group: one
+        // fsync for all that came during the last one (group commit), one thread.
         let result_q = session
             .declare_queryable(&keys.result)
             .complete(true)
-            .with(zenoh::handlers::FifoChannel::new(8))
+            .with(zenoh::handlers::FifoChannel::new(RESULT_GROUP))
             .wait()
             .map_err(z)?;
         {
             let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
-            threads.push(std::thread::spawn(move || result_loop(result_q, &sched, &stop, &log)));
+            threads.push(std::thread::spawn(move || result_loop(&result_q, &sched, &stop, &log)));
         }
-        let mut queryables = Vec::new();
+        let mut queryables = vec![lease_q];
         {
             let (sched, log) = (sched.clone(), log.clone());
             queryables.push(
@@ -282,34 +317,60 @@ fn accept<T: serde::de::DeserializeOwned>(
     }
 }
 
-fn lease_loop(
-    q: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<Query>>,
-    sched: &Scheduler,
-    stop: &AtomicBool,
-    told: &Mutex<BTreeSet<String>>,
-    log: &Log,
-    sweep: &str,
+/// A lease query held for a task to free up: the query, its worker, when it arrived.
+type Held = (Query, String, Instant);
+
+/// What answers lease queries.
+struct Leases {
+    sched: Arc<Scheduler>,
+    told: Arc<Mutex<BTreeSet<String>>>,
+    log: Arc<Log>,
+    sweep: String,
+    lease_ms: u64,
+    /// This host's canary digest, which every worker's must equal.
     canary: u64,
-) {
-    let lease_ms = sched.lease_time.as_millis() as u64;
-    let mut held: VecDeque<(Query, String, Instant)> = VecDeque::new();
-    // Answers a lease query if it can be answered now; gives the query back if not.
-    let answer = |query: Query, worker: &str, since: Instant| -> Option<Query> {
+}
+
+impl Leases {
+    /// A lease query has arrived (on Zenoh's callback): refused, answered, or returned
+    /// to be held.
+    fn arrived(&self, query: Query) -> Option<Held> {
+        let arrived = Instant::now();
+        let sched = &*self.sched;
+        let (worker, req) = accept::<LeaseRequest>(&query, RecordKind::LeaseRequest, None, sched, &self.log, "lease request")?;
+        if req.canary != self.canary {
+            let text = format!(
+                "refused: this host computes different floating-point results (canary digest {:016x}, coordinator {:016x}): its build or platform differs; build the worker with the same toolchain and lbsweep sources, on a platform whose results match",
+                req.canary, self.canary
+            );
+            sched.count_arithmetic_refusal(&worker);
+            self.log.note(sched, "lease request", &worker, &text);
+            reply_text(&query, &text);
+            return None;
+        }
+        sched.hello(&worker, &req.host, req.threads);
+        self.answer(query, &worker, arrived, true).map(|q| (q, worker, arrived))
+    }
+
+    /// Answers a lease query if it can be answered now; gives the query back if not. A
+    /// task handed to a `fresh` query (not held) is timed from its arrival `since`.
+    fn answer(&self, query: Query, worker: &str, since: Instant, fresh: bool) -> Option<Query> {
+        let sched = &*self.sched;
         // (A worker without its liveliness token, or at its lease cap, is told to wait:
         // the scheduler decides.)
         let reply = match sched.lease(worker) {
             Leased::Task(i) => {
                 let (task, library) = sched.leased_task_for(i, worker);
                 LeaseReply::Task {
-                    sweep: sweep.to_string(),
-                    lease_ms,
+                    sweep: self.sweep.clone(),
+                    lease_ms: self.lease_ms,
                     tag: sched.lease_tag(i, worker),
                     task: Box::new(task),
                     library,
                 }
             }
             Leased::Done => {
-                told.lock().expect("told").insert(worker.to_string());
+                self.told.lock().expect("told").insert(worker.to_string());
                 LeaseReply::Done
             }
             Leased::Wait if since.elapsed() < HOLD => return Some(query),
@@ -320,58 +381,77 @@ fn lease_loop(
         };
         let bytes = protocol::frame(RecordKind::LeaseReply, sched.plan_fp, &reply).expect("replies encode");
         reply_bytes(&query, bytes);
-        None
-    };
-    while !stop.load(Ordering::SeqCst) {
-        // Held queries are looked at every 20 ms; with none held, wake rarely (the stop flag).
-        let wait = if held.is_empty() { Duration::from_millis(200) } else { Duration::from_millis(20) };
-        match q.recv_timeout(wait) {
-            Ok(Some(query)) => {
-                if let Some((worker, req)) =
-                    accept::<LeaseRequest>(&query, RecordKind::LeaseRequest, None, sched, log, "lease request")
-                {
-                    if req.canary != canary {
-                        let text = format!(
-                            "refused: this host computes different floating-point results (canary digest {:016x}, coordinator {canary:016x}): its build or platform differs; build the worker with the same toolchain and lbsweep sources, on a platform whose results match",
-                            req.canary
-                        );
-                        sched.count_arithmetic_refusal(&worker);
-                        log.note(sched, "lease request", &worker, &text);
-                        reply_text(&query, &text);
-                        continue;
-                    }
-                    sched.hello(&worker, &req.host, req.threads);
-                    if let Some(back) = answer(query, &worker, Instant::now()) {
-                        held.push_back((back, worker, Instant::now()));
-                    }
-                }
-            }
-            Ok(None) => {}
-            Err(_) => break,
+        if fresh && matches!(reply, LeaseReply::Task { .. }) {
+            sched.lease_served(since.elapsed());
         }
-        for _ in 0..held.len() {
-            let (query, worker, since) = held.pop_front().expect("counted");
-            if let Some(back) = answer(query, &worker, since) {
-                held.push_back((back, worker, since));
+        None
+    }
+
+    /// Holds the queries that found no task free, answering each as soon as one frees up
+    /// (a lease expires, a worker vanishes, the sweep ends) or after [`HOLD`].
+    fn hold(&self, arrive: &std::sync::mpsc::Receiver<Held>, stop: &AtomicBool) {
+        let mut held: VecDeque<Held> = VecDeque::new();
+        while !stop.load(Ordering::SeqCst) {
+            // Held queries are looked at every 20 ms; with none held, wake rarely (the stop flag).
+            let wait = if held.is_empty() { Duration::from_millis(200) } else { Duration::from_millis(20) };
+            match arrive.recv_timeout(wait) {
+                Ok(h) => held.push_back(h),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            while let Ok(h) = arrive.try_recv() {
+                held.push_back(h);
+            }
+            for _ in 0..held.len() {
+                let (query, worker, since) = held.pop_front().expect("counted");
+                if let Some(back) = self.answer(query, &worker, since, false) {
+                    held.push_back((back, worker, since));
+                }
             }
         }
     }
 }
 
 fn result_loop(
-    q: zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<Query>>,
+    q: &zenoh::query::Queryable<zenoh::handlers::FifoChannelHandler<Query>>,
     sched: &Scheduler,
     stop: &AtomicBool,
     log: &Log,
 ) {
     while !stop.load(Ordering::SeqCst) {
-        let query = match q.recv_timeout(Duration::from_millis(200)) {
+        let first = match q.recv_timeout(Duration::from_millis(200)) {
             Ok(Some(query)) => query,
             Ok(None) => continue,
             Err(_) => break,
         };
-        let Some((worker, bytes)) = sender_and_payload(&query, sched, log, "result") else { continue };
-        match sched.complete(&worker, &bytes) {
+        // Every result queued by now goes into this group (one fsync, then the acks).
+        let mut bytes = first.payload().map_or(0, |p| p.len());
+        let mut group = vec![first];
+        while group.len() < RESULT_GROUP && bytes < GROUP_BYTES {
+            match q.try_recv() {
+                Ok(Some(query)) => {
+                    bytes += query.payload().map_or(0, |p| p.len());
+                    group.push(query);
+                }
+                _ => break,
+            }
+        }
+        let group: Vec<(Query, String, Vec<u8>)> = group
+            .into_iter()
+            .filter_map(|query| sender_and_payload(&query, sched, log, "result").map(|(w, b)| (query, w, b)))
+            .collect();
+        let items: Vec<(&str, &[u8])> = group.iter().map(|(_, w, b)| (w.as_str(), b.as_slice())).collect();
+        let acks = sched.complete_all(&items);
+        for ((query, worker, bytes), ack) in group.iter().zip(acks) {
+            answer_result(query, worker, bytes, ack, sched, log);
+        }
+    }
+}
+
+/// Replies to a result query: the acknowledgement, or the refusal's text.
+fn answer_result(query: &Query, worker: &str, bytes: &[u8], ack: protocol::Ack, sched: &Scheduler, log: &Log) {
+    {
+        match ack {
             protocol::Ack::Rejected(why) => {
                 let text = match record::parse(&bytes)
                     .and_then(|(h, _, _)| protocol::expect_from_worker(RecordKind::TaskResult, Some(sched.plan_fp)).check(&h))
@@ -379,12 +459,12 @@ fn result_loop(
                     Err(e) => refusal(&e),
                     Ok(()) => format!("rejected: {why}"),
                 };
-                log.note(sched, "result", &worker, &text);
-                reply_text(&query, &text);
+                log.note(sched, "result", worker, &text);
+                reply_text(query, &text);
             }
             ack => {
                 let bytes = protocol::frame(RecordKind::Ack, sched.plan_fp, &ack).expect("acks encode");
-                reply_bytes(&query, bytes);
+                reply_bytes(query, bytes);
             }
         }
     }
