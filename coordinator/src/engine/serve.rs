@@ -193,28 +193,15 @@ impl Server {
                     .map_err(z)?,
             );
         }
-        // Libraries (encoding one may take a while for large clouds): on a thread of ours.
-        let library_q = session.declare_queryable(&keys.library).complete(true).wait().map_err(z)?;
-        {
+        // Libraries (encoding one may take a while for large clouds) and failure reports
+        // (journaled: fsync): each on a thread of ours, not on a zenoh runtime thread.
+        for (key, answer) in [(&keys.library, library as Answer), (&keys.fail, fail as Answer)] {
+            let q = session.declare_queryable(key).complete(true).wait().map_err(z)?;
             let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
             threads.push(std::thread::spawn(move || {
                 while !stop.load(Ordering::SeqCst) {
-                    match library_q.recv_timeout(Duration::from_millis(200)) {
-                        Ok(Some(q)) => library(&q, &sched, &log),
-                        Ok(None) => {}
-                        Err(_) => break,
-                    }
-                }
-            }));
-        }
-        // Failure reports journal (fsync): on a thread of ours, not on a zenoh runtime thread.
-        let fail_q = session.declare_queryable(&keys.fail).complete(true).wait().map_err(z)?;
-        {
-            let (sched, stop, log) = (sched.clone(), stop.clone(), log.clone());
-            threads.push(std::thread::spawn(move || {
-                while !stop.load(Ordering::SeqCst) {
-                    match fail_q.recv_timeout(Duration::from_millis(200)) {
-                        Ok(Some(q)) => fail(&q, &sched, &log),
+                    match q.recv_timeout(Duration::from_millis(200)) {
+                        Ok(Some(query)) => answer(&query, &sched, &log),
                         Ok(None) => {}
                         Err(_) => break,
                     }
@@ -316,6 +303,9 @@ fn accept<T: serde::de::DeserializeOwned>(
         }
     }
 }
+
+/// A query's answer, given on a thread of ours.
+type Answer = fn(&Query, &Scheduler, &Log);
 
 /// A lease query held for a task to free up: the query, its worker, when it arrived.
 type Held = (Query, String, Instant);
