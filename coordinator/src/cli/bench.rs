@@ -10,7 +10,8 @@
 //!    for events and for the plain formulation at rtol 1e-8, 1e-10, 1e-12.
 //!
 //! With `--orbits`, the figures of periodic orbits instead ([`super::bench_orbits`]);
-//! with `--distributed`, the coordinator's capacity ([`super::bench_distributed`]).
+//! with `--distributed`, the coordinator's capacity ([`super::bench_distributed`]); with
+//! `--steps`, what limits the integrator's step ([`super::bench_steps`]).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -44,6 +45,11 @@ pub struct BenchArgs {
     /// service time); ends with `wall_s = …`.
     #[arg(long)]
     pub distributed: bool,
+    /// Instead: what limits the step (accepted and rejected steps, step sizes against
+    /// DOPRI5's stability bound, the state that binds) on the reference trajectory and a
+    /// fig4-ours cell at rtol 1e-6, 1e-8, 1e-10.
+    #[arg(long)]
+    pub steps: bool,
     /// Worker processes of --distributed (one thread each).
     #[arg(long, default_value_t = 64, value_name = "N")]
     pub workers: usize,
@@ -109,6 +115,9 @@ pub fn run(a: BenchArgs) -> Result<(), Error> {
     check(&a)?;
     if a.orbits {
         return super::bench_orbits::run(a.repeat);
+    }
+    if a.steps {
+        return super::bench_steps::run();
     }
     if a.distributed {
         let o = super::bench_distributed::Options {

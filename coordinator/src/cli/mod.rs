@@ -5,6 +5,7 @@ mod args;
 mod bench;
 mod bench_distributed;
 mod bench_orbits;
+mod bench_steps;
 mod inspect;
 mod orbit;
 mod plot;

@@ -22,3 +22,4 @@ pub mod outcome;
 pub mod sampling;
 pub mod section;
 pub mod stability;
+pub mod stiffness;
