@@ -435,10 +435,17 @@ impl Scheduler {
                 let (batch, from, upto) = (std::mem::take(&mut g.queue), g.settled, g.next);
                 let already = g.failed.is_some();
                 drop(g);
+                // A panic while writing must not leave `writing` set: every result would
+                // wait for a group that never settles.
                 let written = if already {
                     Err("an earlier write failed".to_string())
                 } else {
-                    self.journal.lock().expect("journal").append_all(&batch).map_err(|e| e.to_string())
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        self.journal.lock().expect("journal").append_all(&batch).map_err(|e| e.to_string())
+                    }))
+                    .unwrap_or_else(|p| {
+                        Err(format!("writing the journal panicked: {}", lbsweep::sweep::task::panic_text(p.as_ref())))
+                    })
                 };
                 g = self.commits.lock().expect("commits");
                 g.writing = false;
