@@ -14,6 +14,7 @@ mod serve;
 mod simulate;
 mod stability;
 mod status;
+mod sweep;
 
 use std::process::ExitCode;
 

@@ -13,9 +13,9 @@ use clap::Args;
 
 use super::Error;
 use super::args::SweepTarget;
-use super::run::{announce, announce_orbits, orbits_summary, orbits_written, summary, written};
+use super::sweep::Sweep;
 use crate::engine::scheduler::Scheduler;
-use crate::engine::{local, orbits, serve, session};
+use crate::engine::{local, serve, session};
 
 #[derive(Debug, Args)]
 #[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
@@ -52,35 +52,28 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
     if a.threads > 0 {
         lbsweep::sweep::limits::thread_count(Some(a.threads), "--threads").map_err(Error::Input)?;
     }
-    let t = &a.target;
-    let lease = Duration::from_secs_f64(a.lease_secs);
-    let here = format!("{} threads here", a.threads);
-    if let Some(spec) = session::read_orbits_spec(&t.sweep)? {
-        let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
-        let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
-        let p = orbits::prepare(spec, &out, t.force, lease, None)?;
-        announce_orbits(&p, &here);
-        let (server, wall, cpu) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
-        let finished = orbits::finish(&p, !t.no_plots);
-        server.shutdown(linger(&a));
-        let done = finished?;
-        orbits_summary(&p, &done, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
-        workers_summary(&p.scheduler, cpu);
-        return orbits_written(&out, &done);
+    match session::read_sweep(&a.target.sweep)? {
+        session::AnySweep::Runs(s) => serve_sweep(&a, s),
+        session::AnySweep::Orbits(s) => serve_sweep(&a, s),
     }
-    let spec = session::read_spec(&t.sweep)?;
-    let out = t.out.clone().unwrap_or_else(|| session::default_out(&spec.name));
+}
+
+/// Plans `spec`, serves it (and computes on `--threads` here) until done, writes its
+/// tables and figures, then lets the workers go.
+fn serve_sweep<K: Sweep>(a: &ServeArgs, spec: K) -> Result<(), Error> {
+    let t = &a.target;
+    let out = t.out.clone().unwrap_or_else(|| session::default_out(spec.name()));
     // The port first: a coordinator refused on a busy port leaves no folder behind.
     let (zsession, endpoints) = serve::open_router(&a.listen, a.zenoh_config.as_deref())?;
-    let p = session::prepare(spec, &out, t.force, lease, None)?;
-    announce(&p, &here);
-    let (server, wall, cpu) = serve_until_done(&a, zsession, &endpoints, &p.scheduler, &p.spec.name)?;
-    let finished = session::finish(&p, !t.no_plots);
-    server.shutdown(linger(&a));
-    let f = finished?;
-    summary(&f, p.pending_runs, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
+    let p = spec.prepare(&out, t.force, Duration::from_secs_f64(a.lease_secs), None)?;
+    K::announce(&p, &format!("{} threads here", a.threads));
+    let (server, wall, cpu) = serve_until_done(a, zsession, &endpoints, &p.scheduler, p.spec.name())?;
+    let finished = K::finish(&p, !t.no_plots);
+    server.shutdown(linger(a));
+    let done = finished?;
+    K::summary(&p, &done, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
     workers_summary(&p.scheduler, cpu);
-    written(&out, &f)
+    K::written(&out, &done)
 }
 
 /// Serves `sched` as sweep `name` (and computes on `--threads` of this process) until

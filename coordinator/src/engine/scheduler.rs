@@ -505,42 +505,45 @@ impl Scheduler {
     /// attractors at the task's Mach numbers.
     pub fn leased_task(&self, i: usize) -> Cow<'_, Task> {
         let task = &self.plan.tasks[i];
-        match &*self.library.lock().expect("library") {
-            Some(lib) if i >= self.plan.discovery_tasks => {
+        match self.library_part(i) {
+            Some((_, part)) => {
                 let mut t = task.clone();
-                let machs: Vec<f64> = task.runs.iter().map(|r| r.mach).collect();
-                t.library = Some(lib.only_at(&machs));
+                t.library = Some((*part).clone());
                 Cow::Owned(t)
             }
-            _ => Cow::Borrowed(task),
+            None => Cow::Borrowed(task),
         }
     }
 
     /// Task `i` for the remote `worker`: the task without its attractor library, and the
     /// library's digest (the worker fetches a library it lacks: [`Scheduler::library`]).
-    /// The part of the library for each set of Mach numbers is made and hashed once.
     pub fn leased_task_for(&self, i: usize, worker: &str) -> (Task, Option<u64>) {
-        let task = &self.plan.tasks[i];
-        let Some(lib) = self.library.lock().expect("library").clone().filter(|_| i >= self.plan.discovery_tasks) else {
-            return (task.clone(), None);
-        };
-        let machs: Vec<f64> = task.runs.iter().map(|r| r.mach).collect();
+        let digest = self.library_part(i).map(|(d, _)| d);
+        if digest.is_some() {
+            self.lock().workers.entry(clip(worker)).or_default().libraries_by_reference += 1;
+        }
+        (self.plan.tasks[i].clone(), digest)
+    }
+
+    /// The part of the library task `i` needs (its Mach numbers' attractors) and its
+    /// digest; None before the discovery pass is done and for its own tasks. Each part is
+    /// made and hashed once per set of Mach numbers.
+    fn library_part(&self, i: usize) -> Option<(u64, Arc<Library>)> {
+        if i < self.plan.discovery_tasks {
+            return None;
+        }
+        let lib = self.library.lock().expect("library").clone()?;
+        let machs: Vec<f64> = self.plan.tasks[i].runs.iter().map(|r| r.mach).collect();
         let key: Vec<u64> = machs.iter().map(|m| m.to_bits()).collect();
         let mut parts = self.by_digest.lock().expect("libraries");
-        let digest = match parts.0.get(&key) {
-            Some(d) => *d,
-            None => {
-                let part = lib.only_at(&machs);
-                let d = part.digest();
-                parts.0.insert(key, d);
-                parts.1.insert(d, Arc::new(part));
-                d
-            }
-        };
-        drop(parts);
-        let mut st = self.lock();
-        st.workers.entry(clip(worker)).or_default().libraries_by_reference += 1;
-        (task.clone(), Some(digest))
+        if let Some(d) = parts.0.get(&key).copied() {
+            return Some((d, parts.1[&d].clone()));
+        }
+        let part = Arc::new(lib.only_at(&machs));
+        let d = part.digest();
+        parts.0.insert(key, d);
+        parts.1.insert(d, part.clone());
+        Some((d, part))
     }
 
     /// The library of `digest` that a leased task named, for `worker` (counted: each

@@ -151,7 +151,6 @@ impl Server {
             canary,
         });
         let (to_hold, held) = std::sync::mpsc::channel::<Held>();
-        let to_hold = Mutex::new(to_hold);
         let lease_q = {
             let leases = leases.clone();
             session
@@ -159,7 +158,7 @@ impl Server {
                 .complete(true)
                 .callback(move |q| {
                     if let Some(h) = leases.arrived(q) {
-                        let _ = to_hold.lock().expect("hold queue").send(h);
+                        let _ = to_hold.send(h);
                     }
                 })
                 .wait()

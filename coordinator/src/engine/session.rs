@@ -40,21 +40,22 @@ pub fn default_out(name: &str) -> PathBuf {
     PathBuf::from("out").join(name)
 }
 
-/// Reads and checks a sweep file.
-pub fn read_spec(path: &Path) -> Result<SweepSpec, Error> {
-    let file = path.display().to_string();
-    let text = lbsweep::sweep::read_sweep_file(path).map_err(Error::input)?;
-    SweepSpec::parse_with(&text, &file, &crate::tables::base::resolve).map_err(Error::input)
+/// A sweep file, read and checked as the kind it declares (nothing is written if it is bad).
+pub enum AnySweep {
+    Runs(SweepSpec),
+    Orbits(lbsweep::sweep::orbits::OrbitsSpec),
 }
 
-/// The `[orbits]` sweep in `path`, if that is what it is (None: another kind).
-pub fn read_orbits_spec(path: &Path) -> Result<Option<lbsweep::sweep::orbits::OrbitsSpec>, Error> {
+/// Reads and checks the sweep file at `path`: an `[orbits]` sweep, or one of runs.
+pub fn read_sweep(path: &Path) -> Result<AnySweep, Error> {
+    use lbsweep::sweep::orbits::{OrbitsSpec, declares_orbits};
     let file = path.display().to_string();
     let text = lbsweep::sweep::read_sweep_file(path).map_err(Error::input)?;
-    if !lbsweep::sweep::orbits::declares_orbits(&text) {
-        return Ok(None);
-    }
-    lbsweep::sweep::orbits::OrbitsSpec::parse(&text, &file, &crate::tables::base::resolve_seed).map(Some).map_err(Error::input)
+    Ok(if declares_orbits(&text) {
+        AnySweep::Orbits(OrbitsSpec::parse(&text, &file, &crate::tables::base::resolve_seed).map_err(Error::input)?)
+    } else {
+        AnySweep::Runs(SweepSpec::parse_with(&text, &file, &crate::tables::base::resolve).map_err(Error::input)?)
+    })
 }
 
 /// Plans `spec`, opens `out` (locked; another plan's results refused unless `force`) and

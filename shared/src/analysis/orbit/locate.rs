@@ -244,6 +244,8 @@ pub fn grazing_end(
     let mut lo = (m2, g2, last.orbit.clone(), last.solution.start);
     let mut before = (m1, g1, prev.solution.start);
     let mut hi: Option<(f64, f64)> = None;
+    // How far past `lo` the secant through `before` and `lo` reaches 0.
+    let reach = |lo: &(f64, f64, Orbit, Point), before: &(f64, f64, Point)| (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
     let (mut iterations, mut stuck, mut reopened) = (0, 0u32, 0);
     // Every orbit of the family found: (Mach, margin on its law).
     let mut found = vec![(m1, g1), (m2, g2)];
@@ -283,8 +285,7 @@ pub fn grazing_end(
         // A bracket closed while the secant says the family goes on past its far end: that
         // end was a failure of a poor guess (or another orbit found), made before the
         // orbits came close enough to predict well. Try past it again, a few times.
-        let reach = (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
-        if closed && reach > 2.0 * mach_tol && reopened < REOPEN {
+        if closed && reach(&lo, &before) > 2.0 * mach_tol && reopened < REOPEN {
             reopened += 1;
             hi = None;
             continue;
@@ -295,7 +296,7 @@ pub fn grazing_end(
     }
     // The bracket, or the distance to where the secant reaches 0 if that is larger (the
     // last orbit found may still be a margin away from touching).
-    let reach = (lo.1 * (lo.0 - before.0) / (before.1 - lo.1)).abs();
+    let reach = reach(&lo, &before);
     let bracket = hi.map_or(f64::INFINITY, |(mh, _)| 0.5 * (mh - lo.0).abs());
     let extrapolated = hi.is_none() || !(reach <= bracket);
     let (mach, mach_error) = match hi {
