@@ -26,6 +26,9 @@ const MAP_CHAINS: &str = "[run]\ntransient = 1500.0\nrecord = 500.0\n[map]\nx = 
 /// Orbits growing slowly out of the unstable fixed point at M = 0.318: most runs are still
 /// undecided after their record and are extended (issue 14 §2).
 const GROWING: &str = "[run]\ntransient = 1000.0\nrecord = 1000.0\n[basins]\nmach = 0.318\nx = { component = \"alpha0\", from = 0.01, to = 0.05, points = 4 }\ny = { component = \"xi0\", from = 0.0, to = 0.01, points = 3 }\nblock = 2\n";
+/// A basin grid of 100 one-cell tasks of a few milliseconds each: the coordinator leases
+/// them in groups once it has measured their cost.
+const CHEAP: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[basins]\nmach = 0.3228\nx = { from = 0.05, to = 0.35, points = 10 }\ny = { from = 0.0, to = 0.2, points = 10 }\nblock = 1\n[classify]\ndiscovery = 4\n[output]\ntables = [\"runs\", \"maxima\", \"basins\"]\n";
 /// A tiny sweep for the refusal tests.
 const TINY: &str =
     "[run]\ntransient = 500.0\nrecord = 300.0\n[bifurcation]\nmach = { from = 0.318, to = 0.326, points = 4 }\nchunk = 1\n";
@@ -172,6 +175,27 @@ fn the_attractor_library_is_sent_once_per_worker() {
     assert_eq!((sent, to), (1, 1), "once for the one worker");
     // 24 cells in blocks of 2, the 4 discovery cells in 2 of them: 10 tasks after.
     assert!(named >= 10, "named by {named} tasks");
+}
+
+#[test]
+fn cheap_tasks_are_leased_in_groups_and_give_the_tables_of_local_mode() {
+    let d = tmp("dist-groups");
+    let f = file(&d, "cheap.toml", CHEAP);
+    let local = run_local(&d, &f, "cheap-local");
+    let (out, _) = served_by_two_workers(&d, "cheap", &f);
+    same_tables(&local, &out);
+    let so = text(&d, "cheap-serve.out");
+    let line = so.lines().find(|l| l.starts_with("coordinator:")).unwrap_or_else(|| panic!("{so}"));
+    let mean: f64 = line
+        .split("lease groups of ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no lease groups in {line}"));
+    assert!(mean > 1.5, "tasks of milliseconds went one per lease: {line}");
+    // The early exit's library still goes once to each worker, whatever the groups.
+    let (sent, to, _) = libraries_line(&so);
+    assert!(sent == to && to <= 2, "{sent} libraries sent to {to} workers");
 }
 
 #[test]

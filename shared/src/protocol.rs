@@ -7,8 +7,12 @@
 //! Work is pulled:
 //!
 //! 1. `lbsweep/<sweep>/lease`: a worker's query carries a [`LeaseRequest`]; the reply is a
-//!    [`LeaseReply`]: a task with its lease and the lease's tag, `Wait` (held briefly by
-//!    the coordinator first, so idle workers do not spin), or `Done`. A refusal (other
+//!    [`LeaseReply`]: a lease group (one or more tasks, each with its lease's tag, for one
+//!    thread to compute in turn), `Wait` (held briefly by the coordinator first, so idle
+//!    workers do not spin), or `Done`. The coordinator sizes the groups so that one takes
+//!    about [`LEASE_GROUP_SECS`] on a thread, from the cost per run it measures: tasks of
+//!    milliseconds do not cost a round trip each, and the plan (so the tables, the
+//!    journal and its resumption) does not depend on any timing. A refusal (other
 //!    code, another protocol or sweep) is an error reply in plain text, readable by a
 //!    worker of any version. A worker gets work only while its liveliness token (6.) is
 //!    present, and at most as many leases as it declares threads. The attractor library
@@ -22,10 +26,11 @@
 //!    every third of the lease; a frozen worker stops renewing and its task is re-leased.
 //!    Only the caller's own leases are renewed: a task that is pending again is leased
 //!    back only to a worker showing that lease's tag.
-//! 3. `lbsweep/<sweep>/result`: the query's payload is the task's result record
-//!    (kind `TaskResult`, the journal's own record); the reply is the [`Ack`]. At least
-//!    once: a duplicate (a slow worker finishing a re-leased task) is acknowledged and
-//!    dropped.
+//! 3. `lbsweep/<sweep>/result`: the query's payload is the result records of a lease
+//!    group laid end to end (kind `TaskResult`, the journal's own record; see
+//!    [`crate::record::split`]); the reply is a record of kind `Acks`, one [`Ack`] per
+//!    result in order, sent once they are on disk. At least once: a duplicate (a slow
+//!    worker finishing a re-leased task) is acknowledged and dropped.
 //! 4. `lbsweep/<sweep>/fail`: a [`Failure`] (the task panicked on this worker).
 //! 5. `lbsweep/<sweep>/status`: JSON progress, for `lbsweep status` and any Zenoh client.
 //! 6. `lbsweep/workers/<id>`: each worker's liveliness token; its disappearance (a killed
@@ -109,6 +114,23 @@ pub struct LeaseRequest {
     pub canary: u64,
 }
 
+/// About how long a lease group keeps a worker thread busy (the coordinator's target).
+pub const LEASE_GROUP_SECS: f64 = 2.0;
+
+/// The most tasks in one lease group.
+pub const MAX_LEASE_GROUP: usize = 64;
+
+/// One task of a lease group: the task, the tag of its lease (the coordinator's
+/// signature, which a renewal must show) and the digest of its attractor library (early
+/// exit), which the task does not carry: the worker fills it in from the libraries it
+/// holds, fetching it once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeasedTask {
+    pub tag: u64,
+    pub task: Box<Task>,
+    pub library: Option<u64>,
+}
+
 /// The most libraries a worker keeps (a sweep's tasks need one per set of Mach numbers a
 /// task spans: one for a basin grid, one per Mach number of a basin sweep across Mach);
 /// beyond it the oldest is dropped (and fetched again if named again).
@@ -124,11 +146,9 @@ pub struct LibraryRequest {
 /// The coordinator's answer to a lease request.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum LeaseReply {
-    /// Compute this task; renew the lease every `lease_ms / 3`, showing `tag` (the
-    /// coordinator's signature of this lease, which a renewal must carry). `library` is
-    /// the digest of the task's attractor library (early exit), which the task does not
-    /// carry: the worker fills it in from the libraries it holds, fetching it once.
-    Task { sweep: String, lease_ms: u64, tag: u64, task: Box<Task>, library: Option<u64> },
+    /// Compute these tasks, one after the other, and return their results in one
+    /// message; renew every lease every `lease_ms / 3` until then.
+    Tasks { sweep: String, lease_ms: u64, tasks: Vec<LeasedTask> },
     /// Nothing to lease now (every pending task is leased); ask again.
     Wait { retry_ms: u64 },
     /// The sweep is complete: exit.

@@ -44,12 +44,14 @@ pub enum RecordKind {
     Ack = 7,
     LibraryRequest = 8,
     Library = 9,
+    /// The answer to a message of results: an [`crate::protocol::Ack`] per record.
+    Acks = 10,
 }
 
 impl RecordKind {
     fn from_u16(v: u16) -> Option<RecordKind> {
         use RecordKind::*;
-        [TaskResult, LeaseRequest, LeaseReply, Renew, RenewReply, Failure, Ack, LibraryRequest, Library]
+        [TaskResult, LeaseRequest, LeaseReply, Renew, RenewReply, Failure, Ack, LibraryRequest, Library, Acks]
             .into_iter()
             .find(|k| *k as u16 == v)
     }
@@ -217,6 +219,20 @@ pub fn decode_one<T: serde::de::DeserializeOwned>(bytes: &[u8], expect: &Expect)
     Ok((h, codec::decode(body)?))
 }
 
+/// Cuts a message of records laid end to end (a worker's results of one lease group)
+/// into the records, each still framed (each is checked again where it is decoded); the
+/// first damaged or truncated one fails the whole message, as would a message of none.
+pub fn split(bytes: &[u8]) -> Result<Vec<&[u8]>, RecordError> {
+    let mut records = Vec::new();
+    let mut at = 0;
+    while at < bytes.len() || records.is_empty() {
+        let (_, _, used) = parse(&bytes[at..])?;
+        records.push(&bytes[at..at + used]);
+        at += used;
+    }
+    Ok(records)
+}
+
 /// Offset of the next possible record start after `from` (the next magic), for resuming
 /// a scan past damage.
 pub fn next_magic(bytes: &[u8], from: usize) -> Option<usize> {
@@ -298,6 +314,20 @@ mod tests {
         two.extend_from_slice(&bytes);
         assert!(decode_one::<u32>(&two, &e).is_err(), "two records are not one message");
         assert_eq!(next_magic(&two, 1), Some(bytes.len()));
+    }
+
+    #[test]
+    fn a_message_of_records_is_split_into_them_and_damage_anywhere_fails_it() {
+        let a = encode(RecordKind::TaskResult, 1, 2, &7u32).unwrap();
+        let b = encode(RecordKind::TaskResult, 1, 2, &vec![1.5f64; 9]).unwrap();
+        let both = [a.clone(), b.clone()].concat();
+        assert_eq!(split(&both).unwrap(), vec![&a[..], &b[..]]);
+        assert_eq!(split(&a).unwrap(), vec![&a[..]]);
+        assert!(split(&[]).is_err(), "a message of no record");
+        assert!(matches!(split(&both[..both.len() - 1]), Err(RecordError::Truncated { .. })));
+        let mut bad = both.clone();
+        bad[a.len() + 40] ^= 1;
+        assert!(matches!(split(&bad), Err(RecordError::Checksum { .. })), "the second record damaged");
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! The worker's loop (protocol in `lbsweep::protocol`): every pool thread leases a task,
-//! computes it with `lbsweep::sweep::execute` (the code local mode runs), returns the
-//! result record and leases again; a renewal thread keeps the leases of running tasks
+//! The worker's loop (protocol in `lbsweep::protocol`): every pool thread leases a group
+//! of tasks, computes them in turn with `lbsweep::sweep::execute` (the code local mode
+//! runs), returns their result records in one message and leases again; a renewal thread keeps the leases of running tasks
 //! alive. When the coordinator stops answering, the session is dropped and opened again
 //! (with a fresh liveliness token), and results computed meanwhile are sent first. A task
 //! names its attractor library by digest; the worker fetches each library once and keeps
@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use lbsweep::analysis::library::Library;
 use lbsweep::net::{self, NetError};
-use lbsweep::protocol::{self, Ack, Failure, Keys, LeaseReply, LeaseRequest, LibraryRequest, Renew, RenewReply};
+use lbsweep::protocol::{self, Ack, Failure, Keys, LeaseReply, LeaseRequest, LeasedTask, LibraryRequest, Renew, RenewReply};
 use lbsweep::record::{self, RecordKind};
 use lbsweep::sweep::{Task, execute};
 use zenoh::{Session, Wait};
@@ -299,17 +299,11 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
             sh.answered.store(true, Ordering::SeqCst);
         }
         match reply {
-            Ok((h, LeaseReply::Task { sweep, lease_ms, tag, task, library })) => {
+            Ok((h, LeaseReply::Tasks { sweep, lease_ms, tasks })) => {
                 misses = 0;
                 sh.lease_ms.store(lease_ms.max(300), Ordering::SeqCst);
-                let id = task.id;
-                match sh.with_library(session, &sweep, h.plan, task, library) {
-                    Ok(task) => {
-                        if let Some(o) = compute(session, sh, &sweep, h.plan, tag, &task) {
-                            return o;
-                        }
-                    }
-                    Err(why) => report_failure(session, sh, &Keys::for_sweep(&sweep).fail, h.plan, id, why),
+                if let Some(o) = compute_group(session, sh, &sweep, h.plan, tasks) {
+                    return o;
                 }
             }
             Ok((_, LeaseReply::Wait { retry_ms })) => {
@@ -341,38 +335,52 @@ fn thread_loop(session: &Session, sh: &Shared, lease_key: &str) -> Outcome {
     }
 }
 
-/// Computes one task and delivers its result; Some(outcome) if the thread must stop.
-fn compute(session: &Session, sh: &Shared, sweep: &str, plan: u64, tag: u64, task: &Task) -> Option<Outcome> {
-    sh.held.lock().expect("held").insert(task.id, (sweep.to_string(), plan, tag));
-    let result = catch_unwind(AssertUnwindSafe(|| execute(task)));
-    sh.held.lock().expect("held").remove(&task.id);
+/// Computes a lease group's tasks in turn and delivers their results in one message;
+/// Some(outcome) if the thread must stop. Every task of the group is renewed from the
+/// start (those waiting their turn too) until its result is delivered.
+fn compute_group(session: &Session, sh: &Shared, sweep: &str, plan: u64, tasks: Vec<LeasedTask>) -> Option<Outcome> {
     let keys = Keys::for_sweep(sweep);
-    match result {
-        Ok(r) => {
-            let rec = sh.frame(RecordKind::TaskResult, plan, &r);
-            if rec.len() > record::MAX_BODY_BYTES {
-                let error = format!("the result is {} bytes, over the {}-byte record limit", rec.len(), record::MAX_BODY_BYTES);
-                report_failure(session, sh, &keys.fail, plan, task.id, error);
-                return None;
+    sh.held.lock().expect("held").extend(tasks.iter().map(|t| (t.task.id, (sweep.to_string(), plan, t.tag))));
+    let mut results: Vec<(u64, u64, Vec<u8>)> = Vec::new();
+    for LeasedTask { task, library, .. } in tasks {
+        let id = task.id;
+        let outcome = sh.with_library(session, sweep, plan, task, library).and_then(|task| {
+            let weight = task.weight() as u64;
+            match catch_unwind(AssertUnwindSafe(|| execute(&task))) {
+                Ok(r) => Ok((weight, sh.frame(RecordKind::TaskResult, plan, &r))),
+                Err(p) => Err(lbsweep::sweep::task::panic_text(p.as_ref())),
             }
-            match deliver(session, sh, &keys.result, &rec, task.id) {
-                Delivery::Delivered => {
-                    sh.tasks.fetch_add(1, Ordering::SeqCst);
-                    sh.runs.fetch_add(task.weight() as u64, Ordering::SeqCst);
-                    None
-                }
-                Delivery::Refused(m) => Some(Outcome::Refused(m)),
-                Delivery::Unreachable => {
-                    sh.unsent.lock().expect("unsent").push((sweep.to_string(), task.id, rec));
-                    sh.lost.store(true, Ordering::SeqCst);
-                    Some(Outcome::Lost)
-                }
+        });
+        match outcome {
+            Ok((_, rec)) if rec.len() > record::MAX_BODY_BYTES => {
+                let error = format!("the result is {} bytes, over the {}-byte record limit", rec.len(), record::MAX_BODY_BYTES);
+                sh.held.lock().expect("held").remove(&id);
+                report_failure(session, sh, &keys.fail, plan, id, error);
+            }
+            Ok((weight, rec)) => results.push((id, weight, rec)),
+            Err(error) => {
+                sh.held.lock().expect("held").remove(&id);
+                report_failure(session, sh, &keys.fail, plan, id, error);
             }
         }
-        Err(p) => {
-            let error = lbsweep::sweep::task::panic_text(p.as_ref());
-            report_failure(session, sh, &keys.fail, plan, task.id, error);
+    }
+    let sent = deliver_all(session, sh, sweep, results.iter().map(|(id, _, rec)| (*id, rec.clone())).collect());
+    let mut held = sh.held.lock().expect("held");
+    for (id, _, _) in &results {
+        held.remove(id);
+    }
+    drop(held);
+    match sent {
+        Delivery::Delivered => {
+            sh.tasks.fetch_add(results.len() as u64, Ordering::SeqCst);
+            sh.runs.fetch_add(results.iter().map(|r| r.1).sum::<u64>(), Ordering::SeqCst);
             None
+        }
+        Delivery::Refused(m) => Some(Outcome::Refused(m)),
+        Delivery::Unreachable(kept) => {
+            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(id, rec)| (sweep.to_string(), id, rec)));
+            sh.lost.store(true, Ordering::SeqCst);
+            Some(Outcome::Lost)
         }
     }
 }
@@ -388,53 +396,108 @@ fn report_failure(session: &Session, sh: &Shared, key: &str, plan: u64, task: u6
 enum Delivery {
     Delivered,
     Refused(String),
-    Unreachable,
+    /// Not delivered: these results (task, record) are kept for the coordinator's return.
+    Unreachable(Vec<(u64, Vec<u8>)>),
 }
 
-/// Sends a result record, retrying a few times; the coordinator fsyncs it before it acks.
-fn deliver(session: &Session, sh: &Shared, key: &str, rec: &[u8], task: u64) -> Delivery {
+/// The most bytes of results sent in one message (a group's results go in as few
+/// messages as this allows).
+const MESSAGE_BYTES: usize = 16 << 20;
+
+/// Sends result records (task, record) of one sweep in messages of up to
+/// [`MESSAGE_BYTES`]; what is not delivered is handed back.
+fn deliver_all(session: &Session, sh: &Shared, sweep: &str, results: Vec<(u64, Vec<u8>)>) -> Delivery {
+    let key = Keys::for_sweep(sweep).result;
+    let mut kept = Vec::new();
+    let mut batch: Vec<(u64, Vec<u8>)> = Vec::new();
+    let mut bytes = 0;
+    let mut results = results.into_iter().peekable();
+    while let Some(r) = results.next() {
+        bytes += r.1.len();
+        batch.push(r);
+        let full = results.peek().is_none_or(|next| bytes + next.1.len() > MESSAGE_BYTES);
+        if !full {
+            continue;
+        }
+        let sending = std::mem::take(&mut batch);
+        bytes = 0;
+        match deliver(session, sh, &key, &sending) {
+            Sent::Delivered => {}
+            Sent::Refused(m) => return Delivery::Refused(m),
+            Sent::Kept => kept.extend(sending),
+        }
+    }
+    if kept.is_empty() { Delivery::Delivered } else { Delivery::Unreachable(kept) }
+}
+
+/// What became of one message of results.
+enum Sent {
+    Delivered,
+    Refused(String),
+    /// Not journaled (the coordinator is away, or cannot write): keep them.
+    Kept,
+}
+
+/// Sends result records in one message, retrying a few times; the coordinator fsyncs
+/// them before it acknowledges each.
+fn deliver(session: &Session, sh: &Shared, key: &str, recs: &[(u64, Vec<u8>)]) -> Sent {
     let selector = format!("{key}?worker={}", sh.id);
-    let expect = protocol::expect_from_coordinator(RecordKind::Ack);
+    let expect = protocol::expect_from_coordinator(RecordKind::Acks);
+    let payload: Vec<u8> = recs.iter().flat_map(|(_, r)| r.iter().copied()).collect();
+    let tasks = || recs.iter().map(|(t, _)| t.to_string()).collect::<Vec<_>>().join(", ");
     for attempt in 0..4u32 {
-        let reply = net::request(session, &selector, rec.to_vec(), Duration::from_secs(60), &expect)
-            .and_then(|(_, body)| net::decode::<Ack>(&selector, &body));
+        let reply = net::request(session, &selector, payload.clone(), Duration::from_secs(60), &expect)
+            .and_then(|(_, body)| net::decode::<Vec<Ack>>(&selector, &body));
         match reply {
-            Ok(Ack::Accepted) | Ok(Ack::Duplicate) => return Delivery::Delivered,
-            Ok(Ack::Rejected(why)) => {
-                sh.warn_once(format!("the result of task {task} was rejected: {why}"));
-                return Delivery::Delivered;
+            Ok(acks) if acks.len() == recs.len() => {
+                for ((task, _), ack) in recs.iter().zip(&acks) {
+                    match ack {
+                        Ack::Accepted | Ack::Duplicate => {}
+                        Ack::Rejected(why) => sh.warn_once(format!("the result of task {task} was rejected: {why}")),
+                        // The coordinator cannot journal it now (a full disk): kept for a
+                        // restarted one (the accepted ones are duplicates then, dropped).
+                        Ack::Retry(why) => {
+                            sh.must_deliver.store(true, Ordering::SeqCst);
+                            sh.warn_once(format!("the results of tasks {} are kept for a restarted coordinator: {why}", tasks()));
+                            return Sent::Kept;
+                        }
+                    }
+                }
+                return Sent::Delivered;
             }
-            // The coordinator cannot journal it now (a full disk): kept for a restarted one.
-            Ok(Ack::Retry(why)) => {
-                sh.must_deliver.store(true, Ordering::SeqCst);
-                sh.warn_once(format!("the result of task {task} is kept for a restarted coordinator: {why}"));
-                return Delivery::Unreachable;
+            Ok(acks) => {
+                sh.warn_once(format!("{} acknowledgements for {} results; sending again", acks.len(), recs.len()));
+                std::thread::sleep(Duration::from_millis(250 << attempt));
             }
             Err(NetError::Query { message, .. }) if message.starts_with("refused:") => {
                 // Another sweep is served now (the coordinator was restarted with another
-                // plan): this result is of no use to it, but the worker may serve the new one.
+                // plan): these results are of no use to it, but the worker may serve the new one.
                 if message.contains("another sweep") {
-                    sh.warn_once(format!("the result of task {task} was {message}; dropped"));
-                    return Delivery::Delivered;
+                    sh.warn_once(format!("the results of tasks {} were {message}; dropped", tasks()));
+                    return Sent::Delivered;
                 }
-                return Delivery::Refused(message);
+                return Sent::Refused(message);
             }
             Err(NetError::Query { message, .. }) if message.starts_with("rejected:") => {
-                sh.warn_once(format!("the result of task {task} was {message}"));
-                return Delivery::Delivered;
+                sh.warn_once(format!("the results of tasks {} were {message}", tasks()));
+                return Sent::Delivered;
             }
             Err(_) => std::thread::sleep(Duration::from_millis(250 << attempt)),
         }
     }
-    Delivery::Unreachable
+    Sent::Kept
 }
 
 /// Sends the results kept while the coordinator was away.
 fn flush_unsent(session: &Session, sh: &Shared) {
     let pending: Vec<(String, u64, Vec<u8>)> = std::mem::take(&mut *sh.unsent.lock().expect("unsent"));
+    let mut by_sweep: HashMap<String, Vec<(u64, Vec<u8>)>> = HashMap::new();
     for (sweep, task, rec) in pending {
-        if let Delivery::Unreachable = deliver(session, sh, &Keys::for_sweep(&sweep).result, &rec, task) {
-            sh.unsent.lock().expect("unsent").push((sweep, task, rec));
+        by_sweep.entry(sweep).or_default().push((task, rec));
+    }
+    for (sweep, recs) in by_sweep {
+        if let Delivery::Unreachable(kept) = deliver_all(session, sh, &sweep, recs) {
+            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(t, r)| (sweep.clone(), t, r)));
         }
     }
 }

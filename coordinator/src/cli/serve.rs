@@ -134,8 +134,17 @@ fn workers_summary(sched: &Scheduler, cpu: Option<f64>) {
         let lease =
             sched.lease_latency().map_or(String::new(), |(p50, p99)| format!("; lease service p50 {p50} us, p99 {p99} us"));
         let cpu = cpu.map_or(String::new(), |c| format!("; CPU {c:.2} s, {:.0} us per result", c / results as f64 * 1e6));
+        let groups = if snap.lease_groups > 0 {
+            format!(
+                "; {} lease groups of {:.1} tasks on average",
+                snap.lease_groups,
+                snap.grouped_tasks as f64 / snap.lease_groups as f64
+            )
+        } else {
+            String::new()
+        };
         crate::outln!(
-            "coordinator: {results} results journaled in {} writes ({per_write:.1} per fsync), {rate:.0} results/s between the first and the last{lease}{cpu}",
+            "coordinator: {results} results journaled in {} writes ({per_write:.1} per fsync), {rate:.0} results/s between the first and the last{lease}{cpu}{groups}",
             snap.journal_writes
         );
     }

@@ -32,26 +32,28 @@ fn work(sched: &Scheduler, me: &str) {
         match sched.lease_wait(me, Duration::from_millis(500)) {
             Leased::Done => return,
             Leased::Wait => continue,
-            Leased::Task(i) => {
-                let task = sched.leased_task(i);
-                match catch_unwind(AssertUnwindSafe(|| execute_with(&task, &|o| sched.orbit_computed(o.mach)))) {
-                    Ok(r) => {
-                        // A result the scheduler refuses (too large to be a record) is a
-                        // failure of the task, not something to wait for.
-                        let outcome = protocol::frame(RecordKind::TaskResult, sched.plan_fp, &r)
-                            .map_err(|e| e.to_string())
-                            .map(|rec| sched.complete(me, &rec));
-                        match outcome {
-                            Ok(Ack::Rejected(why)) | Err(why) => {
-                                sched.fail(me, task.id, &why);
+            Leased::Tasks(ids) => {
+                for i in ids {
+                    let task = sched.leased_task(i);
+                    match catch_unwind(AssertUnwindSafe(|| execute_with(&task, &|o| sched.orbit_computed(o.mach)))) {
+                        Ok(r) => {
+                            // A result the scheduler refuses (too large to be a record) is a
+                            // failure of the task, not something to wait for.
+                            let outcome = protocol::frame(RecordKind::TaskResult, sched.plan_fp, &r)
+                                .map_err(|e| e.to_string())
+                                .map(|rec| sched.complete(me, &rec));
+                            match outcome {
+                                Ok(Ack::Rejected(why)) | Err(why) => {
+                                    sched.fail(me, task.id, &why);
+                                }
+                                // The journal cannot be written: the sweep is ending.
+                                Ok(Ack::Retry(_)) => {}
+                                Ok(_) => {}
                             }
-                            // The journal cannot be written: the sweep is ending.
-                            Ok(Ack::Retry(_)) => {}
-                            Ok(_) => {}
                         }
-                    }
-                    Err(p) => {
-                        sched.fail(me, task.id, &lbsweep::sweep::task::panic_text(p.as_ref()));
+                        Err(p) => {
+                            sched.fail(me, task.id, &lbsweep::sweep::task::panic_text(p.as_ref()));
+                        }
                     }
                 }
             }

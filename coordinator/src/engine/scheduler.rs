@@ -58,9 +58,9 @@ const MAX_LATENCIES: usize = 1 << 20;
 /// Longest worker id or host name kept from the network.
 const MAX_NAME: usize = 128;
 
-/// The most leases one remote worker holds at once: its declared threads, at most this
-/// (a worker asks for what its threads can run; a client that declares more, or lies,
-/// cannot take a sweep's tasks hostage).
+/// The most lease groups one remote worker holds at once: its declared threads, at most
+/// this (a worker asks for what its threads can run; a client that declares more, or
+/// lies, cannot take a sweep's tasks hostage).
 pub const MAX_LEASES_PER_WORKER: u32 = 256;
 
 /// The most remote workers a coordinator keeps track of; tokens beyond it get no work.
@@ -73,8 +73,9 @@ fn clip(s: &str) -> String {
 /// What a lease request gets.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Leased {
-    /// Compute the task with this index in the plan.
-    Task(usize),
+    /// Compute the tasks with these indices in the plan, in turn: one from
+    /// [`Scheduler::lease`], a lease group from [`Scheduler::lease_group`].
+    Tasks(Vec<usize>),
     /// Every pending task is leased; ask again.
     Wait,
     /// Nothing left to compute (or the sweep stopped): exit.
@@ -85,7 +86,15 @@ pub enum Leased {
 struct Lease {
     worker: String,
     deadline: Instant,
+    /// When it was leased, and the runs of the group it was leased with (the cost per
+    /// run is measured from the time the group took).
+    start: Instant,
+    group_runs: usize,
 }
+
+/// Weight of the latest measurement in the cost per run (an exponential average: the
+/// cost drifts, e.g. from the discovery pass's full runs to the early exit's short ones).
+const COST_WEIGHT: f64 = 0.05;
 
 #[derive(Default)]
 struct State {
@@ -117,6 +126,11 @@ struct State {
     /// When this session's first and last results were journaled.
     first_result: Option<Instant>,
     last_result: Option<Instant>,
+    /// Seconds per run, lease to result, as measured (None before a result).
+    cost_per_run: Option<f64>,
+    /// Lease groups handed out, and the tasks in them.
+    lease_groups: u64,
+    grouped_tasks: u64,
 }
 
 /// The group commit's queue ([`Scheduler::commit`]): records waiting, sequence numbers
@@ -244,6 +258,50 @@ impl Scheduler {
 
     /// Leases the next pending task to `worker`.
     pub fn lease(&self, worker: &str) -> Leased {
+        self.take(worker, false)
+    }
+
+    /// Leases a group of pending tasks to a remote `worker`'s thread: tasks from the
+    /// front of the queue until their cost, as measured so far, reaches
+    /// [`protocol::LEASE_GROUP_SECS`]; at most [`protocol::MAX_LEASE_GROUP`], and no more
+    /// than a share of what is pending that leaves work for every thread (the sweep's
+    /// tail stays balanced); one task until a cost is measured. The group depends on
+    /// timing; the tasks and their results do not.
+    pub fn lease_group(&self, worker: &str) -> Leased {
+        self.take(worker, true)
+    }
+
+    /// The size of the next lease group (see [`Scheduler::lease_group`]).
+    fn group_size(&self, st: &State) -> usize {
+        let Some(cost) = st.cost_per_run else { return 1 };
+        let threads: usize =
+            st.workers.iter().filter(|(id, w)| w.alive && !is_local(id)).map(|(_, w)| w.threads.max(1) as usize).sum();
+        let share = st.pending.len() / (2 * threads.max(1));
+        let mut secs = 0.0;
+        let mut n = 0;
+        for &i in st.pending.iter().take(share.clamp(1, protocol::MAX_LEASE_GROUP)) {
+            n += 1;
+            secs += cost * self.plan.tasks[i].weight() as f64;
+            if secs >= protocol::LEASE_GROUP_SECS {
+                break;
+            }
+        }
+        n.max(1)
+    }
+
+    /// A result of task `i` arrived under its lease: the time its group took, per run,
+    /// goes into the cost per run.
+    fn measure_cost(st: &mut State, i: usize) {
+        if let Some(l) = st.leased.get(&i) {
+            let sample = l.start.elapsed().as_secs_f64() / l.group_runs.max(1) as f64;
+            st.cost_per_run = Some(match st.cost_per_run {
+                Some(c) => c + COST_WEIGHT * (sample - c),
+                None => sample,
+            });
+        }
+    }
+
+    fn take(&self, worker: &str, grouped: bool) -> Leased {
         let mut st = self.lock();
         self.expire_locked(&mut st);
         // A coordinator that cannot journal stops. Its own threads end with it (they
@@ -255,28 +313,40 @@ impl Scheduler {
         if st.finished() {
             return Leased::Done;
         }
+        let mut want = if grouped { self.group_size(&st) } else { 1 };
         if !is_local(worker) {
             // A remote worker gets work only while its liveliness token is present (so its
-            // leases return the moment it vanishes), and no more than its threads can run.
+            // leases return the moment it vanishes), and no more than its threads can run
+            // (a group per thread).
             let Some(w) = st.workers.get(worker).filter(|w| w.alive) else { return Leased::Wait };
-            let cap = w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize;
-            if st.leased.values().filter(|l| l.worker == worker).count() >= cap {
+            let cap = w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize * want;
+            let held = st.leased.values().filter(|l| l.worker == worker).count();
+            if held >= cap {
                 return Leased::Wait;
             }
+            want = want.min(cap - held);
         }
-        match st.pending.pop_front() {
-            Some(i) => {
-                // This process's own threads cannot freeze apart from it: their leases
-                // never expire (and are never renewed).
-                let time = if is_local(worker) { LOCAL_LEASE } else { self.lease_time };
-                st.leased.insert(i, Lease { worker: worker.to_string(), deadline: Instant::now() + time });
-                if is_local(worker) {
-                    st.workers.entry(worker.to_string()).or_default().alive = true;
-                }
-                Leased::Task(i)
-            }
-            None => Leased::Wait,
+        let n = want.min(st.pending.len());
+        let ids: Vec<usize> = st.pending.drain(..n).collect();
+        if ids.is_empty() {
+            return Leased::Wait;
         }
+        // This process's own threads cannot freeze apart from it: their leases never
+        // expire (and are never renewed).
+        let now = Instant::now();
+        let deadline = now + if is_local(worker) { LOCAL_LEASE } else { self.lease_time };
+        let group_runs = ids.iter().map(|&i| self.plan.tasks[i].weight()).sum();
+        for &i in &ids {
+            st.leased.insert(i, Lease { worker: worker.to_string(), deadline, start: now, group_runs });
+        }
+        if is_local(worker) {
+            st.workers.entry(worker.to_string()).or_default().alive = true;
+        }
+        if grouped {
+            st.lease_groups += 1;
+            st.grouped_tasks += ids.len() as u64;
+        }
+        Leased::Tasks(ids)
     }
 
     /// The tag of task `i`'s lease to `worker`: a keyed hash (SipHash-2-4 under the
@@ -334,7 +404,11 @@ impl Scheduler {
         let st = &mut *st;
         // A task pending again is taken back only by a live worker, within its lease cap.
         let mut held = st.leased.values().filter(|l| l.worker == worker).count();
-        let cap = st.workers.get(worker).filter(|w| w.alive).map_or(0, |w| w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize);
+        let cap = st
+            .workers
+            .get(worker)
+            .filter(|w| w.alive)
+            .map_or(0, |w| w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize * protocol::MAX_LEASE_GROUP);
         for &(t, tag) in tasks {
             let i = t as usize;
             if let Some(l) = st.leased.get_mut(&i) {
@@ -347,7 +421,9 @@ impl Scheduler {
             }
             if i < st.done.len() && !st.done[i] && tag == self.lease_tag(i, worker) && held < cap && st.pending.contains(&i) {
                 st.pending.retain(|p| *p != i);
-                st.leased.insert(i, Lease { worker: worker.to_string(), deadline });
+                let now = Instant::now();
+                let group_runs = self.plan.tasks[i].weight();
+                st.leased.insert(i, Lease { worker: worker.to_string(), deadline, start: now, group_runs });
                 held += 1;
             } else {
                 lost.push(t);
@@ -400,6 +476,9 @@ impl Scheduler {
                 st.committing.remove(&i);
                 acks[k] = Some(match &written {
                     Ok(()) => {
+                        if st.leased.get(&i).is_some_and(|l| l.worker == items[k].0) {
+                            Self::measure_cost(&mut st, i);
+                        }
                         self.mark_done(&mut st, i, items[k].0);
                         Ack::Accepted
                     }
@@ -470,8 +549,11 @@ impl Scheduler {
         st.done_tasks += 1;
         st.done_runs += runs;
         st.finished_here += 1;
-        st.leased.remove(&i);
-        st.pending.retain(|p| *p != i);
+        // A task is leased or pending, not both: the queue is searched only for a task
+        // done while pending (its lease had expired).
+        if st.leased.remove(&i).is_none() {
+            st.pending.retain(|p| *p != i);
+        }
         let w = st.workers.entry(worker.to_string()).or_default();
         w.tasks += 1;
         w.runs += runs as u64;
@@ -752,6 +834,8 @@ impl Scheduler {
             session_runs: st.done_runs - self.runs_at_start,
             journal_writes: self.commits.lock().expect("commits").batches,
             results_span_s: st.first_result.zip(st.last_result).map_or(0.0, |(a, b)| (b - a).as_secs_f64()),
+            lease_groups: st.lease_groups,
+            grouped_tasks: st.grouped_tasks,
         }
     }
 }
@@ -763,23 +847,26 @@ mod tests {
     use lbsweep::sweep::{RunStatus, SweepSpec, execute};
 
     fn scheduler(name: &str, lease: Duration) -> (Scheduler, std::path::PathBuf) {
-        let spec = SweepSpec::parse(
-            "[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\nmach_values = [0.31, 0.315, 0.32]\nchunk = 1\n",
-            "t.toml",
-        )
-        .unwrap();
-        let d = std::env::temp_dir().join(format!("lbsweep-sched-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        let plan = Arc::new(Plan::new(&spec));
-        let journal = Journal { writer: crate::engine::journal::Writer::new(&d), index: crate::engine::journal::load(&d, &plan) };
-        let s = Scheduler::new(plan, journal, lease, [1, 2], None, Box::new(crate::progress::Quiet)).unwrap();
+        let (s, d) = scheduler_of(name, lease, "mach_values = [0.31, 0.315, 0.32]");
         // The workers of these tests, as their liveliness tokens and lease requests make them.
         for w in ["a", "b", "c", "slow", "gone", "fast", "x", "w", "other"] {
             s.worker_alive(w);
             s.hello(w, "host", 8);
         }
         (s, d)
+    }
+
+    /// A scheduler of one task per Mach value of `mach` (a line of `[bifurcation]`), no workers.
+    fn scheduler_of(name: &str, lease: Duration, mach: &str) -> (Scheduler, std::path::PathBuf) {
+        let spec =
+            SweepSpec::parse(&format!("[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\n{mach}\nchunk = 1\n"), "t.toml")
+                .unwrap();
+        let d = std::env::temp_dir().join(format!("lbsweep-sched-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let plan = Arc::new(Plan::new(&spec));
+        let journal = Journal { writer: crate::engine::journal::Writer::new(&d), index: crate::engine::journal::load(&d, &plan) };
+        (Scheduler::new(plan, journal, lease, [1, 2], None, Box::new(crate::progress::Quiet)).unwrap(), d)
     }
 
     fn record_of(s: &Scheduler, i: usize) -> Vec<u8> {
@@ -790,12 +877,13 @@ mod tests {
     fn a_task_failing_on_three_workers_becomes_failed_rows_and_the_sweep_ends() {
         let (s, d) = scheduler("fail", Duration::from_secs(60));
         for w in ["a", "b", "c"] {
-            let Leased::Task(i) = s.lease(w) else { panic!("a task for {w}") };
+            let Leased::Tasks(v) = s.lease(w) else { panic!("a task for {w}") };
+            let i = v[0];
             assert_eq!(i, 0, "a failed task is leased again first");
             assert_eq!(s.fail(w, 0, "boom"), Ack::Accepted);
         }
         for i in [1, 2] {
-            assert_eq!(s.lease("a"), Leased::Task(i));
+            assert_eq!(s.lease("a"), Leased::Tasks(vec![i]));
             assert_eq!(s.complete("a", &record_of(&s, i)), Ack::Accepted);
         }
         assert_eq!(s.lease("a"), Leased::Done);
@@ -813,17 +901,17 @@ mod tests {
     #[test]
     fn leases_return_on_expiry_or_when_the_worker_vanishes_and_duplicates_are_dropped() {
         let (s, _d) = scheduler("lease", Duration::from_millis(600));
-        assert_eq!(s.lease("slow"), Leased::Task(0));
-        assert_eq!(s.lease("gone"), Leased::Task(1));
+        assert_eq!(s.lease("slow"), Leased::Tasks(vec![0]));
+        assert_eq!(s.lease("gone"), Leased::Tasks(vec![1]));
         s.worker_gone("gone");
-        assert_eq!(s.lease("fast"), Leased::Task(1), "the vanished worker's task is pending again at once");
-        assert_eq!(s.lease("fast"), Leased::Task(2));
+        assert_eq!(s.lease("fast"), Leased::Tasks(vec![1]), "the vanished worker's task is pending again at once");
+        assert_eq!(s.lease("fast"), Leased::Tasks(vec![2]));
         assert_eq!(s.lease("fast"), Leased::Wait, "task 0 is still leased to the slow worker");
         for i in [1, 2] {
             assert_eq!(s.complete("fast", &record_of(&s, i)), Ack::Accepted);
         }
         std::thread::sleep(Duration::from_millis(800));
-        assert_eq!(s.lease("fast"), Leased::Task(0), "the expired lease went back to pending");
+        assert_eq!(s.lease("fast"), Leased::Tasks(vec![0]), "the expired lease went back to pending");
         assert_eq!(
             s.renew("slow", &[(0, s.lease_tag(0, "slow")), (99, 0)]),
             vec![0, 99],
@@ -845,8 +933,8 @@ mod tests {
         let (s, _d) = scheduler("adopt", Duration::from_secs(60));
         assert_eq!(s.renew("x", &[(1, 12345), (2, s.lease_tag(2, "w"))]), vec![1, 2], "no tag of its own, no task");
         assert_eq!(s.renew("w", &[(1, s.lease_tag(1, "w"))]), Vec::<u64>::new(), "adopted, not lost");
-        assert_eq!(s.lease("other"), Leased::Task(0));
-        assert_eq!(s.lease("other"), Leased::Task(2), "task 1 is the renewing worker's");
+        assert_eq!(s.lease("other"), Leased::Tasks(vec![0]));
+        assert_eq!(s.lease("other"), Leased::Tasks(vec![2]), "task 1 is the renewing worker's");
         assert_eq!(s.lease("other"), Leased::Wait);
         assert_eq!(s.renew("other", &[(1, s.lease_tag(1, "other"))]), vec![1], "and no one else's");
     }
@@ -876,7 +964,7 @@ mod tests {
     #[test]
     fn only_the_lease_holder_can_report_a_failure() {
         let (s, _d) = scheduler("fail-holder", Duration::from_secs(60));
-        assert_eq!(s.lease("a"), Leased::Task(0));
+        assert_eq!(s.lease("a"), Leased::Tasks(vec![0]));
         for _ in 0..5 {
             assert!(matches!(s.fail("x", 0, "forged"), Ack::Rejected(_)), "not leased to x");
             assert!(matches!(s.fail("x", 1, "forged"), Ack::Rejected(_)), "not leased at all");
@@ -893,12 +981,42 @@ mod tests {
         assert_eq!(s.lease("stranger"), Leased::Wait, "declaring itself is not enough");
         s.worker_alive("two");
         s.hello("two", "h", 2);
-        assert_eq!(s.lease("two"), Leased::Task(0));
-        assert_eq!(s.lease("two"), Leased::Task(1));
+        assert_eq!(s.lease("two"), Leased::Tasks(vec![0]));
+        assert_eq!(s.lease("two"), Leased::Tasks(vec![1]));
         assert_eq!(s.lease("two"), Leased::Wait, "two threads, two leases");
-        assert_eq!(s.lease("local-0"), Leased::Task(2), "local threads need no token");
+        assert_eq!(s.lease("local-0"), Leased::Tasks(vec![2]), "local threads need no token");
         s.worker_gone("two");
         assert_eq!(s.lease("two"), Leased::Wait, "a vanished worker gets no work");
         assert_eq!(s.snapshot().leased, 1);
+    }
+
+    #[test]
+    fn lease_groups_hold_about_two_seconds_of_measured_work_and_keep_the_tail_balanced() {
+        let (s, _d) = scheduler_of("groups", Duration::from_secs(60), "mach = { from = 0.31, to = 0.33, points = 200 }");
+        s.worker_alive("g");
+        s.hello("g", "h", 1);
+        let group = |w: &str| match s.lease_group(w) {
+            Leased::Tasks(v) => v,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(group("g"), vec![0], "one task until a cost is measured");
+        assert_eq!(s.lease_group("g"), Leased::Wait, "one thread, one group");
+        let cost = |s: &Scheduler| s.lock().cost_per_run;
+        assert_eq!(s.complete("g", &record_of(&s, 0)), Ack::Accepted);
+        assert!(cost(&s).is_some_and(|c| c > 0.0), "the result's time is measured");
+        // 0.1 s per run, one run per task: 20 tasks make the group's 2 s.
+        s.lock().cost_per_run = Some(0.1);
+        assert_eq!(group("g"), (1..21).collect::<Vec<_>>(), "the next tasks in plan order");
+        // Cheap tasks: the group is capped, and takes no more than half of what is pending
+        // per thread. 199 pending (g's group back in the queue), one thread: 64.
+        s.lock().cost_per_run = Some(1e-6);
+        s.worker_gone("g");
+        s.worker_alive("g2");
+        s.hello("g2", "h", 1);
+        assert_eq!(group("g2").len(), protocol::MAX_LEASE_GROUP);
+        // 135 pending over 1 + 63 threads: one task each, so every thread gets work.
+        s.worker_alive("many");
+        s.hello("many", "h", 63);
+        assert_eq!(group("many").len(), 1);
     }
 }

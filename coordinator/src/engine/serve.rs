@@ -9,10 +9,14 @@
 //!   handed to a thread of ours, held up to [`HOLD`] and answered as soon as a task frees
 //!   up (a lease expires, a worker vanishes), else with `Wait`; idle workers do not spin.
 //!   Once the sweep is complete every lease query gets `Done`.
-//! - result: checked as a journal record (framing, plan, model, task) and journaled
-//!   unchanged; the results queued while one group is written make the next group, with
-//!   one fsync (group commit, [`RESULT_GROUP`] at most; `Scheduler::complete_all`); the
-//!   reply is the acknowledgement, sent once the record is on disk.
+//! - lease groups: a lease query gets as many tasks as make about two seconds of the
+//!   cost measured so far (`Scheduler::lease_group`), and their results come back in one
+//!   message.
+//! - result: a message of a lease group's records, end to end; each checked as a journal
+//!   record (framing, plan, model, task) and journaled unchanged; the messages queued
+//!   while one group is written make the next group, with one fsync (group commit,
+//!   [`RESULT_GROUP`] messages at most; `Scheduler::complete_all`); the reply holds an
+//!   acknowledgement per record, sent once they are on disk.
 //! - renew and status: answered on Zenoh's callback (no disk, no wait); fail: on a
 //!   thread of ours (a failure may be journaled, which fsyncs); library (a task's
 //!   attractor library, fetched by digest once per worker): on a thread of ours.
@@ -31,7 +35,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use lbsweep::net::NetError;
-use lbsweep::protocol::{self, Keys, LeaseReply, LeaseRequest, Renew, RenewReply};
+use lbsweep::protocol::{self, Keys, LeaseReply, LeaseRequest, LeasedTask, Renew, RenewReply};
 use lbsweep::record::{self, RecordError, RecordKind};
 use zenoh::query::Query;
 use zenoh::sample::SampleKind;
@@ -347,17 +351,18 @@ impl Leases {
         let sched = &*self.sched;
         // (A worker without its liveliness token, or at its lease cap, is told to wait:
         // the scheduler decides.)
-        let reply = match sched.lease(worker) {
-            Leased::Task(i) => {
-                let (task, library) = sched.leased_task_for(i, worker);
-                LeaseReply::Task {
-                    sweep: self.sweep.clone(),
-                    lease_ms: self.lease_ms,
-                    tag: sched.lease_tag(i, worker),
-                    task: Box::new(task),
-                    library,
-                }
-            }
+        let reply = match sched.lease_group(worker) {
+            Leased::Tasks(ids) => LeaseReply::Tasks {
+                sweep: self.sweep.clone(),
+                lease_ms: self.lease_ms,
+                tasks: ids
+                    .into_iter()
+                    .map(|i| {
+                        let (task, library) = sched.leased_task_for(i, worker);
+                        LeasedTask { tag: sched.lease_tag(i, worker), task: Box::new(task), library }
+                    })
+                    .collect(),
+            },
             Leased::Done => {
                 self.told.lock().expect("told").insert(worker.to_string());
                 LeaseReply::Done
@@ -370,7 +375,7 @@ impl Leases {
         };
         let bytes = protocol::frame(RecordKind::LeaseReply, sched.plan_fp, &reply).expect("replies encode");
         reply_bytes(&query, bytes);
-        if fresh && matches!(reply, LeaseReply::Task { .. }) {
+        if fresh && matches!(reply, LeaseReply::Tasks { .. }) {
             sched.lease_served(since.elapsed());
         }
         None
@@ -429,34 +434,49 @@ fn result_loop(
             .into_iter()
             .filter_map(|query| sender_and_payload(&query, sched, log, "result").map(|(w, b)| (query, w, b)))
             .collect();
-        let items: Vec<(&str, &[u8])> = group.iter().map(|(_, w, b)| (w.as_str(), b.as_slice())).collect();
-        let acks = sched.complete_all(&items);
-        for ((query, worker, bytes), ack) in group.iter().zip(acks) {
-            answer_result(query, worker, bytes, ack, sched, log);
+        // Each message holds the results of a lease group, end to end; one cut badly is
+        // rejected whole (nothing in it is read).
+        let mut messages: Vec<(&Query, &str, Vec<&[u8]>)> = Vec::new();
+        for (query, worker, bytes) in &group {
+            match record::split(bytes) {
+                Ok(recs) => messages.push((query, worker, recs)),
+                Err(e) => {
+                    sched.count_rejected();
+                    let text = refusal(&e);
+                    log.note(sched, "result", worker, &text);
+                    reply_text(query, &text);
+                }
+            }
+        }
+        let items: Vec<(&str, &[u8])> = messages.iter().flat_map(|(_, w, recs)| recs.iter().map(move |r| (*w, *r))).collect();
+        let mut acks = sched.complete_all(&items).into_iter();
+        for (query, worker, recs) in &messages {
+            let mine: Vec<protocol::Ack> = acks.by_ref().take(recs.len()).collect();
+            answer_results(query, worker, recs, mine, sched, log);
         }
     }
 }
 
-/// Replies to a result query: the acknowledgement, or the refusal's text.
-fn answer_result(query: &Query, worker: &str, bytes: &[u8], ack: protocol::Ack, sched: &Scheduler, log: &Log) {
-    {
-        match ack {
-            protocol::Ack::Rejected(why) => {
-                let text = match record::parse(&bytes)
-                    .and_then(|(h, _, _)| protocol::expect_from_worker(RecordKind::TaskResult, Some(sched.plan_fp)).check(&h))
-                {
-                    Err(e) => refusal(&e),
-                    Ok(()) => format!("rejected: {why}"),
-                };
-                log.note(sched, "result", worker, &text);
+/// Replies to a message of results: the acknowledgements, one per result, or, for a
+/// message that is not this sweep's or this code's, the refusal's text.
+fn answer_results(query: &Query, worker: &str, recs: &[&[u8]], acks: Vec<protocol::Ack>, sched: &Scheduler, log: &Log) {
+    let expect = protocol::expect_from_worker(RecordKind::TaskResult, Some(sched.plan_fp));
+    for (rec, ack) in recs.iter().zip(&acks) {
+        if let protocol::Ack::Rejected(why) = ack {
+            let text = match record::parse(rec).and_then(|(h, _, _)| expect.check(&h)) {
+                Err(e) => refusal(&e),
+                Ok(()) => format!("rejected: {why}"),
+            };
+            log.note(sched, "result", worker, &text);
+            // Another sweep's, another build's or another version's: the whole message is.
+            if text.starts_with("refused:") {
                 reply_text(query, &text);
-            }
-            ack => {
-                let bytes = protocol::frame(RecordKind::Ack, sched.plan_fp, &ack).expect("acks encode");
-                reply_bytes(query, bytes);
+                return;
             }
         }
     }
+    let bytes = protocol::frame(RecordKind::Acks, sched.plan_fp, &acks).expect("acks encode");
+    reply_bytes(query, bytes);
 }
 
 fn renew(q: &Query, sched: &Scheduler, log: &Log) {

@@ -42,6 +42,9 @@ pub struct Snapshot {
     pub journal_writes: u64,
     /// Seconds between this session's first and last results.
     pub results_span_s: f64,
+    /// Lease groups handed to remote workers, and the tasks in them.
+    pub lease_groups: u64,
+    pub grouped_tasks: u64,
 }
 
 impl Snapshot {
