@@ -1,6 +1,7 @@
 //! The bench modes run end to end and say what they measure (no timing is asserted):
 //! `--steps` finds the step on DOPRI5's stability bound at loose tolerances, bound by
-//! x6's attached-flow pole, and off it at rtol 1e-10; `--distributed` serves a small
+//! x6's attached-flow pole, and off it at rtol 1e-10, and its work against error
+//! converges; `--distributed` serves a small
 //! sweep to worker processes on loopback and reports the coordinator's figures.
 
 mod common;
@@ -27,6 +28,19 @@ fn the_step_sits_on_the_stability_bound_until_accuracy_binds() {
         assert!((0.9..=1.1).contains(&ratio(&loose)), "{name}: at 1e-6 the step is the bound's: {text}");
         assert!(ratio(&tight) < 0.7, "{name}: at 1e-10 accuracy binds: {text}");
         assert_eq!(loose[6], "x6", "{name}: the binding mode: {text}");
+    }
+    // The work–precision table: the error falls as the tolerance tightens, at the order
+    // of a fifth-order pair with a fourth-order error estimate (the fit over the
+    // accuracy-bound runs), and the saving a step free of the stability bound would give
+    // is stated.
+    let after = &text[text.find("work against error").unwrap_or_else(|| panic!("{text}"))..];
+    for name in ["reference", "fig4-ours"] {
+        let error = |rtol: &str| row(after, name, rtol)[3].parse::<f64>().unwrap();
+        assert!(error("1e-12") < error("1e-10") && error("1e-10") < error("1e-8"), "{name}: {after}");
+        let line = after.lines().find(|l| l.starts_with(name) && l.contains("accuracy-bound runs")).unwrap();
+        let order: f64 = line.split("(order ").nth(1).and_then(|t| t.split(')').next()).unwrap().parse().unwrap();
+        assert!((3.0..=6.0).contains(&order), "{name}: {line}");
+        assert!(line.contains("a step free of the stability bound needs"), "{line}");
     }
 }
 
