@@ -240,9 +240,13 @@ pub fn next_magic(bytes: &[u8], from: usize) -> Option<usize> {
 }
 
 /// CRC-32C (Castagnoli), the checksum of iSCSI, ext4 and Parquet's page CRC alternative:
-/// better error detection than CRC-32 for short records. Table-driven, no dependency.
-const CRC32C_TABLE: [u32; 256] = {
-    let mut t = [0u32; 256];
+/// better error detection than CRC-32 for short records. Table-driven, no dependency:
+/// `CRC32C_TABLES[0]` is the byte-at-a-time table, `CRC32C_TABLES[k]` advances a byte's
+/// contribution by k more bytes, so eight bytes are folded in per step ("slicing-by-8").
+/// Why: the checksum was the coordinator's largest single cost per result (a fig4-ours
+/// result is ≈ 13 kB, checked when it arrives and again when it is decoded).
+const CRC32C_TABLES: [[u32; 256]; 8] = {
+    let mut t = [[0u32; 256]; 8];
     let mut i = 0;
     while i < 256 {
         let mut c = i as u32;
@@ -251,8 +255,18 @@ const CRC32C_TABLE: [u32; 256] = {
             c = if c & 1 != 0 { (c >> 1) ^ 0x82F6_3B78 } else { c >> 1 };
             k += 1;
         }
-        t[i] = c;
+        t[0][i] = c;
         i += 1;
+    }
+    let mut k = 1;
+    while k < 8 {
+        let mut i = 0;
+        while i < 256 {
+            let prev = t[k - 1][i];
+            t[k][i] = (prev >> 8) ^ t[0][(prev & 0xff) as usize];
+            i += 1;
+        }
+        k += 1;
     }
     t
 };
@@ -260,8 +274,26 @@ const CRC32C_TABLE: [u32; 256] = {
 /// Feeds `bytes` to a running CRC-32C (start from `!0`, finish with `!`): [`crc32c`] of
 /// data read a piece at a time.
 pub fn crc32c_update(mut crc: u32, bytes: &[u8]) -> u32 {
+    let t = &CRC32C_TABLES;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        let lo = crc ^ u32::from_le_bytes([w[0], w[1], w[2], w[3]]);
+        crc = t[7][(lo & 0xff) as usize]
+            ^ t[6][((lo >> 8) & 0xff) as usize]
+            ^ t[5][((lo >> 16) & 0xff) as usize]
+            ^ t[4][(lo >> 24) as usize]
+            ^ t[3][w[4] as usize]
+            ^ t[2][w[5] as usize]
+            ^ t[1][w[6] as usize]
+            ^ t[0][w[7] as usize];
+    }
+    crc32c_bytewise(crc, words.remainder())
+}
+
+/// The byte-at-a-time CRC-32C step (the definition the sliced one must agree with).
+fn crc32c_bytewise(mut crc: u32, bytes: &[u8]) -> u32 {
     for b in bytes {
-        crc = CRC32C_TABLE[((crc ^ *b as u32) & 0xff) as usize] ^ (crc >> 8);
+        crc = CRC32C_TABLES[0][((crc ^ *b as u32) & 0xff) as usize] ^ (crc >> 8);
     }
     crc
 }
@@ -280,6 +312,20 @@ mod tests {
         // RFC 3720 B.4 / the CRC catalogue's check value for "123456789".
         assert_eq!(crc32c(b"123456789"), 0xE306_9283);
         assert_eq!(crc32c(&[0u8; 32]), 0x8A91_36AA);
+        // RFC 3720 B.4: 32 bytes of 0xff, and 0, 1, …, 31.
+        assert_eq!(crc32c(&[0xffu8; 32]), 0x62A8_AB43);
+        assert_eq!(crc32c(&(0u8..32).collect::<Vec<_>>()), 0x46DD_794E);
+    }
+
+    #[test]
+    fn the_sliced_crc32c_agrees_with_the_bytewise_one_at_every_length_and_split() {
+        let data: Vec<u8> = (0..1000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+        for n in [0, 1, 7, 8, 9, 15, 16, 17, 63, 64, 65, 999, 1000] {
+            assert_eq!(crc32c_update(!0, &data[..n]), crc32c_bytewise(!0, &data[..n]), "length {n}");
+        }
+        // Fed in pieces that do not fall on 8-byte words, the running value is the same.
+        let (a, b) = data.split_at(333);
+        assert_eq!(crc32c_update(crc32c_update(!0, a), b), crc32c_update(!0, &data));
     }
 
     #[test]
