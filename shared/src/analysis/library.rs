@@ -89,21 +89,28 @@ impl Known {
         }
     }
 
-    /// How far `y` is from the attractor in units of its capture radius (`tol` around a
-    /// cycle's points, [`NONPERIODIC_RADIUS`] of the scale around a cloud's), if it is
-    /// inside it.
-    fn closeness(&self, y: &[f64; 16], tol: f64) -> Option<f64> {
-        let d = match &self.shape {
-            Shape::Points(ps) => ps.iter().map(|p| distance(p, y) / tol).fold(f64::INFINITY, f64::min),
-            Shape::Cloud { points, scale } => {
-                points
-                    .iter()
-                    .map(|p| p.iter().zip(y).zip(scale).map(|((a, b), s)| (a - b).abs() / s).fold(0.0, f64::max))
-                    .fold(f64::INFINITY, f64::min)
-                    / NONPERIODIC_RADIUS
-            }
-        };
-        (d < 1.0).then_some(d)
+    /// Is `y` inside the attractor's capture radius (`tol` around a cycle's points,
+    /// [`NONPERIODIC_RADIUS`] of the scale around a cloud's)? The test is that of the
+    /// smallest distance against the radius, `min_p(d_p) / r < 1`, taken point by point:
+    /// correctly rounded division is monotone, so `min_p(d_p) / r < 1` holds exactly
+    /// when `d_p / r < 1` for some p, and a point is given up as soon as the largest
+    /// component ratio so far reaches the radius (the maximum only grows). Why: on a
+    /// basin grid this runs at every section point of every run against clouds of up to
+    /// [`MAX_CLOUD`] points, and most points are far in their first components.
+    fn captures(&self, y: &[f64; 16], tol: f64) -> bool {
+        match &self.shape {
+            Shape::Points(ps) => ps.iter().any(|p| distance(p, y) / tol < 1.0),
+            Shape::Cloud { points, scale } => points.iter().any(|p| {
+                let mut m = 0.0f64;
+                for ((a, b), s) in p.iter().zip(y).zip(scale) {
+                    m = m.max((a - b).abs() / s);
+                    if !(m / NONPERIODIC_RADIUS < 1.0) {
+                        return false;
+                    }
+                }
+                true
+            }),
+        }
     }
 
     /// Consecutive matching section points that identify this attractor.
@@ -252,7 +259,7 @@ impl<'a> Matcher<'a> {
         let tol = self.tolerance;
         self.since = (self.since.0.saturating_add(1), self.since.1.saturating_add(1));
         for (k, st) in self.known.iter().zip(&mut self.streaks) {
-            *st = if k.closeness(y, tol).is_some() { (st.0 + 1, st.1, st.2) } else { (0, false, false) };
+            *st = if k.captures(y, tol) { (st.0 + 1, st.1, st.2) } else { (0, false, false) };
         }
         let (matches, since) = (self.matches, self.since);
         // A nonperiodic attractor's crossings go on: each surface it crosses was crossed
