@@ -480,8 +480,10 @@ fn garbage_truncated_and_oversize_payloads_are_rejected_and_counted() {
         ("result", good[..good.len() / 2].to_vec()),
         ("result", oversize),
         ("result", flipped),
-        ("result", other_plan),
+        ("result", other_plan.clone()),
         ("result", vec![0u8; 2 << 20]),
+        // More results in one message than a lease group holds.
+        ("result", other_plan.repeat(lbsweep::protocol::MAX_LEASE_GROUP + 1)),
         ("lease", b"\x00\x01garbage".to_vec()),
         ("lease", good.clone()),
     ];

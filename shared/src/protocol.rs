@@ -15,7 +15,7 @@
 //!    journal and its resumption) does not depend on any timing. A refusal (other
 //!    code, another protocol or sweep) is an error reply in plain text, readable by a
 //!    worker of any version. A worker gets work only while its liveliness token (6.) is
-//!    present, and at most as many leases as it declares threads. The attractor library
+//!    present, and at most as many lease groups as it declares threads. The attractor library
 //!    of the early exit (up to ~130 kB per nonperiodic attractor) travels by reference:
 //!    a task names its library by digest ([`crate::analysis::library::Library::digest`]), and a worker that does
 //!    not hold it asks for it at `lbsweep/<sweep>/library` ([`LibraryRequest`]; reply
@@ -117,7 +117,8 @@ pub struct LeaseRequest {
 /// About how long a lease group keeps a worker thread busy (the coordinator's target).
 pub const LEASE_GROUP_SECS: f64 = 2.0;
 
-/// The most tasks in one lease group.
+/// The most tasks in one lease group, and the most results in one message (a message
+/// with more is rejected whole).
 pub const MAX_LEASE_GROUP: usize = 64;
 
 /// One task of a lease group: the task, the tag of its lease (the coordinator's

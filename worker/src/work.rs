@@ -1,6 +1,7 @@
 //! The worker's loop (protocol in `lbsweep::protocol`): every pool thread leases a group
 //! of tasks, computes them in turn with `lbsweep::sweep::execute` (the code local mode
-//! runs), returns their result records in one message and leases again; a renewal thread keeps the leases of running tasks
+//! runs), returns their result records together (one message, unless they are large) and
+//! leases again; a renewal thread keeps the leases of running tasks
 //! alive. When the coordinator stops answering, the session is dropped and opened again
 //! (with a fresh liveliness token), and results computed meanwhile are sent first. A task
 //! names its attractor library by digest; the worker fetches each library once and keeps
@@ -40,8 +41,8 @@ struct Shared {
     canary: u64,
     /// Running tasks: id → (sweep, plan, the lease's tag).
     held: Mutex<HashMap<u64, (String, u64, u64)>>,
-    /// Results that could not be delivered yet: (sweep, task, record).
-    unsent: Mutex<Vec<(String, u64, Vec<u8>)>>,
+    /// Results that could not be delivered yet: (sweep, plan, task, record).
+    unsent: Mutex<Vec<(String, u64, u64, Vec<u8>)>>,
     lease_ms: AtomicU64,
     done: AtomicBool,
     /// Some thread found the coordinator gone: every thread ends this session.
@@ -378,7 +379,7 @@ fn compute_group(session: &Session, sh: &Shared, sweep: &str, plan: u64, tasks: 
         }
         Delivery::Refused(m) => Some(Outcome::Refused(m)),
         Delivery::Unreachable(kept) => {
-            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(id, rec)| (sweep.to_string(), id, rec)));
+            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(id, rec)| (sweep.to_string(), plan, id, rec)));
             sh.lost.store(true, Ordering::SeqCst);
             Some(Outcome::Lost)
         }
@@ -401,11 +402,12 @@ enum Delivery {
 }
 
 /// The most bytes of results sent in one message (a group's results go in as few
-/// messages as this allows).
+/// messages as this and `protocol::MAX_LEASE_GROUP` results a message allow).
 const MESSAGE_BYTES: usize = 16 << 20;
 
-/// Sends result records (task, record) of one sweep in messages of up to
-/// [`MESSAGE_BYTES`]; what is not delivered is handed back.
+/// Sends result records (task, record) of one sweep and plan in messages of up to
+/// [`MESSAGE_BYTES`] and `protocol::MAX_LEASE_GROUP` records; what is not delivered is
+/// handed back.
 fn deliver_all(session: &Session, sh: &Shared, sweep: &str, results: Vec<(u64, Vec<u8>)>) -> Delivery {
     let key = Keys::for_sweep(sweep).result;
     let mut kept = Vec::new();
@@ -415,7 +417,8 @@ fn deliver_all(session: &Session, sh: &Shared, sweep: &str, results: Vec<(u64, V
     while let Some(r) = results.next() {
         bytes += r.1.len();
         batch.push(r);
-        let full = results.peek().is_none_or(|next| bytes + next.1.len() > MESSAGE_BYTES);
+        let full =
+            batch.len() >= protocol::MAX_LEASE_GROUP || results.peek().is_none_or(|next| bytes + next.1.len() > MESSAGE_BYTES);
         if !full {
             continue;
         }
@@ -490,14 +493,15 @@ fn deliver(session: &Session, sh: &Shared, key: &str, recs: &[(u64, Vec<u8>)]) -
 
 /// Sends the results kept while the coordinator was away.
 fn flush_unsent(session: &Session, sh: &Shared) {
-    let pending: Vec<(String, u64, Vec<u8>)> = std::mem::take(&mut *sh.unsent.lock().expect("unsent"));
-    let mut by_sweep: HashMap<String, Vec<(u64, Vec<u8>)>> = HashMap::new();
-    for (sweep, task, rec) in pending {
-        by_sweep.entry(sweep).or_default().push((task, rec));
+    let pending: Vec<(String, u64, u64, Vec<u8>)> = std::mem::take(&mut *sh.unsent.lock().expect("unsent"));
+    // By sweep and plan: a message of another plan's results is refused whole.
+    let mut by_plan: HashMap<(String, u64), Vec<(u64, Vec<u8>)>> = HashMap::new();
+    for (sweep, plan, task, rec) in pending {
+        by_plan.entry((sweep, plan)).or_default().push((task, rec));
     }
-    for (sweep, recs) in by_sweep {
+    for ((sweep, plan), recs) in by_plan {
         if let Delivery::Unreachable(kept) = deliver_all(session, sh, &sweep, recs) {
-            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(t, r)| (sweep.clone(), t, r)));
+            sh.unsent.lock().expect("unsent").extend(kept.into_iter().map(|(t, r)| (sweep.clone(), plan, t, r)));
         }
     }
 }

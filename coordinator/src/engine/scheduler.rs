@@ -60,7 +60,8 @@ const MAX_NAME: usize = 128;
 
 /// The most lease groups one remote worker holds at once: its declared threads, at most
 /// this (a worker asks for what its threads can run; a client that declares more, or
-/// lies, cannot take a sweep's tasks hostage).
+/// lies, cannot take a sweep's tasks hostage). Tasks taken back by a renewal count a
+/// group each.
 pub const MAX_LEASES_PER_WORKER: u32 = 256;
 
 /// The most remote workers a coordinator keeps track of; tokens beyond it get no work.
@@ -86,8 +87,10 @@ pub enum Leased {
 struct Lease {
     worker: String,
     deadline: Instant,
-    /// When it was leased, and the runs of the group it was leased with (the cost per
-    /// run is measured from the time the group took).
+    /// The lease group it went out in (a worker holds at most one per thread), when it
+    /// was leased, and the runs of that group (the cost per run is measured from the time
+    /// the group took; 0: not measured, a task taken back by a renewal).
+    group: u64,
     start: Instant,
     group_runs: usize,
 }
@@ -128,6 +131,8 @@ struct State {
     last_result: Option<Instant>,
     /// Seconds per run, lease to result, as measured (None before a result).
     cost_per_run: Option<f64>,
+    /// The id of the next lease group.
+    next_group: u64,
     /// Lease groups handed out, and the tasks in them.
     lease_groups: u64,
     grouped_tasks: u64,
@@ -274,8 +279,12 @@ impl Scheduler {
     /// The size of the next lease group (see [`Scheduler::lease_group`]).
     fn group_size(&self, st: &State) -> usize {
         let Some(cost) = st.cost_per_run else { return 1 };
-        let threads: usize =
-            st.workers.iter().filter(|(id, w)| w.alive && !is_local(id)).map(|(_, w)| w.threads.max(1) as usize).sum();
+        let threads: usize = st
+            .workers
+            .iter()
+            .filter(|(id, w)| w.alive && !is_local(id))
+            .map(|(_, w)| w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize)
+            .sum();
         let share = st.pending.len() / (2 * threads.max(1));
         let mut secs = 0.0;
         let mut n = 0;
@@ -289,16 +298,17 @@ impl Scheduler {
         n.max(1)
     }
 
-    /// A result of task `i` arrived under its lease: the time its group took, per run,
-    /// goes into the cost per run.
-    fn measure_cost(st: &mut State, i: usize) {
-        if let Some(l) = st.leased.get(&i) {
-            let sample = l.start.elapsed().as_secs_f64() / l.group_runs.max(1) as f64;
-            st.cost_per_run = Some(match st.cost_per_run {
-                Some(c) => c + COST_WEIGHT * (sample - c),
-                None => sample,
-            });
+    /// The results of lease group `l` arrived (`at`, before they were written): the time
+    /// the group took, per run, goes into the cost per run (one sample per group).
+    fn measure_cost(st: &mut State, l: &Lease, at: Instant) {
+        if l.group_runs == 0 {
+            return;
         }
+        let sample = at.saturating_duration_since(l.start).as_secs_f64() / l.group_runs as f64;
+        st.cost_per_run = Some(match st.cost_per_run {
+            Some(c) => c + COST_WEIGHT * (sample - c),
+            None => sample,
+        });
     }
 
     fn take(&self, worker: &str, grouped: bool) -> Leased {
@@ -313,21 +323,29 @@ impl Scheduler {
         if st.finished() {
             return Leased::Done;
         }
-        let mut want = if grouped { self.group_size(&st) } else { 1 };
+        let want = if grouped { self.group_size(&st) } else { 1 };
         if !is_local(worker) {
             // A remote worker gets work only while its liveliness token is present (so its
             // leases return the moment it vanishes), and no more than its threads can run
             // (a group per thread).
             let Some(w) = st.workers.get(worker).filter(|w| w.alive) else { return Leased::Wait };
-            let cap = w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize * want;
-            let held = st.leased.values().filter(|l| l.worker == worker).count();
-            if held >= cap {
+            let cap = w.threads.clamp(1, MAX_LEASES_PER_WORKER) as usize;
+            let groups: std::collections::HashSet<u64> =
+                st.leased.values().filter(|l| l.worker == worker).map(|l| l.group).collect();
+            if groups.len() >= cap {
                 return Leased::Wait;
             }
-            want = want.min(cap - held);
         }
-        let n = want.min(st.pending.len());
-        let ids: Vec<usize> = st.pending.drain(..n).collect();
+        // A task done while it was pending (a result from a lease that had expired) is
+        // not leased again.
+        let mut ids = Vec::with_capacity(want);
+        while ids.len() < want {
+            match st.pending.pop_front() {
+                Some(i) if st.done[i] => {}
+                Some(i) => ids.push(i),
+                None => break,
+            }
+        }
         if ids.is_empty() {
             return Leased::Wait;
         }
@@ -336,8 +354,10 @@ impl Scheduler {
         let now = Instant::now();
         let deadline = now + if is_local(worker) { LOCAL_LEASE } else { self.lease_time };
         let group_runs = ids.iter().map(|&i| self.plan.tasks[i].weight()).sum();
+        let group = st.next_group;
+        st.next_group += 1;
         for &i in &ids {
-            st.leased.insert(i, Lease { worker: worker.to_string(), deadline, start: now, group_runs });
+            st.leased.insert(i, Lease { worker: worker.to_string(), deadline, group, start: now, group_runs });
         }
         if is_local(worker) {
             st.workers.entry(worker.to_string()).or_default().alive = true;
@@ -421,9 +441,11 @@ impl Scheduler {
             }
             if i < st.done.len() && !st.done[i] && tag == self.lease_tag(i, worker) && held < cap && st.pending.contains(&i) {
                 st.pending.retain(|p| *p != i);
-                let now = Instant::now();
-                let group_runs = self.plan.tasks[i].weight();
-                st.leased.insert(i, Lease { worker: worker.to_string(), deadline, start: now, group_runs });
+                // Taken back, not leased: its time is not the task's cost. It counts as a
+                // group of its own against the worker's threads.
+                let group = st.next_group;
+                st.next_group += 1;
+                st.leased.insert(i, Lease { worker: worker.to_string(), deadline, group, start: Instant::now(), group_runs: 0 });
                 held += 1;
             } else {
                 lost.push(t);
@@ -444,6 +466,7 @@ impl Scheduler {
     /// on disk. A second copy of a result, in the same group or arriving while the first
     /// is being written, is a duplicate.
     pub fn complete_all(&self, items: &[(&str, &[u8])]) -> Vec<Ack> {
+        let arrived = Instant::now();
         let checked: Vec<Result<TaskResult, String>> =
             items.iter().map(|(_, rec)| check_result(rec, &self.plan, self.plan_fp)).collect();
         let mut acks: Vec<Option<Ack>> = (0..items.len()).map(|_| None).collect();
@@ -472,12 +495,15 @@ impl Scheduler {
         if !writes.is_empty() {
             let written = self.commit(writes.iter().map(|&(k, i)| (i as u64, items[k].1.to_vec())).collect());
             let mut st = self.lock();
+            let mut measured = std::collections::HashSet::new();
             for &(k, i) in &writes {
                 st.committing.remove(&i);
                 acks[k] = Some(match &written {
                     Ok(()) => {
-                        if st.leased.get(&i).is_some_and(|l| l.worker == items[k].0) {
-                            Self::measure_cost(&mut st, i);
+                        if let Some(l) = st.leased.get(&i).filter(|l| l.worker == items[k].0).cloned()
+                            && measured.insert(l.group)
+                        {
+                            Self::measure_cost(&mut st, &l, arrived);
                         }
                         self.mark_done(&mut st, i, items[k].0);
                         Ack::Accepted
@@ -541,6 +567,12 @@ impl Scheduler {
     }
 
     fn mark_done(&self, st: &mut State, i: usize, worker: &str) {
+        // Done once: a failure journaled while the task's result was being written (or
+        // the other way round) must not count it twice.
+        if st.done[i] {
+            st.leased.remove(&i);
+            return;
+        }
         let now = Instant::now();
         st.first_result.get_or_insert(now);
         st.last_result = Some(now);
@@ -577,7 +609,9 @@ impl Scheduler {
                 ));
                 *self.library.lock().expect("library") = Some(Arc::new(lib));
                 let gated = std::mem::take(&mut st.gated);
-                st.pending.extend(gated);
+                let done = &st.done;
+                let waiting: Vec<usize> = gated.into_iter().filter(|i| !done[*i]).collect();
+                st.pending.extend(waiting);
             }
             Err(e) => st.fatal = Some(format!("the discovery pass cannot be read back: {e}")),
         }
@@ -645,7 +679,8 @@ impl Scheduler {
             st.rejected += 1;
             return Ack::Rejected(format!("task {task} is not in the plan"));
         }
-        if st.done[i] {
+        // A result of it is being written: it is not failing.
+        if st.done[i] || st.committing.contains(&i) {
             return Ack::Duplicate;
         }
         if st.fatal.is_some() {
@@ -697,6 +732,10 @@ impl Scheduler {
         mine.sort_unstable();
         for i in mine.into_iter().rev() {
             st.leased.remove(&i);
+            // Its result arrived and is being written: nothing to take back.
+            if st.committing.contains(&i) {
+                continue;
+            }
             st.released += 1;
             let lost = st.vanished.entry(i).or_default();
             if !lost.iter().any(|w| w == worker) {
@@ -1007,6 +1046,10 @@ mod tests {
         // 0.1 s per run, one run per task: 20 tasks make the group's 2 s.
         s.lock().cost_per_run = Some(0.1);
         assert_eq!(group("g"), (1..21).collect::<Vec<_>>(), "the next tasks in plan order");
+        // The cap counts groups, whatever their size: a cheaper cost now does not let the
+        // one thread take a second group.
+        s.lock().cost_per_run = Some(1.0);
+        assert_eq!(s.lease_group("g"), Leased::Wait, "one thread, one group");
         // Cheap tasks: the group is capped, and takes no more than half of what is pending
         // per thread. 199 pending (g's group back in the queue), one thread: 64.
         s.lock().cost_per_run = Some(1e-6);
@@ -1018,5 +1061,17 @@ mod tests {
         s.worker_alive("many");
         s.hello("many", "h", 63);
         assert_eq!(group("many").len(), 1);
+    }
+
+    #[test]
+    fn a_task_done_while_pending_is_not_leased_again() {
+        let (s, _d) = scheduler("done-pending", Duration::from_millis(1));
+        assert_eq!(s.lease("a"), Leased::Tasks(vec![0]));
+        std::thread::sleep(Duration::from_millis(5));
+        // The lease expired (task 0 pending again) and then its result arrived.
+        assert_eq!(s.lease("b"), Leased::Tasks(vec![0]), "the expired lease is pending again");
+        assert_eq!(s.complete("b", &record_of(&s, 0)), Ack::Accepted);
+        s.lock().pending.push_front(0);
+        assert_eq!(s.lease("c"), Leased::Tasks(vec![1]), "done, so skipped");
     }
 }

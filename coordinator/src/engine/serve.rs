@@ -44,8 +44,8 @@ use zenoh::{Session, Wait};
 use super::scheduler::{Leased, Scheduler, is_local};
 use crate::error::Error;
 
-/// Most results journaled in one group, and queued waiting for it (senders wait rather
-/// than memory grow); a group also closes at [`GROUP_BYTES`].
+/// Most result messages journaled in one group, and queued waiting for it (senders wait
+/// rather than memory grow); a group also closes at [`GROUP_BYTES`].
 pub const RESULT_GROUP: usize = 64;
 const GROUP_BYTES: usize = 64 << 20;
 
@@ -438,15 +438,19 @@ fn result_loop(
         // rejected whole (nothing in it is read).
         let mut messages: Vec<(&Query, &str, Vec<&[u8]>)> = Vec::new();
         for (query, worker, bytes) in &group {
-            match record::split(bytes) {
-                Ok(recs) => messages.push((query, worker, recs)),
-                Err(e) => {
-                    sched.count_rejected();
-                    let text = refusal(&e);
-                    log.note(sched, "result", worker, &text);
-                    reply_text(query, &text);
+            let text = match record::split(bytes) {
+                Ok(recs) if recs.len() <= protocol::MAX_LEASE_GROUP => {
+                    messages.push((query, worker, recs));
+                    continue;
                 }
-            }
+                Ok(recs) => {
+                    format!("rejected: {} results in one message, at most {}", recs.len(), protocol::MAX_LEASE_GROUP)
+                }
+                Err(e) => refusal(&e),
+            };
+            sched.count_rejected();
+            log.note(sched, "result", worker, &text);
+            reply_text(query, &text);
         }
         let items: Vec<(&str, &[u8])> = messages.iter().flat_map(|(_, w, recs)| recs.iter().map(move |r| (*w, *r))).collect();
         let mut acks = sched.complete_all(&items).into_iter();
@@ -475,8 +479,11 @@ fn answer_results(query: &Query, worker: &str, recs: &[&[u8]], acks: Vec<protoco
             }
         }
     }
-    let bytes = protocol::frame(RecordKind::Acks, sched.plan_fp, &acks).expect("acks encode");
-    reply_bytes(query, bytes);
+    match protocol::frame(RecordKind::Acks, sched.plan_fp, &acks) {
+        Ok(bytes) => reply_bytes(query, bytes),
+        // (At most MAX_LEASE_GROUP acks of bounded texts: not expected, but a reply is due.)
+        Err(e) => reply_text(query, &format!("rejected: the acknowledgements cannot be encoded: {e}")),
+    }
 }
 
 fn renew(q: &Query, sched: &Scheduler, log: &Log) {
