@@ -336,12 +336,20 @@ impl Writer {
     /// survive a power cut. Returns the segment and each record's offset.
     pub fn append_all<'a>(&mut self, recs: impl Iterator<Item = &'a [u8]>) -> Result<(PathBuf, Vec<u64>), Error> {
         let (f, p, len) = self.segment()?;
+        // One write for the group, then the one fsync.
         let mut offsets = Vec::new();
+        let mut buf = Vec::new();
         for rec in recs {
-            f.write_all(rec).map_err(|e| Error::io("writing", p, e))?;
-            offsets.push(*len);
-            *len += rec.len() as u64;
+            offsets.push(*len + buf.len() as u64);
+            buf.extend_from_slice(rec);
         }
+        if let Err(e) = f.write_all(&buf) {
+            // Part of it may be on disk (a damaged tail the next load skips): later
+            // offsets count from the file's real end.
+            *len = f.metadata().map_or(*len, |m| m.len());
+            return Err(Error::io("writing", p, e));
+        }
+        *len += buf.len() as u64;
         f.sync_data().map_err(|e| Error::io("writing", p, e))?;
         Ok((p.clone(), offsets))
     }
