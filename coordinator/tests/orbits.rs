@@ -24,7 +24,7 @@ fn an_orbit_seeded_from_a_run_agrees_with_it_and_the_tables_do_not_depend_on_thr
     ok(&o);
     let (run, amax) = upper_run(&quick);
     let toml = format!(
-        "[orbits]\nmach = {{ from = 0.3215, to = 0.3225 }}\nmax_points = 4\nseeds = [\"hopf\", {{ sweep = \"{}\", run_id = {run} }}]\n",
+        "[orbits]\nmach = {{ from = 0.31, to = 0.3225 }}\nmax_points = 4\nseeds = [\"hopf\", {{ sweep = \"{}\", run_id = {run} }}]\n",
         quick.display()
     );
     let (o1, out1) = run_sweep(&dir, "upper1", &toml, &["--threads", "1"]);

@@ -7,7 +7,7 @@ pub enum ModelError {
     MachOutOfRange { mach: f64, lo: f64, hi: f64 },
     #[error("parameter {name} = {value} is not finite")]
     NonFinite { name: &'static str, value: f64 },
-    #[error("parameter {name} = {value} must be {requirement}")]
+    #[error("parameter {name} = {value:?} must be {requirement}")]
     OutOfDomain { name: &'static str, value: f64, requirement: &'static str },
     #[error(
         "structural mass matrix is singular or indefinite: det = 1 - x_alpha^2/r_alpha^2 = {det} (x_alpha = {x_alpha}, r_alpha = {r_alpha}); need |x_alpha| < r_alpha"

@@ -9,9 +9,10 @@ use std::path::PathBuf;
 use clap::Args;
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{BranchOptions, to_mach};
-use lbsweep::analysis::orbit::{FlowOptions, Orbit, Solution, Solver, seed};
+use lbsweep::analysis::orbit::{Constraint, FlowOptions, Orbit, Solution, Solver, correct, seed};
 use lbsweep::analysis::section::Section;
 use lbsweep::model::Params;
+use lbsweep::sweep::orbits::{returns_problem, state_problem, tau_v_problem};
 use lbsweep::sweep::spec::{RunKey, RunRef};
 
 use super::Error;
@@ -47,16 +48,17 @@ pub struct OrbitArgs {
     /// Initial plunge ξ0 (with --alpha0).
     #[arg(long, allow_negative_numbers = true, requires = "alpha0")]
     pub xi0: Option<f64>,
-    /// Transient before the first guess (s), for --alpha0.
+    /// Transient before the first guess (s), for --alpha0 (at most 1e7).
     #[arg(long, default_value_t = 3000.0)]
     pub transient: f64,
     /// A state x1,...,x16 to start from (carried onto the section first).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub state: Option<Vec<f64>>,
-    /// The vortex clock τ_v of --state (default: none shed yet) [D8].
+    /// The vortex clock τ_v of --state, s >= 0 (default: none shed yet) [D8].
     #[arg(long, allow_negative_numbers = true)]
     pub tau_v: Option<f64>,
-    /// Returns to the section per period (a period-k orbit).
+    /// Returns to the section per period (a period-k orbit), 1 to 64. An orbit that
+    /// closes after fewer (a divisor) is reported at its least period.
     #[arg(long)]
     pub returns: Option<usize>,
     /// Relative tolerance of the flows (the monodromy needs a tight one).
@@ -75,6 +77,7 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
     if !(1e-14..=1e-6).contains(&a.rtol) || !(a.atol > 0.0 && a.atol.is_finite()) {
         return Err(Error::Input(format!("--rtol {} must be in 1e-14 ..= 1e-6 and --atol {} > 0", a.rtol, a.atol)));
     }
+    check_caps(&a)?;
     let params_at = |m: f64| Params::at_mach(m, &opts);
     let given = [a.seed.is_some(), a.sweep.is_some(), a.alpha0.is_some(), a.state.is_some()].iter().filter(|b| **b).count();
     if given != 1 {
@@ -124,7 +127,38 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
         };
         (seed::solve_from(&params_at, &y, tau, a.mach, &solver, false).map_err(input)?, from)
     };
+    let asked = sol.flow.returns;
+    let j = seed::least_returns(&params_at(sol.mach).map_err(Error::input)?, &sol, &solver_for(asked)).map_err(input)?;
+    let sol = if j < asked {
+        crate::outln!(
+            "note: --returns {asked} was asked for, but this orbit closes after {j} return{}: it is the period-{j} orbit, solved as such",
+            if j == 1 { "" } else { "s" }
+        );
+        correct(&params_at, &sol.start, sol.mach, &solver_for(j), Constraint::Mach, false).map_err(input)?
+    } else {
+        sol
+    };
     print(&Orbit::of(&sol), &sol, &from);
+    Ok(())
+}
+
+/// The caps an `[orbits]` sweep file has, for the options that mean the same.
+fn check_caps(a: &OrbitArgs) -> Result<(), Error> {
+    if let Some(why) = lbsweep::sweep::limits::transient_problem(a.transient) {
+        return Err(Error::Input(format!("--transient {why}")));
+    }
+    if let Some(why) = a.returns.and_then(returns_problem) {
+        return Err(Error::Input(format!("--returns: {why}")));
+    }
+    if let Some(why) = a.tau_v.and_then(tau_v_problem) {
+        return Err(Error::Input(format!("--tau-v: {why}")));
+    }
+    if let Some(v) = &a.state {
+        let y: [f64; 16] = v.as_slice().try_into().map_err(|_| Error::Input("--state takes 16 numbers".into()))?;
+        if let Some(why) = state_problem(&y) {
+            return Err(Error::Input(format!("--state {why}")));
+        }
+    }
     Ok(())
 }
 

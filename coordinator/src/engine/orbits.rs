@@ -94,6 +94,16 @@ pub fn summary(spec: &OrbitsSpec, done: &OrbitsDone) -> Vec<String> {
             r.orbits.len(),
             r.end
         ));
+        let asked = spec.seeds[r.seed].returns;
+        if r.parent.is_none() && r.returns != asked {
+            lines.push(format!(
+                "  seed {} asked for returns = {asked}, but its orbit closes after {} return{}: followed as the period-{} orbit it is",
+                r.seed,
+                r.returns,
+                if r.returns == 1 { "" } else { "s" },
+                r.returns
+            ));
+        }
         for x in &r.bifurcations {
             let on = x.kind.surface().map(|s| format!(" ({})", s.name())).unwrap_or_default();
             let mu = x.multiplier.map(|z| format!(", multiplier {:.4}{:+.4}i", z.re, z.im)).unwrap_or_default();

@@ -6,7 +6,7 @@
 //! A run's model is the sweep's [`ModelOptions`] with its point's values written over it
 //! ([`Parameter::set`]); the Mach number stays the run's own (`PlannedRun::mach`), so
 //! [`Parameter::Mach`] is never an override. Whether a value makes physical sense is
-//! [`Params::at_mach`]'s decision (μ > 0, r_α > 0, ζ ≥ 0, |x_α| < r_α, 0 < κ ≤ 1000, …):
+//! [`Params::at_mach`]'s decision (μ > 0, r_α > 0, ζ ≥ 0, |x_α| < r_α, 0 < κ ≤ 1000, each in its physical range, …):
 //! one rule, whichever way the value arrived.
 
 use serde::{Deserialize, Serialize};
@@ -146,6 +146,14 @@ mod tests {
             (Parameter::XAlpha, -0.6, "x_alpha"),
             (Parameter::OmegaBar, -1.0, "omega_bar"),
             (Parameter::Kappa, 2000.0, "kappa"),
+            // Past their physical ranges (docs/model.md §6).
+            (Parameter::OmegaBar, 1e308, "omega_bar"),
+            (Parameter::CM0, 1e300, "c_m0"),
+            (Parameter::AH, 1e10, "a_h"),
+            (Parameter::AH, -1e10, "a_h"),
+            (Parameter::Mu, 1e300, "mu"),
+            (Parameter::ZetaXi, 2.0, "zeta_xi"),
+            (Parameter::RAlpha, 1e9, "r_alpha"),
         ] {
             let e = Params::at_mach(0.31, &with_overrides(&ModelOptions::default(), &[(p, v)])).unwrap_err();
             assert!(e.to_string().contains(why), "{} = {v}: {e}", p.name());

@@ -186,10 +186,29 @@ fn non_negative(name: &'static str, value: f64) -> Result<f64, ModelError> {
     if value >= 0.0 { Ok(value) } else { Err(ModelError::OutOfDomain { name, value, requirement: ">= 0" }) }
 }
 
+/// The physical range of each structural parameter and of C_M0, beyond the signs that
+/// [`Params::at_mach`] checks first: (name, value, largest |value|, the rule as told).
+/// Wide enough for any aerofoil section (the paper's μ = 100, r_α = 0.5, a_h = −0.5,
+/// ω̄ = 0.8, ζ = 0, C_M0 = −0.004), tight enough that no value overflows the RHS
+/// (μ = 1e300 or a_h = 1e10 would otherwise integrate to nonsense, not fail).
+fn physical_bounds(o: &ModelOptions) -> [(&'static str, f64, f64, &'static str); 7] {
+    let s = &o.structure;
+    [
+        ("mu", s.mu, 1e4, "in (0, 10000] (the mass ratio m / (pi rho b^2))"),
+        ("r_alpha", s.r_alpha, 5.0, "in (0, 5] (the radius of gyration, semichords)"),
+        ("a_h", s.a_h, 1.0, "in [-1, 1] (the elastic axis on the chord, semichords from mid-chord)"),
+        ("omega_bar", s.omega_bar, 10.0, "in [0, 10] (the frequency ratio omega_xi / omega_alpha)"),
+        ("zeta_alpha", s.zeta_alpha, 1.0, "in [0, 1] (a damping ratio, at most critical)"),
+        ("zeta_xi", s.zeta_xi, 1.0, "in [0, 1] (a damping ratio, at most critical)"),
+        ("c_m0", o.c_m0, 0.5, "in [-0.5, 0.5] (the moment coefficient at zero incidence)"),
+    ]
+}
+
 impl Params {
     /// Builds the constants at Mach `mach`. Errors (never panics, never extrapolates):
-    /// Mach outside Table 1 [D2], non-finite inputs, κ ≤ 0, μ ≤ 0, r_α ≤ 0, negative
-    /// damping or frequency ratio, and a mass matrix with det = 1 − x_α²/r_α² ≤ 0 (§6).
+    /// Mach outside Table 1 [D2], non-finite inputs, κ outside (0, 1000], μ ≤ 0, r_α ≤ 0,
+    /// negative damping or frequency ratio, a value outside its physical range
+    /// ([`physical_bounds`]), and a mass matrix with det = 1 − x_α²/r_α² ≤ 0 (§6).
     pub fn at_mach(mach: f64, options: &ModelOptions) -> Result<Params, ModelError> {
         use lb::*;
         let table = Table1Row::at_mach(mach)?;
@@ -217,6 +236,11 @@ impl Params {
         non_negative("zeta_alpha", st.zeta_alpha)?;
         non_negative("zeta_xi", st.zeta_xi)?;
         finite("c_m0", options.c_m0)?;
+        for (name, value, hi, requirement) in physical_bounds(options) {
+            if !(value.abs() <= hi) {
+                return Err(ModelError::OutOfDomain { name, value, requirement });
+            }
+        }
         let det = 1.0 - st.x_alpha * st.x_alpha / (st.r_alpha * st.r_alpha);
         if !(det > 0.0) {
             return Err(ModelError::SingularMassMatrix { det, x_alpha: st.x_alpha, r_alpha: st.r_alpha });

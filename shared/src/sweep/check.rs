@@ -166,7 +166,7 @@ pub(super) fn run_config(cx: &Ctx, k: &RunKeys, events: bool) -> Result<RunConfi
     if let Some(why) = limits::transient_problem(transient) {
         return Err(cx.err(&["run", "transient"], None, why));
     }
-    let record = cx.positive(&["run", "record"], k.record.unwrap_or(1000.0))?;
+    let record = k.record.unwrap_or(1000.0);
     if let Some(why) = limits::record_problem(record, events) {
         return Err(cx.err(&["run", "record"], None, why));
     }
@@ -211,6 +211,20 @@ pub(super) fn output_config(cx: &Ctx, k: &OutputKeys, basins: bool) -> Result<Ou
         None => Section::ALPHA_MAXIMA,
     };
     Ok(OutputConfig { tables: t, section, plots: k.plots.unwrap_or(true), entropy_box: DEFAULT_ENTROPY_BOX })
+}
+
+/// A table the file lists that its kind never writes is refused: the user would look for
+/// it in vain (only basin grids and sampled sweeps write `basins`).
+pub(super) fn tables_apply(cx: &Ctx, k: &OutputKeys, kind: &Kind) -> Result<(), SpecError> {
+    let listed = k.tables.as_ref().is_some_and(|l| l.iter().any(|n| n == "basins"));
+    if listed && !matches!(kind, Kind::Basins { .. } | Kind::Samples { .. }) {
+        return Err(cx.err(
+            &["output", "tables"],
+            None,
+            format!("\"basins\" is written by basin grids and sampled sweeps only, not by this [{}] sweep", kind.table()),
+        ));
+    }
+    Ok(())
 }
 
 /// The sweep's name: `name`, or the file's stem (`fallback` without one); it names the
@@ -297,12 +311,33 @@ pub(super) fn classify_config(
     }
     let tolerance = cx.positive(&p("tolerance"), k.tolerance.unwrap_or(1e-5))?;
     let lyapunov = if k.lyapunov.unwrap_or(false) {
-        Some(LyapunovConfig {
-            span: cx.positive(&p("lyapunov_span"), k.lyapunov_span.unwrap_or(20000.0))?,
-            interval: cx.positive(&p("lyapunov_interval"), k.lyapunov_interval.unwrap_or(10.0))?,
-            d0: cx.positive(&p("lyapunov_d0"), k.lyapunov_d0.unwrap_or(1e-6))?,
-        })
+        let span = cx.positive(&p("lyapunov_span"), k.lyapunov_span.unwrap_or(20000.0))?;
+        if let Some(why) = limits::span_problem(span) {
+            return Err(cx.err(&p("lyapunov_span"), None, why));
+        }
+        let interval = cx.positive(&p("lyapunov_interval"), k.lyapunov_interval.unwrap_or(10.0))?;
+        if interval > span {
+            return Err(cx.err(
+                &p("lyapunov_interval"),
+                None,
+                format!("{interval} s is longer than lyapunov_span = {span} s: no renormalisation would happen"),
+            ));
+        }
+        let d0 = cx.positive(&p("lyapunov_d0"), k.lyapunov_d0.unwrap_or(1e-6))?;
+        if d0 >= 1.0 {
+            return Err(cx.err(&p("lyapunov_d0"), None, format!("must be below 1 (a small separation; got {d0})")));
+        }
+        Some(LyapunovConfig { span, interval, d0 })
     } else {
+        for (key, set) in [
+            ("lyapunov_span", k.lyapunov_span.is_some()),
+            ("lyapunov_interval", k.lyapunov_interval.is_some()),
+            ("lyapunov_d0", k.lyapunov_d0.is_some()),
+        ] {
+            if set {
+                return Err(cx.err(&p(key), None, "applies only with lyapunov = true"));
+            }
+        }
         None
     };
     let attractor_tolerance = cx.positive(&p("attractor_tolerance"), k.attractor_tolerance.unwrap_or(1e-3))?;
@@ -506,6 +541,19 @@ pub(super) fn bifurcation(cx: &Ctx, b: &BifurcationKeys, model: &ModelOptions) -
     Ok(Kind::Bifurcation { mach, axis, seeds, continuation, chunk: b.chunk })
 }
 
+/// Refuses a sweep of more than [`MAX_RUNS`] runs from its count alone (`what`: how the
+/// count is made up, e.g. "300 x 300 points"), before anything is checked point by point.
+pub(super) fn at_most_max_runs(cx: &Ctx, path: &[&str], runs: usize, what: impl Fn() -> String) -> Result<(), SpecError> {
+    if runs > MAX_RUNS {
+        return Err(cx.err(
+            path,
+            None,
+            format!("{}: {runs} runs is more than lbsweep plans at once in memory ({MAX_RUNS}); split the sweep", what()),
+        ));
+    }
+    Ok(())
+}
+
 /// The parameter of key `name` (at `path`).
 pub(super) fn parameter(cx: &Ctx, path: &[&str], name: &str) -> Result<Parameter, SpecError> {
     Parameter::parse(name).ok_or_else(|| cx.err(path, None, format!("\"{name}\" is not one of {}", Parameter::names())))
@@ -527,7 +575,7 @@ pub(super) fn distinct_values(cx: &Ctx, path: &[&str], name: &str, list: &[f64])
 pub(super) fn point_problem(mach: f64, model: &ModelOptions, overrides: &[(Parameter, f64)]) -> Result<(), String> {
     let o = with_overrides(model, overrides);
     Params::at_mach(mach, &o).map(|_| ()).map_err(|e| {
-        let at: Vec<String> = overrides.iter().map(|(p, v)| format!("{} = {v}", p.name())).collect();
+        let at: Vec<String> = overrides.iter().map(|(p, v)| format!("{} = {v:?}", p.name())).collect();
         format!("at M = {mach}, {}: {e}", at.join(", "))
     })
 }
@@ -575,9 +623,6 @@ pub(super) fn list(
             return Err(cx.err(&at("transient"), Some(i), why));
         }
         let record = r.record.unwrap_or(run.record);
-        if !(record.is_finite() && record > 0.0) {
-            return Err(cx.err(&at("record"), Some(i), format!("must be finite and > 0 (got {record})")));
-        }
         let trajectory = r.trajectory.unwrap_or(false);
         if trajectory {
             trajectory_samples += record * limits::steps_per_s(settings.h_max);
@@ -623,7 +668,13 @@ fn trajectory_problem(samples: f64) -> String {
 /// The structure must be usable at every Mach value of the sweep (e.g. a mass matrix
 /// that `x_alpha` makes singular); the error names the `[model]` key at fault.
 pub(super) fn structure_at_every_mach(cx: &Ctx, model: &ModelOptions, kind: &Kind) -> Result<(), SpecError> {
-    for m in kind.mach_values() {
+    model_at(cx, model, &kind.mach_values())
+}
+
+/// The model must be buildable at each Mach number of `mach`; the error names the
+/// `[model]` key at fault.
+pub(super) fn model_at(cx: &Ctx, model: &ModelOptions, mach: &[f64]) -> Result<(), SpecError> {
+    for &m in mach {
         Params::at_mach(m, model).map_err(|e| {
             let key = match &e {
                 ModelError::SingularMassMatrix { .. } => "x_alpha",

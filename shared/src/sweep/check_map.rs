@@ -15,6 +15,8 @@ use crate::model::{AeroStart, ModelOptions, Parameter};
 fn axis(cx: &Ctx, a: &MapAxisKeys, name: &'static str) -> Result<ParamAxis, SpecError> {
     let parameter = check::parameter(cx, &["map", name, "parameter"], &a.parameter)?;
     let values = cx.range(&["map", name], a.from, a.to, a.points)?;
+    // The rows of the map are keyed by the rounded values: two that round alike are one.
+    check::distinct_values(cx, &["map", name], parameter.name(), &values)?;
     if parameter == Parameter::Mach {
         for m in &values {
             cx.mach(&["map", name], None, *m)?;
@@ -36,6 +38,10 @@ pub(super) fn map(
     if x.parameter == y.parameter {
         return Err(cx.err(&["map", "y", "parameter"], None, format!("both axes vary {}", x.parameter.name())));
     }
+    // From the counts alone, before any per-point check (which would take minutes).
+    check::at_most_max_runs(cx, &["map"], x.values.len().saturating_mul(y.values.len()), || {
+        format!("{} x {} points", x.values.len(), y.values.len())
+    })?;
     let has_mach = x.parameter == Parameter::Mach || y.parameter == Parameter::Mach;
     let mach = match (k.mach, has_mach) {
         (Some(m), false) => Some(cx.mach(&["map", "mach"], None, m)?),
@@ -84,6 +90,13 @@ pub(super) fn map(
     };
     if k.block == Some(0) {
         return Err(cx.err(&["map", "block"], None, "must be >= 1"));
+    }
+    if k.block.is_some() && along_x.is_some() {
+        return Err(cx.err(
+            &["map", "block"],
+            None,
+            "a continued map is one task per line (each run starts where the last ended): block applies to maps without continuation",
+        ));
     }
     Ok(Kind::Map { x, y, mach, start, block: k.block })
 }

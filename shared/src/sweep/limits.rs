@@ -57,6 +57,13 @@ pub fn thread_count(requested: Option<usize>, flag: &str) -> Result<usize, Strin
     }
 }
 
+/// Why a Lyapunov span (s) is refused, if it is: it integrates two trajectories and keeps
+/// nothing, so, like a transient, it is bounded in time by [`MAX_TRANSIENT`].
+pub fn span_problem(span: f64) -> Option<String> {
+    (!(span.is_finite() && span > 0.0 && span <= MAX_TRANSIENT))
+        .then(|| format!("must be in (0, {MAX_TRANSIENT:e}] s (got {span})"))
+}
+
 /// Why `transient` is refused, if it is.
 pub fn transient_problem(transient: f64) -> Option<String> {
     (!(transient.is_finite() && (0.0..=MAX_TRANSIENT).contains(&transient)))
@@ -103,8 +110,16 @@ pub fn steps_per_s(h_max: f64) -> f64 {
     STEPS_PER_S.max(1.0 / h_max)
 }
 
-/// Why a run recording `record` (s) keeps too much, if it does.
+/// The shortest record, in s: the model's slowest attached-flow pole acts over about 1 s
+/// and its cycles take 26 s or more, so a shorter record holds nothing to classify.
+pub const MIN_RECORD: f64 = 1.0;
+
+/// Why a run recording `record` (s) is refused, if it is: too short to hold anything, or
+/// keeping too much.
 pub fn record_problem(record: f64, events: bool) -> Option<String> {
+    if !(record.is_finite() && record >= MIN_RECORD) {
+        return Some(format!("must be finite and >= {MIN_RECORD} s (got {record})"));
+    }
     let n = record * samples_per_s(events);
     (n > MAX_SAMPLES_PER_RUN).then(|| {
         format!(
@@ -123,6 +138,8 @@ mod tests {
     fn shipped_records_fit_and_huge_ones_do_not() {
         assert_eq!(record_problem(3000.0, true), None);
         assert!(record_problem(1e15, false).is_some());
+        assert!(record_problem(1e-300, false).is_some_and(|w| w.contains(">= 1")));
+        assert!(span_problem(1e12).is_some() && span_problem(20000.0).is_none());
         assert_eq!(simulate_problem(2000.0, 1e-8, f64::INFINITY, Some(1.0)), None);
         assert_eq!(simulate_problem(30_000.0, 1e-8, f64::INFINITY, None), None);
         assert!(simulate_problem(1e12, 1e-8, f64::INFINITY, None).is_some());

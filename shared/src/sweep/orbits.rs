@@ -11,9 +11,11 @@
 
 use super::base_ref::{RunFinal, RunKey, RunRef};
 use super::check::{self, Ctx};
+use super::component::Component;
 use super::file::{OrbitsKeys, SweepFile};
 use super::spec::SpecError;
 use crate::analysis::section::Section;
+use crate::analysis::stability::first_hopf;
 use crate::model::ModelOptions;
 use toml::Value;
 
@@ -143,11 +145,13 @@ impl OrbitsSpec {
         if !(mach.0 < mach.1) {
             return Err(cx.err(&["orbits", "mach"], None, format!("from = {} must be below to = {}", mach.0, mach.1)));
         }
+        // The structure is the same at every Mach number; the ends stand for the range.
+        check::model_at(&cx, &model, &[mach.0, mach.1])?;
         let section = match &o.section {
             Some(s) => check::section(&cx, &["orbits", "section"], s)?,
             None => Section::ALPHA_MAXIMA,
         };
-        let seeds = seeds(&cx, o, mach, resolve)?;
+        let seeds = seeds(&cx, o, &model, mach, resolve)?;
         let step = positive(&["orbits", "step"], o.step.unwrap_or(DEFAULT_STEP))?;
         let max_step = positive(&["orbits", "max_step"], o.max_step.unwrap_or(DEFAULT_MAX_STEP.max(step)))?;
         if step > max_step {
@@ -177,7 +181,13 @@ impl OrbitsSpec {
     }
 }
 
-fn seeds(cx: &Ctx, o: &OrbitsKeys, mach: (f64, f64), resolve: SeedResolver) -> Result<Vec<OrbitSeed>, SpecError> {
+fn seeds(
+    cx: &Ctx,
+    o: &OrbitsKeys,
+    model: &ModelOptions,
+    mach: (f64, f64),
+    resolve: SeedResolver,
+) -> Result<Vec<OrbitSeed>, SpecError> {
     let list: Vec<(Vec<&str>, &Value)> = match (&o.seed, &o.seeds) {
         (Some(v), None) => vec![(vec!["orbits", "seed"], v)],
         (None, Some(l)) if !l.is_empty() => l.iter().map(|v| (vec!["orbits", "seeds"], v)).collect(),
@@ -202,18 +212,74 @@ fn seeds(cx: &Ctx, o: &OrbitsKeys, mach: (f64, f64), resolve: SeedResolver) -> R
             return Err(cx.err(&["orbits", "direction"], None, format!("\"{d}\" is not one of \"both\", \"up\", \"down\"")));
         }
     };
-    let mut out = Vec::new();
+    let returns = o.returns.map(|k| returns_ok(cx, &["orbits", "returns"], k)).transpose()?;
+    let mut out: Vec<OrbitSeed> = Vec::new();
     for (path, v) in list {
-        out.push(seed(cx, &path, v, o.returns, &directions, mach, resolve)?);
+        let s = seed(cx, &path, v, returns, &directions, mach, resolve)?;
+        if s.start == Start::Hopf {
+            if o.direction.as_deref() == Some("down") {
+                return Err(cx.err(
+                    &["orbits", "direction"],
+                    None,
+                    "a Hopf seed goes up its branch from the Hopf point (its amplitude grows): \"down\" has no branch to follow; use \"up\" or a state or run seed",
+                ));
+            }
+            hopf_in_range(cx, &path, model, mach)?;
+        }
+        if let Some(i) = out.iter().position(|t| t.start == s.start && t.returns == s.returns) {
+            return Err(cx.err(
+                &path,
+                None,
+                format!(
+                    "seed {} is seed {i} again (the same start and returns): it would compute the same branches twice",
+                    out.len()
+                ),
+            ));
+        }
+        out.push(s);
     }
     Ok(out)
 }
 
+/// A Hopf seed needs a Hopf point (found without integrating, as `seed::hopf` finds it)
+/// inside the continuation range: else the sweep would answer with orbits elsewhere.
+fn hopf_in_range(cx: &Ctx, path: &[&str], model: &ModelOptions, mach: (f64, f64)) -> Result<(), SpecError> {
+    let found = first_hopf(model).map_err(|e| cx.err(path, None, format!("the Hopf point cannot be found: {e}")))?;
+    match found.crossing {
+        None => Err(cx.err(
+            path,
+            None,
+            "this model's fixed point does not lose stability in Table 1's Mach range: there is no Hopf point to start from",
+        )),
+        Some((m, _)) if !(mach.0..=mach.1).contains(&m) => Err(cx.err(
+            path,
+            None,
+            format!("the Hopf point of this model is at M_H = {m:.7}, outside the continuation range {} .. {}", mach.0, mach.1),
+        )),
+        Some(_) => Ok(()),
+    }
+}
+
+/// Why a seed's state is refused, if it is: each component must be finite and within the
+/// bounds a base state obeys ([`Component::value_problem`]), whichever way it came.
+pub fn state_problem(y: &[f64; 16]) -> Option<String> {
+    Component::all().find_map(|c| c.value_problem(y[c.index()]).map(|why| format!("{}: {why}", c.state_name())))
+}
+
+/// Why a vortex clock τ_v is refused, if it is.
+pub fn tau_v_problem(tau_v: f64) -> Option<String> {
+    (!(tau_v.is_finite() && tau_v >= 0.0)).then(|| format!("tau_v must be finite and >= 0 (got {tau_v})"))
+}
+
+/// Why `returns` is refused, if it is.
+pub fn returns_problem(k: usize) -> Option<String> {
+    (!(1..=MAX_RETURNS).contains(&k)).then(|| format!("returns = {k} is outside 1 ..= {MAX_RETURNS}"))
+}
+
 fn returns_ok(cx: &Ctx, path: &[&str], k: usize) -> Result<usize, SpecError> {
-    if (1..=MAX_RETURNS).contains(&k) {
-        Ok(k)
-    } else {
-        Err(cx.err(path, None, format!("returns = {k} is outside 1 ..= {MAX_RETURNS}")))
+    match returns_problem(k) {
+        None => Ok(k),
+        Some(why) => Err(cx.err(path, None, why)),
     }
 }
 
@@ -288,8 +354,8 @@ fn seed(
             return Err(cx.err(path, None, "a seed from a sweep takes its state, clock and Mach number from the run"));
         }
         let found = resolve(&RunRef { sweep: sweep.clone(), run }).map_err(|e| cx.err(path, None, e))?;
-        if let Some(i) = found.run.state.iter().position(|v| !v.is_finite()) {
-            return Err(cx.err(path, None, format!("{}: the final x{} is not finite", found.run.source, i + 1)));
+        if let Some(why) = state_problem(&found.run.state) {
+            return Err(cx.err(path, None, format!("{}: the final {why}", found.run.source)));
         }
         let k = own_returns.or(returns).or(found.period_k.map(|k| k as usize)).unwrap_or(1);
         return Ok(OrbitSeed {
@@ -309,14 +375,14 @@ fn seed(
     let mut y = [0.0; 16];
     for (k, v) in a.iter().enumerate() {
         y[k] = number("state", v)?;
-        if !y[k].is_finite() {
-            return Err(cx.err(path, None, format!("state x{} is not finite", k + 1)));
-        }
+    }
+    if let Some(why) = state_problem(&y) {
+        return Err(cx.err(path, None, format!("state {why}")));
     }
     let mach = in_range(number("mach", t.get("mach").ok_or_else(|| cx.err(path, None, "a state seed needs its mach"))?)?)?;
     let tau_v = t.get("tau_v").map(|v| number("tau_v", v)).transpose()?;
-    if tau_v.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
-        return Err(cx.err(path, None, "tau_v must be finite and >= 0"));
+    if let Some(why) = tau_v.and_then(tau_v_problem) {
+        return Err(cx.err(path, None, why));
     }
     Ok(OrbitSeed {
         start: Start::State { y, tau_v, mach },

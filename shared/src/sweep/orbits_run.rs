@@ -53,6 +53,17 @@ pub fn first_orbit(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed) -> Res
     }
 }
 
+/// The first orbit at its least period: a seed asked for k returns whose orbit closes
+/// after j, a divisor of k, is followed as the period-j orbit it is (its branch record
+/// says j returns, and the summary tells the difference), never reported as period k.
+fn at_least_period(spec: &OrbitsSpec, params_at: ParamsAt, s: &OrbitSeed, first: Solution) -> Result<Solution, OrbitError> {
+    let j = seed::least_returns(&params_at(first.mach)?, &first, &spec.solver(s.returns))?;
+    if j == first.flow.returns {
+        return Ok(first);
+    }
+    seed::solve_from(params_at, &first.start.y, first.start.tau_v, first.mach, &spec.solver(j), true)
+}
+
 /// The independent units of work of a sweep: (seed, direction), in table order.
 pub fn units(spec: &OrbitsSpec) -> Vec<(usize, f64)> {
     spec.seeds.iter().enumerate().flat_map(|(i, s)| s.directions.iter().map(move |d| (i, *d))).collect()
@@ -103,7 +114,7 @@ pub fn run_seed(spec: &OrbitsSpec, index: usize, direction: f64, progress: &(dyn
         wall_s: t.elapsed().as_secs_f64(),
     };
     let t0 = Instant::now();
-    let first = match first_orbit(spec, &params_at, s) {
+    let first = match first_orbit(spec, &params_at, s).and_then(|f| at_least_period(spec, &params_at, s, f)) {
         Ok(f) => f,
         Err(e) => {
             let why = Some(format!("{}: {e}", s.source));
@@ -113,7 +124,8 @@ pub fn run_seed(spec: &OrbitsSpec, index: usize, direction: f64, progress: &(dyn
     let mut towards = [0.0; LEN];
     towards[if matches!(s.start, Start::Hopf) { 12 } else { MACH }] = direction;
     // First in, first out: branches in the order they were found (the tables' order).
-    let mut todo = std::collections::VecDeque::from([Pending { first, towards, returns: s.returns, parent: None, depth: 0 }]);
+    let returns = first.flow.returns;
+    let mut todo = std::collections::VecDeque::from([Pending { first, towards, returns, parent: None, depth: 0 }]);
     let mut out = Vec::new();
     while let Some(p) = todo.pop_front() {
         let t = Instant::now();

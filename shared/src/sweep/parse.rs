@@ -75,6 +75,7 @@ impl SweepSpec {
             check::list(&cx, raw.runs.as_deref().unwrap_or(&[]), raw.list.as_ref(), &settings, &run, output.tables.events)?
         };
         check::early_exit_applies(&cx, &classify, &kind)?;
+        check::tables_apply(&cx, &raw.output, &kind)?;
         let output = OutputConfig { entropy_box: check::entropy_box(&cx, &raw.output, &kind)?, ..output };
         let runs = kind_run_count(&kind);
         if runs > MAX_RUNS {

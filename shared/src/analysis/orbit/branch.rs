@@ -192,13 +192,12 @@ pub fn follow(
                     points.push(bracket.near);
                 }
                 let far = bracket.far.expect("continuous means found");
-                let m = far.solution.mach;
+                ds = opts.ds;
+                if !in_range(&far, opts) {
+                    break stop_at_range_end(params_at, far, solver, opts, &mut points, &mut progress);
+                }
                 progress(&far);
                 points.push(far);
-                ds = opts.ds;
-                if !(opts.mach.0..=opts.mach.1).contains(&m) {
-                    break End::MachRange;
-                }
                 continue;
             }
             // Not a corner the branch crosses: the smaller steps that follow do not
@@ -286,15 +285,43 @@ pub fn follow(
         } else {
             ds
         };
-        let m = b.solution.mach;
+        corner_refused = false;
+        if !in_range(&b, opts) {
+            break stop_at_range_end(params_at, b, solver, opts, &mut points, &mut progress);
+        }
         progress(&b);
         points.push(b);
-        corner_refused = false;
-        if !(opts.mach.0..=opts.mach.1).contains(&m) {
-            break End::MachRange;
-        }
     };
+    // A bifurcation located between the last point inside and one past the end is not
+    // in the range asked for.
+    bifurcations.retain(|x| (opts.mach.0..=opts.mach.1).contains(&x.mach));
     Branch { points, bifurcations, end }
+}
+
+fn in_range(p: &BranchPoint, opts: &BranchOptions) -> bool {
+    (opts.mach.0..=opts.mach.1).contains(&p.solution.mach)
+}
+
+/// The end of a branch whose next point `past` lies outside the Mach range: the orbit at
+/// the range's end itself (solved with the Mach number fixed there, from `past`, beside
+/// it) is its last point, so that no orbit outside the range is reported. If that orbit
+/// cannot be solved the branch ends at its last point inside.
+fn stop_at_range_end(
+    params_at: ParamsAt,
+    past: BranchPoint,
+    solver: &Solver,
+    opts: &BranchOptions,
+    points: &mut Vec<BranchPoint>,
+    progress: &mut impl FnMut(&BranchPoint),
+) -> End {
+    let end = if past.solution.mach > opts.mach.1 { opts.mach.1 } else { opts.mach.0 };
+    let at_end =
+        correct(params_at, &past.solution.start, end, solver, Constraint::Mach, true).and_then(|sol| first(sol, &past.tangent));
+    if let Ok(q) = at_end {
+        progress(&q);
+        points.push(q);
+    }
+    End::MachRange
 }
 
 /// The orbit of the branch through `start` at the Mach number `target`: the branch is

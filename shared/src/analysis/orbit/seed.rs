@@ -107,6 +107,38 @@ pub fn solve_from(
     correct(params_at, &start, mach, solver, Constraint::Mach, with_mach)
 }
 
+/// Two returns of one orbit are the same point when no state differs by more than this
+/// many times the shooting tolerance (`Solver::tol`): a converged orbit closes to that
+/// tolerance, while the points of a true period-k orbit stand apart by far more, except
+/// within ~1e-12 in Mach of the period doubling it is born at (distance ∝ √ΔM).
+pub const SAME_POINT: f64 = 100.0;
+
+/// The least period of the orbit `sol` in returns to the section: the smallest divisor j
+/// of its k returns after which the flow is back at its start (state, and clock when the
+/// orbit sheds), k if none is. An orbit of period j solved with k = m·j returns is the
+/// period-j orbit traversed m times, never a period-k orbit.
+pub fn least_returns(p: &Params, sol: &Solution, solver: &Solver) -> Result<usize, OrbitError> {
+    let k = sol.flow.returns;
+    let tol = SAME_POINT * solver.tol;
+    for j in (1..k).filter(|j| k % j == 0) {
+        // α at each return is known without a flow: a cheap first test.
+        if (sol.flow.section_alpha[j - 1] - sol.start.y[12]).abs() > tol {
+            continue;
+        }
+        let f = return_map(p, &sol.start, solver.section, j, &solver.flow)?;
+        let states = f.end.y.iter().zip(&sol.start.y).all(|(a, b)| (a - b).abs() <= tol);
+        let clock = !sol.clock()
+            || match (f.end.tau_v, sol.start.tau_v) {
+                (Some(a), Some(b)) => (a - b).abs() <= tol * 1e3,
+                (a, b) => a.is_none() && b.is_none(),
+            };
+        if states && clock {
+            return Ok(j);
+        }
+    }
+    Ok(k)
+}
+
 /// The state and vortex clock after `transient` s from rest at pitch α0 and plunge ξ0
 /// (the aerodynamic states at rest [D9]), at the flows' tolerances: a guess on whatever
 /// attractor that start reaches.
