@@ -2,13 +2,15 @@
 //! folders and the journal): `--force` removes only what lbsweep wrote; tables of another
 //! sweep, or without a journal, are refused; every kind of journal damage is detected and
 //! recomputed, giving tables identical to an undisturbed run; one writer per folder; bad
-//! output paths are input errors.
+//! output paths are input errors. Issue 32: a map's tables are protected like the others,
+//! a refusal leaves nothing behind, and what cannot be read or checked (an unfinished
+//! folder's tables, an undecodable record, a seed folder's tables) is named.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 mod common;
-use common::{Guard, journal_records, lbsweep, ok, read, same_tables, stderr, tmp};
+use common::{Guard, ORBITS_THREE_UNITS, journal_records, lbsweep, ok, read, run_sweep, same_tables, stderr, tmp};
 
 const SMALL: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 8 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
 
@@ -297,4 +299,90 @@ fn a_journal_without_its_stamp_resumes() {
     let o = run(&write_sweep(&d, "b", &SMALL.replace("points = 8", "points = 3")), &out, &["--no-plots"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("lost its plan stamp"), "{}", stderr(&o));
+}
+
+/// A map of 2 × 2 points over (M, ζ_ξ): it writes `map.parquet` and `hopf_curve.parquet`.
+const MAP: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[map]\nx = { parameter = \"mach\", from = 0.318, to = 0.326, points = 2 }\ny = { parameter = \"zeta_xi\", from = 0.0, to = 0.02, points = 2 }\nseed = { alpha0 = 0.1 }\n[output]\ntables = [\"runs\"]\n";
+
+/// The names in `dir`, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// Regression, issue 32 §A: a map's tables are lbsweep's tables like every other: another
+/// sweep's without a journal are refused (and removed by `--force`, never mixed with the
+/// new ones), and a user's file under their names is refused before anything is computed.
+#[test]
+fn a_maps_tables_are_protected_like_every_other_table() {
+    let d = tmp("map-tables");
+    let map = d.join("map");
+    ok(&run(&write_sweep(&d, "m", MAP), &map, &["--no-plots"]));
+    let map_tables = ["hopf_curve.parquet", "map.parquet"];
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    for t in map_tables {
+        std::fs::copy(map.join(t), out.join(t)).unwrap();
+    }
+    let f = write_sweep(&d, "a", SMALL);
+    let o = run(&f, &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "another sweep's map tables are refused: {}", stderr(&o));
+    assert!(stderr(&o).contains("without a journal: hopf_curve.parquet, map.parquet"), "{}", stderr(&o));
+    assert_eq!(names_in(&out), map_tables, "nothing was changed");
+    ok(&run(&f, &out, &["--force", "--no-plots"]));
+    for t in map_tables {
+        assert!(!out.join(t).exists(), "--force kept the other sweep's {t} beside the new tables");
+    }
+    // The user's own hopf_curve.parquet: refused up front, the map never computed.
+    let mine = d.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("hopf_curve.parquet"), b"my own curve").unwrap();
+    let o = run(&write_sweep(&d, "m", MAP), &mine, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(hopf_curve.parquet)") && stderr(&o).contains("nothing was changed"), "{}", stderr(&o));
+    assert_eq!(names_in(&mine), ["hopf_curve.parquet"], "refused before the map was computed");
+    assert_eq!(std::fs::read(mine.join("hopf_curve.parquet")).unwrap(), b"my own curve");
+}
+
+/// Regression, issue 32 §B: a refused command leaves a folder as it found it (no
+/// `journal/`, no lock file), so "nothing was changed" is true.
+#[test]
+fn a_refused_command_leaves_the_folder_as_it_found_it() {
+    let d = tmp("refusal-leaves-nothing");
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("runs.parquet"), b"the user's own table").unwrap();
+    let o = run(&write_sweep(&d, "a", SMALL), &out, &["--no-plots"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nothing was changed"), "{}", stderr(&o));
+    assert_eq!(names_in(&out), ["runs.parquet"], "the refused run left files behind");
+    // `plot` on a folder that is no sweep's.
+    let theirs = d.join("theirs");
+    std::fs::create_dir_all(&theirs).unwrap();
+    std::fs::write(theirs.join("notes.txt"), b"notes").unwrap();
+    let o = lbsweep(&["plot", theirs.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a sweep output folder"), "{}", stderr(&o));
+    assert_eq!(names_in(&theirs), ["notes.txt"], "the refused plot left files behind");
+}
+
+/// Regression, issue 32 §B: `plot` on an interrupted `[orbits]` sweep names the table an
+/// orbits folder lacks and how far its journal got (it asked for runs.parquet).
+#[test]
+fn plot_names_what_an_unfinished_orbits_folder_lacks() {
+    let d = tmp("plot-unfinished-orbits");
+    let (o, out) = run_sweep(&d, "orbits", ORBITS_THREE_UNITS, &["--stop-after", "1", "--threads", "1"]);
+    assert_eq!(o.status.code(), Some(1), "stopped by the test hook: {}", stderr(&o));
+    let plot = || lbsweep(&["plot", out.to_str().unwrap()]);
+    let o = plot();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("no orbits.parquet") && e.contains("holds 1 of 3 tasks") && !e.contains("runs.parquet"), "{e}");
+    // Finished, then its orbits table removed: the other table still says what it was.
+    ok(&run_sweep(&d, "orbits", ORBITS_THREE_UNITS, &["--no-plots"]).0);
+    std::fs::remove_file(out.join("orbits.parquet")).unwrap();
+    let e = stderr(&plot());
+    assert!(e.contains("no orbits.parquet") && e.contains("holds 3 of 3 tasks"), "{e}");
 }

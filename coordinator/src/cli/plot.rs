@@ -16,7 +16,16 @@ pub struct PlotArgs {
 
 pub fn run(a: PlotArgs) -> Result<(), Error> {
     let folder = OutputFolder::existing(&a.out)?;
-    let drawn = figures::draw_all(&folder)?;
-    crate::outln!("drew {} in {}", drawn.join(", "), a.out.display());
-    Ok(())
+    match figures::draw_all(&folder) {
+        Ok(drawn) => {
+            crate::outln!("drew {} in {}", drawn.join(", "), a.out.display());
+            Ok(())
+        }
+        // A folder that is not (yet) a sweep's is left as it was found: no lock file or
+        // journal folder of ours in it.
+        Err(e) => {
+            folder.abandon();
+            Err(e)
+        }
+    }
 }

@@ -17,6 +17,7 @@ use super::scheduler::Scheduler;
 use crate::error::Error;
 use crate::figures;
 use crate::output::folder::OutputFolder;
+use crate::output::names;
 use crate::tables::assembled::{assemble, piece_runs};
 use crate::tables::margins::grazing_summary;
 use crate::tables::runs::{Tables, metadata};
@@ -179,9 +180,9 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
     let mut written = out.finish()?;
     let meta = metadata(&p.spec, plan);
     let branch_of = branches::write(&p.folder, &meta, &p.spec.kind, &ids, &runs_of, p.spec.classify.continuation_tolerance)?;
-    written.push("attractors".into());
+    written.push(names::ATTRACTORS.into());
     // Measures describe the basins table this sweep wrote, never one left by an earlier run.
-    let basins = if written.iter().any(|t| t == "basins") {
+    let basins = if written.iter().any(|t| t == names::BASINS) {
         measures::write(&p.folder, &meta, p.spec.output.entropy_box, &branch_of)?
     } else {
         measures::Measures::default()
@@ -190,9 +191,9 @@ pub fn finish(p: &Prepared, plots: bool) -> Result<Finished, Error> {
     let grazing = grazing_summary(&p.spec.kind, &ids);
     let hopf_summary = map::write_hopf_curve(&p.folder, &meta, &p.spec)?;
     if hopf_summary.is_some() {
-        written.push("hopf_curve".into());
+        written.push(names::HOPF_CURVE.into());
     }
-    let files: Vec<String> = written.iter().map(|n| format!("{n}.parquet")).collect();
+    let files: Vec<String> = written.iter().map(|n| names::parquet(n)).collect();
     p.folder.retire_tables(&files)?;
     p.folder.record_checksums(&files)?;
     drop(journal);

@@ -14,6 +14,7 @@ use arrow_array::{Array, Float64Array, StringArray, UInt64Array};
 
 use super::plot::{Figure, Raster, color, scatter};
 use crate::error::Error;
+use crate::output::names;
 use crate::output::read::{ReadTable, column, for_each_batch};
 
 /// Samples drawn per Mach number in a `samples` figure, at most.
@@ -38,13 +39,14 @@ pub fn figures(
             distinct.push(*m);
         }
     }
-    let stem = if samples { "samples" } else { "basins" };
+    let (stem, per_mach) =
+        if samples { (names::FIG_SAMPLES, names::FIG_SAMPLES_AT) } else { (names::FIG_BASINS, names::FIG_BASINS_AT) };
     let one = distinct.len() <= 1;
     let mut out = Vec::new();
     for m in &distinct {
         let only = (!one).then_some((mach_of.as_slice(), *m));
         let fig = if samples { sample_projection(path, name, *m, only)? } else { basin_map(path, name, *m, only)? };
-        out.push((if one { stem.to_string() } else { format!("{stem}_M{m}") }, fig));
+        out.push((if one { stem.to_string() } else { format!("{per_mach}{m}") }, fig));
     }
     Ok(out)
 }

@@ -9,6 +9,7 @@ use std::path::Path;
 
 use super::plot::{Band, Figure, PALETTE, Series};
 use crate::error::Error;
+use crate::output::names;
 use crate::output::read::{ReadTable, column, for_each_batch};
 
 fn bad(path: &Path) -> impl Fn(String) -> Error + '_ {
@@ -134,7 +135,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool, axis: &Axis) -> Result
                 series,
                 ..Figure::default()
             };
-            figs.push(("branches".to_string(), fig));
+            figs.push((names::FIG_BRANCHES.to_string(), fig));
         }
     }
     let fractions = out.join("fractions.parquet");
@@ -188,7 +189,7 @@ pub fn figures(out: &Path, name: &str, bifurcation: bool, axis: &Axis) -> Result
                 bands,
                 ..Figure::default()
             };
-            figs.push(("fractions_mach".to_string(), fig));
+            figs.push((names::FIG_FRACTIONS_MACH.to_string(), fig));
         }
     }
     Ok(figs)

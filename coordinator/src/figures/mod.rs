@@ -14,7 +14,8 @@ use lbsweep::model::table1::Table1Row;
 use lbsweep::sweep::filename::escape_label;
 
 use crate::error::Error;
-use crate::output::folder::OutputFolder;
+use crate::output::folder::{self, OutputFolder};
+use crate::output::names;
 use crate::output::read::ReadTable;
 use plot::{Figure, PALETTE, Series, scatter};
 
@@ -45,6 +46,28 @@ fn save(folder: &OutputFolder, drawn: &mut Vec<String>, stem: String, figure: Fi
     Ok(())
 }
 
+/// The refusal for a folder without the table its figures are drawn from: for the
+/// folder of an unfinished sweep (a journal, no tables yet: interrupted, or still
+/// running), the table its kind needs and how far its journal got (issue 32: an
+/// interrupted `[orbits]` sweep was asked for `runs.parquet`).
+fn no_tables(out: &Path) -> Error {
+    let Some(p) = folder::progress(out) else {
+        return Error::Input(format!("{} has no runs.parquet or orbits.parquet: not a sweep output folder", out.display()));
+    };
+    let what = match p.orbits {
+        Some(true) => "has no orbits.parquet: the [orbits] sweep there",
+        Some(false) => "has no runs.parquet: the sweep there",
+        None => "has no tables (runs.parquet, or orbits.parquet for an [orbits] sweep): the sweep there",
+    };
+    let of = p.total.map(|t| format!(" of {t}")).unwrap_or_default();
+    Error::Input(format!(
+        "{} {what} has not written its tables (its journal holds {}{of} tasks); run the same sweep again to finish it, \
+         which writes the tables and draws the figures",
+        out.display(),
+        p.done
+    ))
+}
+
 /// Draws every figure the folder's tables allow; returns the file stems written.
 pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
     let out: &Path = &folder.path;
@@ -52,12 +75,12 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
         let name = t.meta("sweep_name").unwrap_or("orbits").to_string();
         let mut drawn = Vec::new();
         if let Some(f) = orbits::figure(out, &name)? {
-            save(folder, &mut drawn, "orbits".into(), f)?;
+            save(folder, &mut drawn, names::FIG_ORBITS.into(), f)?;
         }
         return Ok(drawn);
     }
-    let runs = open_columns(out, "runs", Some(&["run_id", "attractor_type", "label", "mach"]))?
-        .ok_or_else(|| Error::Input(format!("{} has no runs.parquet: not a sweep output folder", out.display())))?;
+    let runs =
+        open_columns(out, names::RUNS, Some(&["run_id", "attractor_type", "label", "mach"]))?.ok_or_else(|| no_tables(out))?;
     let name = runs.meta("sweep_name").unwrap_or("sweep").to_string();
     let run_ids = runs.u64("run_id").map_err(bad)?;
     let types = runs.str("attractor_type").map_err(bad)?;
@@ -88,7 +111,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
             series: scatter(g),
             ..Figure::default()
         };
-        save(folder, &mut drawn, "bifurcation".into(), figure)?;
+        save(folder, &mut drawn, names::FIG_BIFURCATION.into(), figure)?;
     }
 
     let basins = out.join("basins.parquet");
@@ -99,7 +122,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
     }
 
     if kind == "map" {
-        save(folder, &mut drawn, "map".into(), map::figure(out, &name)?)?;
+        save(folder, &mut drawn, names::FIG_MAP.into(), map::figure(out, &name)?)?;
     } else {
         for (stem, figure) in branches::figures(out, &name, kind == "bifurcation", &axis)? {
             save(folder, &mut drawn, stem, figure)?;
@@ -122,7 +145,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 series: scatter(g),
                 ..Figure::default()
             };
-            save(folder, &mut drawn, "poincare".into(), figure)?;
+            save(folder, &mut drawn, names::FIG_POINCARE.into(), figure)?;
         }
     }
 
@@ -159,7 +182,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 raster: None,
                 bands: Vec::new(),
             };
-            save(folder, &mut drawn, format!("phase_{stem}"), phase_plot)?;
+            save(folder, &mut drawn, format!("{}{stem}", names::FIG_PHASE), phase_plot)?;
             let history = Figure {
                 title: format!("{label}: pitch angle, M = {mach}"),
                 x_label: "s (semichords)".into(),
@@ -167,7 +190,7 @@ pub fn draw_all(folder: &OutputFolder) -> Result<Vec<String>, Error> {
                 series: vec![Series { label: "alpha".into(), points: hist, color: PALETTE[0], scatter: false, dashed: false }],
                 ..Figure::default()
             };
-            save(folder, &mut drawn, format!("alpha_{stem}"), history)?;
+            save(folder, &mut drawn, format!("{}{stem}", names::FIG_ALPHA), history)?;
         }
     }
     Ok(drawn)

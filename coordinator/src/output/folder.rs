@@ -9,10 +9,14 @@
 //!   these files and the journal; everything else is left alone and named in a warning.
 //! - **Never a user's file replaced.** A file lbsweep did not write (not in the manifest)
 //!   is never overwritten or removed: a sweep whose output names one of them
-//!   ([`is_sweep_output`]) is refused before anything is computed or removed, naming the
-//!   file, and [`OutputFolder::claim`] refuses at the last moment any name the check could
-//!   not foresee (the per-run figures of a list sweep). In `journal/` only lbsweep's own
-//!   files (segments, manifest, plan stamp, lease key) are ever removed.
+//!   ([`names::is_sweep_output`]) is refused before anything is computed or removed, naming
+//!   the file, and [`OutputFolder::claim`] refuses at the last moment any name the check
+//!   could not foresee (the per-run figures of a list sweep). Every name comes from the one
+//!   list in [`names`]: a writer claiming a name not there is a bug, refused. In `journal/`
+//!   only lbsweep's own files (segments, manifest, plan stamp, lease key) are ever removed.
+//! - **A refusal leaves nothing behind.** What opening the folder created (the folder,
+//!   `journal/`, the lock file) is taken back when the command is refused before it wrote
+//!   anything, so "nothing was changed" is true.
 //! - **No mixing.** A folder holding a journal of another plan, lbsweep tables of another
 //!   plan, or lbsweep tables without a journal is refused unless `--force`.
 //!
@@ -27,6 +31,7 @@ use std::sync::Mutex;
 
 use crate::error::Error;
 use crate::output::durable::{file_crc32c, sync_dir, write_atomic};
+use crate::output::names;
 
 const LOCK: &str = ".lbsweep.lock";
 pub const JOURNAL: &str = "journal";
@@ -42,6 +47,32 @@ pub struct OutputFolder {
     pub path: PathBuf,
     _lock: File,
     manifest: Mutex<BTreeSet<String>>,
+    created: Created,
+}
+
+/// What opening a folder created, so that a command refused before it wrote anything
+/// can take it back ([`OutputFolder::abandon`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Created {
+    folder: bool,
+    journal: bool,
+    lock: bool,
+}
+
+impl Created {
+    /// Removes what was created: the lock file, then `journal/` and the folder if they are
+    /// still empty (a folder that holds anything now is left as it is).
+    fn undo(self, out: &Path) {
+        if self.lock {
+            let _ = fs::remove_file(out.join(LOCK));
+        }
+        if self.journal {
+            let _ = fs::remove_dir(out.join(JOURNAL));
+        }
+        if self.folder {
+            let _ = fs::remove_dir(out);
+        }
+    }
 }
 
 /// The plan stamp of a folder's journal, if any: `PLAN MODEL TASKS` (the plan and model
@@ -70,28 +101,13 @@ fn segment_plans(out: &Path) -> BTreeSet<(String, String)> {
         .collect()
 }
 
-/// An lbsweep table found in a folder: its file name and the plan it belongs to.
+/// An lbsweep table found in a folder: its file name, the plan it belongs to and the
+/// kind of its sweep.
 struct FoundTable {
     name: String,
     plan: Option<String>,
+    kind: Option<String>,
 }
-
-/// The tables lbsweep writes (sweeps and `simulate`).
-pub const TABLE_NAMES: [&str; 13] = [
-    "runs",
-    "orbits",
-    "bifurcations",
-    "maxima",
-    "poincare",
-    "basins",
-    "fractions",
-    "boundary",
-    "uncertainty",
-    "attractors",
-    "events",
-    "trajectories",
-    "trajectory",
-];
 
 /// lbsweep tables in `out`: Parquet files with lbsweep's metadata that carry a table name
 /// lbsweep writes or are in the manifest. A user's copy under another name
@@ -99,8 +115,7 @@ pub const TABLE_NAMES: [&str; 13] = [
 fn lbsweep_tables(out: &Path) -> Vec<FoundTable> {
     let Ok(rd) = fs::read_dir(out) else { return Vec::new() };
     let manifest = read_manifest(out);
-    let ours =
-        |name: &str| manifest.contains(name) || name.strip_suffix(".parquet").is_some_and(|stem| TABLE_NAMES.contains(&stem));
+    let ours = |name: &str| manifest.contains(name) || name.strip_suffix(".parquet").is_some_and(names::is_table);
     let mut found: Vec<FoundTable> = rd
         .filter_map(|e| e.ok())
         .filter(|e| e.path().extension().is_some_and(|x| x == "parquet") && ours(&e.file_name().to_string_lossy()))
@@ -108,39 +123,15 @@ fn lbsweep_tables(out: &Path) -> Vec<FoundTable> {
             let kv = crate::output::read::key_value_metadata(&e.path()).ok()?;
             let get = |k: &str| kv.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone());
             get("lbsweep_version")?;
-            Some(FoundTable { name: e.file_name().to_string_lossy().into_owned(), plan: get("plan_fingerprint") })
+            Some(FoundTable {
+                name: e.file_name().to_string_lossy().into_owned(),
+                plan: get("plan_fingerprint"),
+                kind: get("sweep_kind"),
+            })
         })
         .collect();
     found.sort_by(|a, b| a.name.cmp(&b.name));
     found
-}
-
-/// The sweep tables, and the figures whose names do not depend on the runs: the names a
-/// user's file may not hold in a sweep's folder (the per-run `phase_*`/`alpha_*` figures
-/// are checked when claimed).
-const SWEEP_TABLES: [&str; 12] = [
-    "runs",
-    "maxima",
-    "poincare",
-    "basins",
-    "events",
-    "trajectories",
-    "attractors",
-    "fractions",
-    "boundary",
-    "uncertainty",
-    "orbits",
-    "bifurcations",
-];
-const SWEEP_FIGURES: [&str; 7] = ["bifurcation", "poincare", "basins", "samples", "branches", "fractions_mach", "orbits"];
-
-/// Whether `name` is one a sweep may write into its folder.
-pub fn is_sweep_output(name: &str) -> bool {
-    if let Some(stem) = name.strip_suffix(".parquet") {
-        return SWEEP_TABLES.contains(&stem);
-    }
-    let Some(stem) = name.strip_suffix(".png").or_else(|| name.strip_suffix(".svg")) else { return false };
-    SWEEP_FIGURES.contains(&stem) || stem.starts_with("basins_M") || stem.starts_with("samples_M")
 }
 
 /// The files in `out` a sweep would write over that lbsweep did not write: named like a
@@ -153,7 +144,7 @@ fn user_files_in_the_way(out: &Path) -> Vec<String> {
         .flatten()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| is_sweep_output(n) && !manifest.contains(n) && !ours.contains(n))
+        .filter(|n| names::is_sweep_output(n) && !manifest.contains(n) && !ours.contains(n))
         .collect();
     found.sort();
     found
@@ -167,6 +158,18 @@ fn in_the_way(out: &Path, names: &[String]) -> Error {
         if names.len() == 1 { "a file" } else { "files" },
         names.join(", "),
         if names.len() == 1 { "it" } else { "them" },
+    ))
+}
+
+/// The refusal for a user's file found where lbsweep would write only when it comes to
+/// write it (a per-run figure): the sweep's results are kept, so it says so, not that
+/// nothing was changed.
+fn in_the_way_late(out: &Path, name: &str) -> Error {
+    Error::Input(format!(
+        "{} holds {name}, a file that lbsweep did not write and would replace; move it away and run the same command again \
+         (the results computed so far are kept in {}; tables and figures written before this one are lbsweep's)",
+        out.display(),
+        out.join(JOURNAL).display()
     ))
 }
 
@@ -191,8 +194,10 @@ fn is_plain_name(n: &str) -> bool {
     !n.is_empty() && n != "." && n != ".." && !n.contains(['/', '\\']) && n != LOCK && n != JOURNAL
 }
 
-fn open_lock(out: &Path) -> Result<File, Error> {
+/// Opens and locks `OUT/.lbsweep.lock`; whether this call created the file.
+fn open_lock(out: &Path) -> Result<(File, bool), Error> {
     let p = out.join(LOCK);
+    let created = !p.exists();
     let mut f = OpenOptions::new()
         .read(true)
         .write(true)
@@ -218,17 +223,51 @@ fn open_lock(out: &Path) -> Result<File, Error> {
         .and_then(|_| f.rewind())
         .and_then(|_| writeln!(f, "{}", std::process::id()))
         .map_err(|e| Error::io("writing", &p, e))?;
-    Ok(f)
+    Ok((f, created))
 }
 
-/// Creates `out` (and its journal folder) if needed; a path that is a file, or a folder
-/// the user cannot write, is bad input named in one line.
-fn create(out: &Path) -> Result<(), Error> {
+/// The process holding `out`'s lock, as "pid N" (or "another lbsweep" if it wrote no
+/// pid), or None when nobody holds it. The probe takes a shared lock for an instant, so
+/// it never blocks; a writer starting in that instant is refused, naming the folder in use.
+pub fn lock_holder(out: &Path) -> Option<String> {
+    let mut f = File::open(out.join(LOCK)).ok()?;
+    match f.try_lock_shared() {
+        Ok(()) => None,
+        Err(TryLockError::WouldBlock) => {
+            let mut pid = String::new();
+            let _ = f.read_to_string(&mut pid);
+            let pid = pid.trim();
+            Some(if pid.is_empty() { "another lbsweep".to_string() } else { format!("lbsweep pid {pid}") })
+        }
+        Err(TryLockError::Error(_)) => None,
+    }
+}
+
+/// Creates `out` (and its journal folder) if needed, then locks it; a path that is a
+/// file, or a folder the user cannot write, is bad input named in one line. Returns the
+/// lock and what was created.
+fn create_and_lock(out: &Path) -> Result<(File, Created), Error> {
     if out.exists() && !out.is_dir() {
         return Err(Error::Input(format!("--out {} is a file; the output must be a folder", out.display())));
     }
     let j = out.join(JOURNAL);
-    fs::create_dir_all(&j).map_err(|e| Error::Input(format!("cannot write to the output folder {}: {e}", out.display())))
+    let mut created = Created { folder: !out.exists(), journal: !j.exists(), lock: false };
+    fs::create_dir_all(&j).map_err(|e| Error::Input(format!("cannot write to the output folder {}: {e}", out.display())))?;
+    match open_lock(out) {
+        Ok((lock, made)) => {
+            created.lock = made;
+            Ok((lock, created))
+        }
+        Err(e) => {
+            // Held by another process: only what this call made itself is taken back (a
+            // folder it created is empty but for the journal folder; another holder's
+            // folder existed before, so nothing of it is touched).
+            if created.folder {
+                created.undo(out);
+            }
+            Err(e)
+        }
+    }
 }
 
 impl OutputFolder {
@@ -242,20 +281,21 @@ impl OutputFolder {
         tasks: usize,
         force: bool,
     ) -> Result<(OutputFolder, Vec<String>), Error> {
-        create(out)?;
-        let lock = open_lock(out)?;
+        let (lock, created) = create_and_lock(out)?;
         let mut warnings = Vec::new();
         let stamp_text = format!("{fingerprint} {model} {tasks}");
         // Before anything is removed or computed: a user's file where a table or figure
-        // would go stops the sweep here.
+        // would go stops the sweep here (and what opening the folder made is taken back).
         let theirs = user_files_in_the_way(out);
         if !theirs.is_empty() {
+            created.undo(out);
             return Err(in_the_way(out, &theirs));
         }
         if let Some(why) = foreign(out, fingerprint, model) {
             if !force {
+                created.undo(out);
                 return Err(Error::Input(format!(
-                    "{} holds results of a different sweep ({why}); use --force to replace them, or choose another --out",
+                    "{} holds results of a different sweep ({why}); use --force to replace them, or choose another --out (nothing was changed)",
                     out.display()
                 )));
             }
@@ -266,7 +306,7 @@ impl OutputFolder {
             write_atomic(&stamp, format!("{stamp_text}\n").as_bytes()).map_err(|e| Error::io("writing", &stamp, e))?;
         }
         let manifest = Mutex::new(read_manifest(out));
-        Ok((OutputFolder { path: out.to_path_buf(), _lock: lock, manifest }, warnings))
+        Ok((OutputFolder { path: out.to_path_buf(), _lock: lock, manifest, created }, warnings))
     }
 
     /// Opens an existing sweep folder to redraw its figures (`lbsweep plot`).
@@ -274,9 +314,17 @@ impl OutputFolder {
         if !out.is_dir() {
             return Err(Error::Input(format!("{} is not a folder", out.display())));
         }
-        create(out)?;
-        let lock = open_lock(out)?;
-        Ok(OutputFolder { path: out.to_path_buf(), _lock: lock, manifest: Mutex::new(read_manifest(out)) })
+        let (lock, created) = create_and_lock(out)?;
+        Ok(OutputFolder { path: out.to_path_buf(), _lock: lock, manifest: Mutex::new(read_manifest(out)), created })
+    }
+
+    /// Takes back what opening the folder created (the lock file; `journal/` and the
+    /// folder while empty), for a command refused before it wrote anything: a folder that
+    /// had neither is left as it was found.
+    pub fn abandon(self) {
+        let OutputFolder { path, _lock, created, .. } = self;
+        created.undo(&path);
+        drop(_lock);
     }
 
     pub fn journal_dir(&self) -> PathBuf {
@@ -313,9 +361,16 @@ impl OutputFolder {
 
     /// The path of `name` in the folder, recorded in the manifest (durably) before the
     /// caller creates it, so `--force` knows it is lbsweep's even if the write is cut short.
+    /// Only the names of [`names`] may be claimed: a writer writing any other is a bug,
+    /// refused before it writes (its file would be unprotected, issue 32).
     pub fn claim(&self, name: &str) -> Result<PathBuf, Error> {
         if !is_plain_name(name) {
             return Err(Error::Internal(format!("{name:?} is not a file name")));
+        }
+        if !names::is_known(name) {
+            return Err(Error::Internal(format!(
+                "{name:?} is not in lbsweep's list of output names (coordinator/src/output/names.rs): a writer must register its name there"
+            )));
         }
         let mut m = self.manifest.lock().expect("manifest lock");
         if !m.contains(name) {
@@ -325,7 +380,7 @@ impl OutputFolder {
             let ours = name.ends_with(".parquet")
                 && crate::output::read::key_value_metadata(&p).is_ok_and(|kv| kv.iter().any(|(k, _)| k == "lbsweep_version"));
             if fs::symlink_metadata(&p).is_ok() && !ours {
-                return Err(in_the_way(&self.path, &[name.to_string()]));
+                return Err(in_the_way_late(&self.path, name));
             }
             let p = self.journal_dir().join(MANIFEST);
             let mut f = OpenOptions::new().create(true).append(true).open(&p).map_err(|e| Error::io("opening", &p, e))?;
@@ -419,6 +474,49 @@ fn foreign(out: &Path, fingerprint: &str, model: &str) -> Option<String> {
     None
 }
 
+/// How far the sweep of a folder's journal got, for a message naming what is missing
+/// when its tables are not there (an interrupted sweep, a table removed).
+pub struct Progress {
+    /// Whether it is an `[orbits]` sweep: from a table's `sweep_kind`, else from the
+    /// journal's first record of its plan (None: neither says).
+    pub orbits: Option<bool>,
+    /// Distinct tasks of the stamped plan in the journal, and the plan's task count.
+    pub done: usize,
+    pub total: Option<usize>,
+}
+
+/// The progress of the sweep whose journal `out` holds (None without a plan stamp).
+pub fn progress(out: &Path) -> Option<Progress> {
+    let stamp = journal_stamp(out)?;
+    let (plan, model, total) = stamp_parts(&stamp);
+    let mut orbits = lbsweep_tables(out).iter().find_map(|t| t.kind.as_deref().map(|k| k == "orbits"));
+    let mut tasks = BTreeSet::new();
+    for p in journal_files(out).filter(|p| p.extension().is_some_and(|x| x == "lbj")) {
+        let Ok(b) = fs::read(&p) else { continue };
+        let mut pos = 0;
+        while pos < b.len() {
+            let Ok((h, body, used)) = lbsweep::record::parse(&b[pos..]) else {
+                match lbsweep::record::next_magic(&b, pos + 1) {
+                    Some(next) => pos = next,
+                    None => break,
+                }
+                continue;
+            };
+            pos += used;
+            if format!("{:016x}", h.plan) != plan || format!("{:016x}", h.model) != model {
+                continue;
+            }
+            if orbits.is_none() {
+                orbits = lbsweep::codec::decode::<lbsweep::sweep::TaskResult>(body).ok().map(|r| !r.branches.is_empty());
+            }
+            if let Ok(id) = lbsweep::codec::decode_prefix::<u64>(body) {
+                tasks.insert(id);
+            }
+        }
+    }
+    Some(Progress { orbits, done: tasks.len(), total })
+}
+
 /// lbsweep's own files in `out/journal` ([`is_journal_file`]).
 fn journal_files(out: &Path) -> impl Iterator<Item = PathBuf> {
     fs::read_dir(out.join(JOURNAL))
@@ -499,4 +597,27 @@ pub fn verify_table(out: &Path, name: &str) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression, issue 32: a writer claiming a name outside the one list of
+    /// [`names`] is a bug refused before it writes (its file would go unprotected).
+    #[test]
+    fn only_listed_names_can_be_claimed() {
+        let d = std::env::temp_dir().join(format!("lbsweep-claim-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        let (folder, _) = OutputFolder::for_sweep(&d, "plan", "model", 1, false).unwrap();
+        for ok in ["runs.parquet", "map.parquet", "hopf_curve.parquet", "map.png", "basins_M0.32.svg", "phase_a.png"] {
+            assert!(folder.claim(ok).is_ok(), "{ok}");
+        }
+        for bad in ["new_table.parquet", "trajectory.parquet", "figure.png"] {
+            assert!(matches!(folder.claim(bad), Err(Error::Internal(_))), "{bad}");
+        }
+        assert!(!read_manifest(&d).contains("new_table.parquet"), "a refused name is not recorded");
+        drop(folder);
+        let _ = fs::remove_dir_all(&d);
+    }
 }

@@ -14,6 +14,7 @@ use lbsweep::sweep::spec::Kind;
 use super::margins::margin_columns;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
+use crate::output::names;
 use crate::output::table::{Column, Table};
 
 /// The branch of every attractor id.
@@ -71,6 +72,6 @@ pub fn write(
     let t = t
         .column("representative_run", Column::U64(order.iter().map(|&k| reps[k].2.run_id).collect()))
         .column("runs", Column::U64(order.iter().map(|&k| runs.get(&reps[k].0).copied().unwrap_or(0)).collect()));
-    t.write_with(&folder.claim("attractors.parquet")?, metadata.to_vec()).map_err(Error::internal)?;
+    t.write_with(&folder.claim(&names::parquet(names::ATTRACTORS))?, metadata.to_vec()).map_err(Error::internal)?;
     Ok(reps.iter().zip(&branch).map(|(r, b)| (r.0, *b)).collect())
 }

@@ -20,6 +20,7 @@ use lbsweep::sweep::spec::{Kind, ParamAxis};
 use super::assembled::Assembled;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
+use crate::output::names;
 use crate::output::table::{Column, Table, finite};
 
 /// The rows of `map.parquet` for a piece of a map sweep.
@@ -89,7 +90,7 @@ pub fn write_hopf_curve(
         .column("mach_hopf", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.0)).collect()))
         .column("frequency", Column::OptF64(rows.iter().map(|r| r.1.crossing.map(|h| h.1)).collect()))
         .column("margin_at_m030", Column::OptF64(rows.iter().map(|r| r.1.margin_at_lowest).collect()));
-    t.write_with(&folder.claim("hopf_curve.parquet")?, metadata.to_vec()).map_err(Error::internal)?;
+    t.write_with(&folder.claim(&names::parquet(names::HOPF_CURVE))?, metadata.to_vec()).map_err(Error::internal)?;
     Ok(Some(hopf_summary(parameter, &rows)))
 }
 

@@ -26,6 +26,7 @@ use lbsweep::analysis::basin_measures::uncertainty::{Uncertainty, default_max_se
 
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
+use crate::output::names;
 use crate::output::read::{column, for_each_batch};
 use crate::output::table::{Column, Table};
 
@@ -227,21 +228,21 @@ pub fn write(
     entropy_box: usize,
     branch_of: &super::branches::BranchOf,
 ) -> Result<Measures, Error> {
-    let path = folder.path.join("basins.parquet");
+    let path = folder.path.join(names::parquet(names::BASINS));
     if !path.exists() {
         return Ok(Measures::default());
     }
     let mut machs = read_rows(&path)?;
     machs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let at_mach = machs.into_iter().map(|(m, rows)| measure(m, rows, entropy_box, &path)).collect::<Result<Vec<_>, _>>()?;
-    let mut tables = vec![("fractions", fractions_table(&at_mach, branch_of))];
+    let mut tables = vec![(names::FRACTIONS, fractions_table(&at_mach, branch_of))];
     if at_mach.iter().any(|a| a.boundary.is_some()) {
-        tables.push(("boundary", boundary_table(&at_mach)));
-        tables.push(("uncertainty", uncertainty_table(&at_mach)));
+        tables.push((names::BOUNDARY, boundary_table(&at_mach)));
+        tables.push((names::UNCERTAINTY, uncertainty_table(&at_mach)));
     }
     let mut written = Vec::new();
     for (name, t) in tables {
-        t.write_with(&folder.claim(&format!("{name}.parquet"))?, metadata.to_vec()).map_err(Error::internal)?;
+        t.write_with(&folder.claim(&names::parquet(name))?, metadata.to_vec()).map_err(Error::internal)?;
         written.push(name.to_string());
     }
     Ok(Measures { tables: written, at_mach })

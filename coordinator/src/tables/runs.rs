@@ -19,6 +19,7 @@ use super::margins::margin_columns;
 use super::points;
 use crate::error::Error;
 use crate::output::folder::OutputFolder;
+use crate::output::names;
 use crate::output::table::{Column, Table, TableWriter, finite};
 
 /// The key–value metadata every table of the sweep carries.
@@ -70,20 +71,20 @@ impl<'a> Tables<'a> {
     /// manifest first). `trajectories` is written when some run of the plan keeps one.
     pub fn open(out: &OutputFolder, spec: &'a SweepSpec, plan: &Plan) -> Result<Tables<'a>, Error> {
         let tabs = spec.output.tables;
-        let names = [
-            ("runs", true),
-            ("maxima", tabs.maxima),
-            ("poincare", tabs.poincare),
-            ("basins", tabs.basins && matches!(spec.kind, Kind::Basins { .. } | Kind::Samples { .. })),
-            ("map", matches!(spec.kind, Kind::Map { .. })),
-            ("events", tabs.events),
-            ("trajectories", plan.tasks.iter().any(|t| t.runs.iter().any(|r| r.trajectory))),
+        let tables = [
+            (names::RUNS, true),
+            (names::MAXIMA, tabs.maxima),
+            (names::POINCARE, tabs.poincare),
+            (names::BASINS, tabs.basins && matches!(spec.kind, Kind::Basins { .. } | Kind::Samples { .. })),
+            (names::MAP, matches!(spec.kind, Kind::Map { .. })),
+            (names::EVENTS, tabs.events),
+            (names::TRAJECTORIES, plan.tasks.iter().any(|t| t.runs.iter().any(|r| r.trajectory))),
         ];
         let meta = metadata(spec, plan);
         let mut writers = Vec::new();
-        for (name, on) in names {
+        for (name, on) in tables {
             if on {
-                let path = out.claim(&format!("{name}.parquet"))?;
+                let path = out.claim(&names::parquet(name))?;
                 writers.push((name, TableWriter::create(&path, meta.clone())));
             }
         }
@@ -95,11 +96,11 @@ impl<'a> Tables<'a> {
         let spec = self.spec;
         for (name, w) in &mut self.writers {
             let t = match *name {
-                "runs" => runs_table(spec, a),
-                "maxima" => maxima_table(&spec.kind, a),
-                "poincare" => poincare_table(&spec.kind, a),
-                "map" => map::map_table(&spec.kind, a),
-                "basins" => match &spec.kind {
+                names::RUNS => runs_table(spec, a),
+                names::MAXIMA => maxima_table(&spec.kind, a),
+                names::POINCARE => poincare_table(&spec.kind, a),
+                names::MAP => map::map_table(&spec.kind, a),
+                names::BASINS => match &spec.kind {
                     Kind::Basins { x, y, .. } => {
                         basins_table(a, &x.component.column(), &y.component.column(), &x.values, &y.values)
                     }
@@ -108,7 +109,7 @@ impl<'a> Tables<'a> {
                     }
                     _ => unreachable!("opened for basin sweeps only"),
                 },
-                "events" => events_table(a),
+                names::EVENTS => events_table(a),
                 _ => trajectories_table(a),
             };
             w.append(&t).map_err(Error::internal)?;
