@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 mod common;
-use common::{Guard, ORBITS_THREE_UNITS, journal_records, lbsweep, ok, read, run_sweep, same_tables, stderr, tmp};
+use common::{
+    Guard, ORBITS_THREE_UNITS, deterministic, journal_records, lbsweep, ok, read, run_sweep, same_tables, stderr, tmp,
+};
 
 const SMALL: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 8 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
 
@@ -385,4 +387,28 @@ fn plot_names_what_an_unfinished_orbits_folder_lacks() {
     std::fs::remove_file(out.join("orbits.parquet")).unwrap();
     let e = stderr(&plot());
     assert!(e.contains("no orbits.parquet") && e.contains("holds 3 of 3 tasks"), "{e}");
+}
+
+/// Regression, issue 32 §B: a record with a sound checksum and this sweep's header whose
+/// body cannot be decoded is named as unreadable, not as another sweep's.
+#[test]
+fn a_sound_record_that_cannot_be_decoded_is_named_unreadable() {
+    let d = tmp("journal-unreadable");
+    let f = write_sweep(&d, "s", SMALL);
+    let out = d.join("out");
+    ok(&run(&f, &out, &["--no-plots"]));
+    let clean = read(&out.join("runs.parquet"));
+    let stamp = std::fs::read_to_string(out.join("journal").join("plan")).unwrap();
+    let hex: Vec<u64> = stamp.split_whitespace().take(2).map(|h| u64::from_str_radix(h, 16).unwrap()).collect();
+    let body = b"\xff\xff\xff\xff the body of another version's result";
+    let rec = lbsweep::record::frame(lbsweep::record::RecordKind::TaskResult, hex[0], hex[1], body);
+    assert!(lbsweep::record::parse(&rec).is_ok(), "a sound record");
+    std::fs::write(out.join("journal").join("seg-000900.lbj"), &rec).unwrap();
+    let o = run(&f, &out, &["--no-plots"]);
+    ok(&o);
+    let e = stderr(&o);
+    assert!(e.contains("seg-000900.lbj: 1 records of this sweep's plan and build") && e.contains("cannot be decoded"), "{e}");
+    assert!(!e.contains("not this sweep's"), "{e}");
+    assert_eq!(std::fs::read(out.join("journal").join("foreign-seg-000900.lbj")).unwrap(), rec, "kept aside, byte for byte");
+    assert_eq!(deterministic(&read(&out.join("runs.parquet"))), deterministic(&clean));
 }

@@ -12,7 +12,9 @@
 //! Reading back, every record is checked: a torn last record (a kill or power cut during
 //! the append) is dropped, a damaged record (checksum, header) is reported and skipped by
 //! scanning to the next record's magic, a record of another plan or of a different build
-//! of the model is reported; the tasks concerned are recomputed. A segment found damaged,
+//! of the model is reported, and so is one of this sweep whose checksum holds but whose
+//! body cannot be read as its result (another version's encoding); the tasks concerned
+//! are recomputed. A segment found damaged,
 //! holding records that are not this sweep's (a segment copied in from another sweep), or
 //! repeating records of tasks already indexed (a segment duplicated) is compacted: its
 //! first records of this sweep's tasks are copied into the current segment (fsynced), the
@@ -95,8 +97,35 @@ fn foreign_name(segment: &Path) -> PathBuf {
 /// build, a body that decodes, and a task of the plan whose runs it holds. The one check
 /// for journal records and for results from the network.
 pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResult, String> {
+    check_record(bytes, plan, plan_fp).map_err(|e| e.to_string())
+}
+
+/// Why a sound record is not a result of this sweep.
+#[derive(Debug, thiserror::Error)]
+enum NotOurs {
+    /// Its header names another plan or another build, or its result is of no task of the
+    /// plan: another sweep's record.
+    #[error("{0}")]
+    Foreign(String),
+    /// Its header is this sweep's and its checksum sound, but its body does not decode as
+    /// a result (another version's encoding under the same format number).
+    #[error("{0}")]
+    Unreadable(String),
+}
+
+/// [`check_result`], telling another sweep's record from one that cannot be read.
+fn check_record(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResult, NotOurs> {
     let expect = Expect { kind: RecordKind::TaskResult, plan: Some(plan_fp), model: Some(build_fingerprint()) };
-    let (_, r): (_, TaskResult) = record::decode_one(bytes, &expect).map_err(|e| e.to_string())?;
+    let (_, r): (_, TaskResult) = record::decode_one(bytes, &expect).map_err(|e| match e {
+        record::RecordError::Plan { .. } | record::RecordError::Model { .. } => NotOurs::Foreign(e.to_string()),
+        e => NotOurs::Unreadable(e.to_string()),
+    })?;
+    check_content(&r, plan).map_err(NotOurs::Foreign)?;
+    Ok(r)
+}
+
+/// A decoded result holds what its task of `plan` asks for.
+fn check_content(r: &TaskResult, plan: &Plan) -> Result<(), String> {
     let task =
         plan.tasks.get(r.id as usize).filter(|t| t.id == r.id).ok_or_else(|| format!("task {} is not in the plan", r.id))?;
     if r.runs.len() != task.runs.len() || r.runs.iter().zip(&task.runs).any(|(a, b)| a.run_id != b.run_id) {
@@ -107,8 +136,7 @@ pub fn check_result(bytes: &[u8], plan: &Plan, plan_fp: u64) -> Result<TaskResul
     if r.runs.iter().flat_map(|x| &x.events).any(|e| Guard::ALL.get(e.1 as usize).is_none()) {
         return Err(format!("the result of task {} names a guard that does not exist", r.id));
     }
-    check_branches(&r, task)?;
-    Ok(r)
+    check_branches(r, task)
 }
 
 /// The branches of a result are those its task asks for: none for a task of runs; for a
@@ -188,13 +216,16 @@ pub fn load(dir: &Path, plan: &Plan) -> Index {
         let segment = out.segments.len();
         out.segments.push(path.clone());
         let (mut keep, mut foreign, mut repeated) = (Vec::new(), Vec::new(), 0usize);
-        let mut first_refusal = None;
+        // Records of another sweep, and records of this one that cannot be read: counted
+        // and named apart (both are moved aside, byte for byte).
+        let (mut first_foreign, mut first_unreadable) = (None, None);
+        let (mut n_foreign, mut n_unreadable) = (0usize, 0usize);
         let mut damage = false;
         for piece in scan(&bytes) {
             match piece {
                 Piece::Record { at, len } => {
                     let loc = Location { segment, offset: at as u64, len };
-                    match check_result(&bytes[at..at + len], plan, fp) {
+                    match check_record(&bytes[at..at + len], plan, fp) {
                         Ok(r) if out.tasks.contains_key(&r.id) => repeated += 1,
                         Ok(r) => {
                             keep.push(loc);
@@ -202,8 +233,16 @@ pub fn load(dir: &Path, plan: &Plan) -> Index {
                         }
                         // A sound record that is not this sweep's (another plan, other code):
                         // kept, byte for byte, in a file of its own by compaction.
-                        Err(e) => {
-                            first_refusal.get_or_insert(format!("at byte {at}: {e}"));
+                        Err(NotOurs::Foreign(e)) => {
+                            first_foreign.get_or_insert(format!("at byte {at}: {e}"));
+                            n_foreign += 1;
+                            foreign.push(loc);
+                        }
+                        // This sweep's header and a sound checksum, but a body that does not
+                        // decode: kept aside the same way, and named for what it is.
+                        Err(NotOurs::Unreadable(e)) => {
+                            first_unreadable.get_or_insert(format!("at byte {at}: {e}"));
+                            n_unreadable += 1;
                             foreign.push(loc);
                         }
                     }
@@ -224,10 +263,17 @@ pub fn load(dir: &Path, plan: &Plan) -> Index {
                 }
             }
         }
-        if let Some(first) = first_refusal {
+        if let Some(first) = first_foreign {
             out.warnings.push(format!(
-                "{name}: {} records are not this sweep's (first {first}); they are moved to {}",
-                foreign.len(),
+                "{name}: {n_foreign} records are not this sweep's (first {first}); they are moved to {}",
+                foreign_name(&path).display()
+            ));
+        }
+        if let Some(first) = first_unreadable {
+            out.warnings.push(format!(
+                "{name}: {n_unreadable} records of this sweep's plan and build, with sound checksums, cannot be decoded \
+                 as its results (first {first}; written by another version of lbsweep?); they are moved to {}, and \
+                 any task they held is computed again",
                 foreign_name(&path).display()
             ));
         }
