@@ -11,7 +11,8 @@ use std::process::{Command, Output, Stdio};
 
 mod common;
 use common::{
-    Guard, ORBITS_THREE_UNITS, deterministic, journal_records, lbsweep, ok, read, run_sweep, same_tables, stderr, tmp,
+    Guard, ORBITS_THREE_UNITS, deterministic, f64s, journal_records, lbsweep, ok, read, run_sweep, same_tables, stderr, strs,
+    tmp, u64s,
 };
 
 const SMALL: &str = "[run]\ntransient = 300.0\nrecord = 200.0\n[bifurcation]\nmach = { from = 0.315, to = 0.325, points = 8 }\nseeds = [{ alpha0 = 0.05 }]\nchunk = 1\n[output]\ntables = [\"runs\", \"maxima\", \"poincare\", \"events\"]\n";
@@ -411,4 +412,45 @@ fn a_sound_record_that_cannot_be_decoded_is_named_unreadable() {
     assert!(!e.contains("not this sweep's"), "{e}");
     assert_eq!(std::fs::read(out.join("journal").join("foreign-seg-000900.lbj")).unwrap(), rec, "kept aside, byte for byte");
     assert_eq!(deterministic(&read(&out.join("runs.parquet"))), deterministic(&clean));
+}
+
+/// Regression, issue 32 §C: a seed folder's `runs.parquet` that cannot be checked against
+/// its checksum is read with a warning saying so; a seed folder's unreadable
+/// `maxima.parquet` is named when the orbits figure leaves its points out.
+#[test]
+fn a_seed_folder_read_unverified_or_unreadable_is_named() {
+    let d = tmp("seed-folders");
+    let (o, quick) = run_sweep(&d, "quick", &std::fs::read_to_string("../sweeps/quick.toml").unwrap(), &["--no-plots"]);
+    ok(&o);
+    let b = read(&quick.join("runs.parquet"));
+    let (ids, mach, dir) = (u64s(&b, "run_id"), f64s(&b, "mach"), strs(&b, "direction"));
+    let i = (0..ids.len()).find(|&i| (mach[i] - 0.322).abs() < 1e-9 && dir[i] == "down").expect("M = 0.322 going down");
+    let toml = format!(
+        "[orbits]\nmach = {{ from = 0.3215, to = 0.3225 }}\nmax_points = 3\nseeds = [{{ sweep = \"{}\", run_id = {} }}]\n",
+        quick.display(),
+        ids[i].unwrap()
+    );
+    let (o, orbits) = run_sweep(&d, "upper", &toml, &["--no-plots"]);
+    ok(&o);
+    assert!(!stderr(&o).contains("unverified"), "its checksum was checked: {}", stderr(&o));
+    std::fs::remove_file(quick.join("journal").join("checksums")).unwrap();
+    let (o, _) = run_sweep(&d, "upper", &toml, &["--no-plots"]);
+    ok(&o);
+    let table = quick.join("runs.parquet");
+    assert!(stderr(&o).contains(&format!("warning: {} is read unverified", table.display())), "{}", stderr(&o));
+    // The figure over the seed folder's brute force: a garbage maxima table is named.
+    let plot = || lbsweep(&["plot", orbits.to_str().unwrap()]);
+    let o = plot();
+    ok(&o);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    std::fs::write(quick.join("maxima.parquet"), b"not a table").unwrap();
+    let o = plot();
+    ok(&o);
+    let maxima = quick.join("maxima.parquet");
+    assert!(
+        stderr(&o).contains("has no brute-force points from")
+            && stderr(&o).contains(&format!("{}: not a readable Parquet file", maxima.display())),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -3,7 +3,8 @@
 //! maxima of α, as the bifurcation diagram of a sweep draws them; joined in decreasing
 //! order from orbit to orbit), solid where the orbit
 //! is stable and dashed where it is not, the located bifurcations marked, over the
-//! brute-force maxima of the sweep folders the seeds came from (grey).
+//! brute-force maxima of the sweep folders the seeds came from (grey). A seed folder whose
+//! maxima cannot be read is named in a warning (issue 32: its points vanished in silence).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -19,6 +20,18 @@ pub const SEED_FOLDERS: &str = "orbits_seed_folders";
 
 fn bad(e: String) -> Error {
     Error::Input(e)
+}
+
+/// The brute-force maxima (Mach, α max in degrees) of the table `maxima` within `range`
+/// of Mach; Err names the table and why it cannot be read.
+fn brute_force(maxima: &Path, range: std::ops::RangeInclusive<f64>) -> Result<Vec<(f64, f64)>, String> {
+    let why = |e: String| format!("{}: {e}", maxima.display());
+    if !maxima.exists() {
+        return Err(format!("{} does not exist", maxima.display()));
+    }
+    let mx = ReadTable::open_columns(maxima, Some(&["mach", "alpha_deg"]))?; // (its errors name the file)
+    let (mach, alpha) = (mx.f64("mach").map_err(why)?, mx.f64("alpha_deg").map_err(why)?);
+    Ok(mach.into_iter().zip(alpha).filter(|(m, _)| range.contains(m)).collect())
 }
 
 /// The orbits figure of the folder `out` (None without an orbits table).
@@ -42,23 +55,16 @@ pub fn figure(out: &Path, name: &str) -> Result<Option<Figure>, Error> {
     let folders: Vec<String> =
         t.meta(SEED_FOLDERS).unwrap_or_default().lines().filter(|l| !l.is_empty()).map(String::from).collect();
     for f in folders {
-        let m = Path::new(&f).join("maxima.parquet");
-        if let Ok(mx) = ReadTable::open_columns(&m, Some(&["mach", "alpha_deg"])) {
-            // The brute force over the branches' Mach range only.
-            let pts: Vec<(f64, f64)> = mx
-                .f64("mach")
-                .map_err(bad)?
-                .into_iter()
-                .zip(mx.f64("alpha_deg").map_err(bad)?)
-                .filter(|(m, _)| (m_lo - pad..=m_hi + pad).contains(m))
-                .collect();
-            series.push(Series {
+        match brute_force(&Path::new(&f).join("maxima.parquet"), m_lo - pad..=m_hi + pad) {
+            Ok(points) => series.push(Series {
                 label: format!("brute force ({f})"),
-                points: pts,
+                points,
                 color: RGBColor(190, 190, 190),
                 scatter: true,
                 dashed: false,
-            });
+            }),
+            // The figure is still worth drawing without them; the user is told why they are missing.
+            Err(why) => eprintln!("warning: the orbits figure has no brute-force points from {f}: {why}"),
         }
     }
     // Per branch: one line per return, broken where the stability changes.

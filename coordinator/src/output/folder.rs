@@ -576,15 +576,21 @@ fn clear(out: &Path) -> Result<Vec<String>, Error> {
 }
 
 /// Checks table `name` of the sweep folder `out` against the checksum recorded when it was
-/// written. A folder without a record of it (written before checksums were kept, or a
-/// table copied in by hand) passes: there is nothing to check against.
-pub fn verify_table(out: &Path, name: &str) -> Result<(), String> {
-    let Ok(text) = fs::read_to_string(out.join(JOURNAL).join(CHECKSUMS)) else { return Ok(()) };
+/// written. A folder without a record of it (written before checksums were kept, a
+/// `journal/checksums` removed, or a table copied in by hand) cannot be checked: Ok(Some)
+/// says why, for the caller to warn that the table was read unverified (issue 32: it
+/// passed in silence). Requiring the record instead would refuse every seed folder made
+/// before checksums were kept.
+pub fn verify_table(out: &Path, name: &str) -> Result<Option<String>, String> {
+    let sums = out.join(JOURNAL).join(CHECKSUMS);
+    let Ok(text) = fs::read_to_string(&sums) else {
+        return Ok(Some(format!("there is no {} to check it against", sums.display())));
+    };
     let Some((want_crc, want_len)) = text.lines().find_map(|l| {
         let mut it = l.split_whitespace();
         (it.next() == Some(name)).then(|| (it.next().unwrap_or("").to_string(), it.next().unwrap_or("").to_string()))
     }) else {
-        return Ok(());
+        return Ok(Some(format!("{} records no checksum of {name}", sums.display())));
     };
     let p = out.join(name);
     let (crc, len) = file_crc32c(&p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -596,7 +602,7 @@ pub fn verify_table(out: &Path, name: &str) -> Result<(), String> {
             out.join(JOURNAL).join(CHECKSUMS).display()
         ));
     }
-    Ok(())
+    Ok(None)
 }
 
 #[cfg(test)]

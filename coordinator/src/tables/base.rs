@@ -3,7 +3,9 @@
 //! `out/NAME/runs.parquet` (the path as the sweep file writes it, relative to the current
 //! folder like the default output folder `out/NAME`), a batch at a time, before the sweep
 //! is planned. The source recorded in the plan names the folder, the run and that table's
-//! plan fingerprint, so the plan changes when the base does.
+//! plan fingerprint, so the plan changes when the base does. The table is checked
+//! against the checksum its sweep recorded; one that cannot be checked (no
+//! `journal/checksums`) is read with a warning saying so, never in silence.
 //!
 //! τ_v: the run's final vortex clock is taken from the table's `tau_v` column where the
 //! table has one (those of sampled sweeps and of grids through a full-state base do);
@@ -32,12 +34,26 @@ pub fn resolve_seed(r: &RunRef) -> Result<RunSeed, String> {
     find(r).map(|(run, mach, period_k)| RunSeed { run, mach, period_k })
 }
 
+/// Warns, once per table, that `path` is read without its checksum checked (`why`).
+/// Printed here, as it is read: the sweep file's parser that calls [`resolve`] has no
+/// channel for warnings.
+fn warn_unverified(path: &Path, why: &str) {
+    static WARNED: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+    let mut warned = WARNED.lock().unwrap_or_else(|e| e.into_inner());
+    if !warned.iter().any(|p| p == path) {
+        warned.push(path.to_path_buf());
+        eprintln!("warning: {} is read unverified ({why}): it may not be the table its sweep wrote", path.display());
+    }
+}
+
 fn find(r: &RunRef) -> Result<(RunFinal, f64, Option<u64>), String> {
     let path = Path::new(&r.sweep).join("runs.parquet");
     if !path.exists() {
         return Err(format!("{} does not exist (run that sweep first, or fix the path)", path.display()));
     }
-    crate::output::folder::verify_table(Path::new(&r.sweep), "runs.parquet")?;
+    if let Some(why) = crate::output::folder::verify_table(Path::new(&r.sweep), "runs.parquet")? {
+        warn_unverified(&path, &why);
+    }
     let schema = ReadTable::schema_of(&path)?;
     let has_tau = schema.fields().iter().any(|f| f.name() == "tau_v");
     let states: Vec<String> = (1..=16).map(|k| format!("x{k}")).collect();
