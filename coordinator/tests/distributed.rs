@@ -589,4 +589,66 @@ fn a_worker_with_other_arithmetic_is_refused_and_the_tables_are_unchanged() {
     same_tables(&local, &out);
     assert!(text(&d, "serve.err").contains("different floating-point results"), "{}", text(&d, "serve.err"));
     assert!(text(&d, "serve.out").contains("refused 1 workers whose floating-point results differ"), "{}", text(&d, "serve.out"));
+    // Regression, issue 32 §B: the refused worker is not counted as one that computed.
+    assert!(text(&d, "serve.out").contains("on 1 worker (1 more refused)"), "{}", text(&d, "serve.out"));
+}
+
+/// Regression, issue 32 §B: `inspect` on the folder of a sweep being served that has
+/// finished no task says so and names the coordinator, rather than "no journal".
+#[test]
+fn inspect_names_a_served_sweep_without_a_finished_task() {
+    let d = tmp("dist-inspect-served");
+    let f = file(&d, "tiny.toml", TINY);
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let out = d.join("out");
+    // No threads of its own and no worker: no task finishes while it is inspected.
+    let s = serve(&d, "serve", &f, &out, &ep, &[]);
+    let o = lbsweep(&["inspect", out.to_str().unwrap()]);
+    let so = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "exit {:?}: {}", o.status.code(), String::from_utf8_lossy(&o.stderr));
+    assert!(so.contains("journal: 0 of 4 tasks finished (no segment yet)"), "{so}");
+    assert!(so.contains(&format!("in use by lbsweep pid {}: its sweep is being run or served", s.pid())), "{so}");
+}
+
+/// Regression, issue 32 §B: `status --sweep` for a sweep the coordinator does not serve is
+/// bad input (2, as the worker's), naming the sweep it serves; the one it serves answers.
+#[test]
+fn status_for_a_sweep_not_served_exits_2_naming_the_one_served() {
+    let d = tmp("dist-status-other");
+    let f = file(&d, "tiny.toml", TINY);
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let _s = serve(&d, "serve", &f, &d.join("out"), &ep, &[]);
+    let o = lbsweep(&["status", "--connect", &ep, "--sweep", "other"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("serves sweep \"tiny\", not \"other\""),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = lbsweep(&["status", "--connect", &ep, "--sweep", "tiny"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\"sweep\":\"tiny\""), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+/// Regression, issue 32 §B: an `[orbits]` sweep whose branches fail, served: the summary
+/// counts the failed branches the command fails for (it said "0 tasks failed").
+#[test]
+fn a_served_orbits_sweep_counts_its_failed_branches() {
+    let d = tmp("dist-orbits-failed");
+    // A state on the fixed point: both directions' first orbits collapse onto it.
+    let f = file(
+        &d,
+        "fail.toml",
+        "[orbits]\nmach = { from = 0.31, to = 0.3215 }\nmax_points = 3\nseeds = [{ state = [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 0], mach = 0.3166 }]\n",
+    );
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let mut s = serve(&d, "serve", &f, &d.join("out"), &ep, &[]);
+    let mut w = worker(&d, "w", &ep, &[]);
+    expect_exit(&mut s, &d, "serve", 1, 120);
+    expect_exit(&mut w, &d, "w", 0, 30);
+    let so = text(&d, "serve.out");
+    assert_eq!(so.matches(": failed: ").count(), 2, "{so}");
+    assert!(so.contains("; 2 branches failed (0 tasks given up after failing on workers)"), "{so}");
+    assert!(so.contains("on 1 worker\n"), "{so}");
+    assert!(text(&d, "serve.err").contains("2 seeds or branches failed"), "{}", text(&d, "serve.err"));
 }

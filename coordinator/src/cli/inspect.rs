@@ -1,5 +1,6 @@
 //! `lbsweep inspect OUTDIR`: the tables of an output folder, their schemas, row counts and
-//! provenance (version, model and plan fingerprints, the sweep), and the journal's state.
+//! provenance (version, model and plan fingerprints, the sweep), and the journal's state,
+//! with the process running or serving its sweep, if one holds the folder.
 
 use std::path::PathBuf;
 
@@ -24,7 +25,10 @@ pub fn run(a: InspectArgs) -> Result<(), Error> {
     files.sort();
     let journal = a.out.join(crate::output::folder::JOURNAL);
     let segments = crate::engine::journal::segments(&journal);
-    if files.is_empty() && segments.is_empty() {
+    // A stamped journal without a segment yet is a sweep that has finished no task (being
+    // run or served, issue 32): shown as such, not as a folder without a journal.
+    let stamped = crate::output::folder::journal_stamp(&a.out).is_some();
+    if files.is_empty() && segments.is_empty() && !stamped {
         return Err(Error::Input(format!("{} holds no .parquet tables and no journal", a.out.display())));
     }
     let mut toml = None;
@@ -45,7 +49,7 @@ pub fn run(a: InspectArgs) -> Result<(), Error> {
             crate::outln!("  meta {k} = {v}");
         }
     }
-    if !segments.is_empty() {
+    if !segments.is_empty() || stamped {
         journal_progress(&journal, &segments)?;
     }
     if a.toml
@@ -92,10 +96,18 @@ fn journal_progress(journal: &std::path::Path, segments: &[(u64, PathBuf)]) -> R
         notes.push(format!("{damaged} damaged records (recomputed by the next run)"));
     }
     let of = total.map(|t| format!(" of {t}")).unwrap_or_default();
+    let held = crate::output::folder::lock_holder(out);
+    if let Some(who) = &held {
+        notes.push(format!("the folder is in use by {who}: its sweep is being run or served"));
+    }
+    let stored = if segments.is_empty() {
+        " (no segment yet)".to_string()
+    } else {
+        format!(", in {} segments ({bytes} bytes)", segments.len())
+    };
     crate::outln!(
-        "journal: {}{of} tasks finished, in {} segments ({bytes} bytes) in {}{}",
+        "journal: {}{of} tasks finished{stored} in {}{}",
         tasks.len(),
-        segments.len(),
         journal.display(),
         if notes.is_empty() { String::new() } else { format!("; {}", notes.join("; ")) }
     );

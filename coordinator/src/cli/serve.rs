@@ -14,8 +14,9 @@ use clap::Args;
 use super::Error;
 use super::args::SweepTarget;
 use super::sweep::Sweep;
-use crate::engine::scheduler::Scheduler;
-use crate::engine::{local, serve, session};
+use crate::engine::scheduler::{Scheduler, is_local};
+use crate::engine::status::Snapshot;
+use crate::engine::{local, orbits, serve, session};
 
 #[derive(Debug, Args)]
 #[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
@@ -58,9 +59,30 @@ pub fn run(a: ServeArgs) -> Result<(), Error> {
     }
 }
 
+/// What failed in a finished sweep, in its own unit (runs, or branches of orbits): the
+/// served summary counts the failures the command fails for, whatever computed them.
+trait Failures {
+    fn failures(&self) -> (usize, &'static str);
+}
+
+impl Failures for session::Finished {
+    fn failures(&self) -> (usize, &'static str) {
+        (self.failed_runs, "runs")
+    }
+}
+
+impl Failures for orbits::OrbitsDone {
+    fn failures(&self) -> (usize, &'static str) {
+        (self.branches.iter().filter(|b| b.failed.is_some()).count(), "branches")
+    }
+}
+
 /// Plans `spec`, serves it (and computes on `--threads` here) until done, writes its
 /// tables and figures, then lets the workers go.
-fn serve_sweep<K: Sweep>(a: &ServeArgs, spec: K) -> Result<(), Error> {
+fn serve_sweep<K: Sweep>(a: &ServeArgs, spec: K) -> Result<(), Error>
+where
+    K::Done: Failures,
+{
     let t = &a.target;
     let out = t.out.clone().unwrap_or_else(|| session::default_out(spec.name()));
     // The port first: a coordinator refused on a busy port leaves no folder behind.
@@ -71,8 +93,8 @@ fn serve_sweep<K: Sweep>(a: &ServeArgs, spec: K) -> Result<(), Error> {
     let finished = K::finish(&p, !t.no_plots);
     server.shutdown(linger(a));
     let done = finished?;
-    K::summary(&p, &done, wall, &format!("{} workers", p.scheduler.snapshot().workers.len()));
-    workers_summary(&p.scheduler, cpu);
+    K::summary(&p, &done, wall, &served_on(&p.scheduler.snapshot(), a.threads));
+    workers_summary(&p.scheduler, cpu, done.failures());
     K::written(&out, &done)
 }
 
@@ -105,6 +127,20 @@ fn serve_until_done(
     Ok((server, t0.elapsed().as_secs_f64(), process_cpu_s()))
 }
 
+/// What computed the sweep, for the summary: the workers that took part (a worker only
+/// ever refused is named apart, never counted as one: issue 32) and the threads here.
+fn served_on(snap: &Snapshot, threads: usize) -> String {
+    let accepted = snap.workers.iter().filter(|(id, w)| w.accepted && !is_local(id)).count();
+    let mut on = format!("{accepted} worker{}", if accepted == 1 { "" } else { "s" });
+    if threads > 0 {
+        on.push_str(&format!(" and {threads} threads here"));
+    }
+    if snap.refused_workers > 0 {
+        on.push_str(&format!(" ({} more refused)", snap.refused_workers));
+    }
+    on
+}
+
 /// This process's CPU time (user + system, all threads) in seconds, from /proc (Linux;
 /// None elsewhere). The clock ticks are Linux's USER_HZ, 100 per second.
 fn process_cpu_s() -> Option<f64> {
@@ -123,9 +159,11 @@ fn linger(a: &ServeArgs) -> Duration {
 }
 
 /// The busiest workers by name, the rest summed (a sweep may have thousands), what the
-/// scheduler re-leased, dropped and refused, and the coordinator's own cost: results per
-/// journal write, results per second, lease service times and CPU (`cpu` s while serving).
-fn workers_summary(sched: &Scheduler, cpu: Option<f64>) {
+/// scheduler re-leased, dropped and refused, what failed (`failed`: the sweep's failures
+/// in its unit, those of tasks given up after failing on workers among them), and the
+/// coordinator's own cost: results per journal write, results per second, lease service
+/// times and CPU (`cpu` s while serving).
+fn workers_summary(sched: &Scheduler, cpu: Option<f64>, failed: (usize, &str)) {
     let snap = sched.snapshot();
     let results: u64 = snap.workers.values().map(|w| w.tasks).sum();
     if results > 0 {
@@ -168,10 +206,12 @@ fn workers_summary(sched: &Scheduler, cpu: Option<f64>) {
         );
     }
     crate::outln!(
-        "re-leased {} tasks; dropped {} duplicate results; rejected {} messages; {} tasks failed",
+        "re-leased {} tasks; dropped {} duplicate results; rejected {} messages; {} {} failed ({} tasks given up after failing on workers)",
         snap.released,
         snap.duplicates,
         snap.rejected,
+        failed.0,
+        failed.1,
         snap.failed_tasks
     );
     let sent: u64 = snap.workers.values().map(|w| w.libraries_sent).sum();

@@ -119,6 +119,8 @@ struct State {
     failed_tasks: u64,
     /// Workers refused because their canary digest differs (other arithmetic).
     arithmetic_refused: std::collections::BTreeSet<String>,
+    /// Workers refused for any cause (bounded, as the worker table).
+    refused: std::collections::BTreeSet<String>,
     /// Tasks finished by this process (for the `--stop-after` test hook).
     finished_here: usize,
     stop_after: Option<usize>,
@@ -408,6 +410,7 @@ impl Scheduler {
         if let Some(w) = st.workers.get_mut(worker) {
             w.host = clip(host);
             w.threads = threads;
+            w.accepted = true;
         }
     }
 
@@ -818,6 +821,19 @@ impl Scheduler {
         if st.arithmetic_refused.len() < MAX_WORKERS {
             st.arithmetic_refused.insert(clip(worker));
         }
+        Self::note_refused(&mut st, worker);
+    }
+
+    /// Counts a worker whose message was refused (another build, protocol or plan), so
+    /// the summary tells refused workers from those that took part.
+    pub fn count_refused_worker(&self, worker: &str) {
+        Self::note_refused(&mut self.lock(), worker);
+    }
+
+    fn note_refused(st: &mut State, worker: &str) {
+        if st.refused.len() < MAX_WORKERS {
+            st.refused.insert(clip(worker));
+        }
     }
 
     /// Counts a message that was refused before it reached the scheduler (malformed,
@@ -868,6 +884,7 @@ impl Scheduler {
             rejected: st.rejected,
             failed_tasks: st.failed_tasks,
             arithmetic_refused: st.arithmetic_refused.len(),
+            refused_workers: st.refused.iter().filter(|id| !st.workers.get(*id).is_some_and(|w| w.accepted)).count(),
             workers: st.workers.clone(),
             elapsed_s: self.started.elapsed().as_secs_f64(),
             session_runs: st.done_runs - self.runs_at_start,

@@ -300,6 +300,9 @@ fn accept<T: serde::de::DeserializeOwned>(
         Err(e) => {
             sched.count_rejected();
             let text = refusal(&e);
+            if text.starts_with("refused:") {
+                sched.count_refused_worker(&worker);
+            }
             log.note(sched, what, &worker, &text);
             reply_text(q, &text);
             None

@@ -15,6 +15,9 @@ pub struct WorkerStats {
     pub host: String,
     pub threads: u32,
     pub alive: bool,
+    /// A lease request of it passed every check (build, protocol, arithmetic): it takes
+    /// part. A worker only ever refused does not, and is not counted as a worker.
+    pub accepted: bool,
     /// Attractor libraries sent to the worker, and leased tasks that named theirs.
     pub libraries_sent: u64,
     pub libraries_by_reference: u64,
@@ -34,6 +37,8 @@ pub struct Snapshot {
     pub failed_tasks: u64,
     /// Workers refused because their arithmetic differs (canary).
     pub arithmetic_refused: usize,
+    /// Workers refused for any cause (arithmetic, build, protocol, plan) and never accepted.
+    pub refused_workers: usize,
     pub workers: BTreeMap<String, WorkerStats>,
     pub elapsed_s: f64,
     /// Runs computed by this process's session (not from the journal).
