@@ -46,7 +46,7 @@ impl Drop for Children {
 /// The synthetic sweep: `tasks` Mach values, fresh, one run each.
 fn sweep(tasks: usize) -> String {
     format!(
-        "name = \"bench-distributed\"\n[run]\ntransient = 0.5\nrecord = 0.5\n[bifurcation]\nmach = {{ from = 0.31, to = 0.33, points = {tasks} }}\nchunk = 1\n[output]\ntables = [\"runs\"]\nplots = false\n"
+        "name = \"bench-distributed\"\n[run]\ntransient = 0.0\nrecord = 1.0\n[bifurcation]\nmach = {{ from = 0.31, to = 0.33, points = {tasks} }}\nchunk = 1\n[output]\ntables = [\"runs\"]\nplots = false\n"
     )
 }
 

@@ -20,6 +20,7 @@ use lbsweep::sweep::orbits_run::BranchRecord;
 use super::session::{self, Prepared};
 use crate::error::Error;
 use crate::figures;
+use crate::output::names;
 use crate::progress::OrbitBar;
 use crate::tables::orbits::{bifurcations_table, metadata, orbits_table};
 
@@ -58,7 +59,7 @@ pub fn finish(p: &Prepared<OrbitsSpec>, plots: bool) -> Result<OrbitsDone, Error
     let mut meta = metadata(spec, plan);
     let seed_folders: Vec<&str> = spec.seeds.iter().filter_map(|s| s.folder.as_deref()).collect();
     meta.push((figures::orbits::SEED_FOLDERS.to_string(), seed_folders.join("\n")));
-    let tables = [("orbits", orbits_table(spec, &branches)), ("bifurcations", bifurcations_table(&branches))];
+    let tables = [(names::ORBITS, orbits_table(spec, &branches)), (names::BIFURCATIONS, bifurcations_table(&branches))];
     let mut written = Vec::new();
     for (name, t) in tables {
         t.write_with(&folder.claim(&format!("{name}.parquet"))?, meta.clone()).map_err(Error::internal)?;
