@@ -233,6 +233,23 @@ fn a_map_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
     }
 }
 
+/// fig4-ours's window at M = 0.32305, next to the upper orbit's Neimark–Sacker point:
+/// runs recognised as approaches by shooting, and the early exit's convergence test.
+const TORUS: &str = "[run]\ntransient = 3000.0\nrecord = 1500.0\n[basins]\nmach = 0.32305\nx = { component = \"alpha0\", from = 0.1, to = 0.4, points = 8 }\ny = { component = \"xi0\", from = 0.05, to = 0.15, points = 8 }\nblock = 8\n[classify]\ndiscovery = 16\n";
+
+#[test]
+fn a_grid_near_the_torus_point_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
+    let d = tmp("dist-torus");
+    let f = file(&d, "torus.toml", TORUS);
+    let two = run_local(&d, &f, "torus-local");
+    let one = d.join("torus-one");
+    let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same_tables(&two, &one);
+    let (out, _) = served_by_two_workers(&d, "torus", &f);
+    same_tables(&two, &out);
+}
+
 #[test]
 fn extended_runs_are_the_same_on_one_and_two_threads_and_served_to_two_workers() {
     let d = tmp("dist-extended");

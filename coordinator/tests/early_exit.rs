@@ -118,3 +118,27 @@ fn early_exit_tables_depend_on_neither_threads_nor_a_kill_in_either_pass() {
         same_tables(&two, &out);
     }
 }
+
+/// An 8 × 8 grid of fig4-ours's window at M = 0.32305, next to the upper orbit's
+/// Neimark–Sacker point (multipliers 0.966 at 120.5°), with the defaults and as its truth
+/// (30,000 s runs, no early exit, no extension). Before the approach test and the early
+/// exit's convergence test, the defaults called a slow spiral onto the upper orbit
+/// `period_3` in the discovery pass and stopped chaotic cells on that "cycle".
+const TORUS: &str = "[basins]\nmach = 0.32305\nx = { component = \"alpha0\", from = 0.1, to = 0.4, points = 8 }\ny = { component = \"xi0\", from = 0.05, to = 0.15, points = 8 }\n[output]\ntables = [\"runs\", \"basins\"]\n";
+
+#[test]
+fn near_the_torus_point_the_labels_agree_with_30000_s_runs() {
+    let d = tmp("early-torus");
+    let (o, early) = run(&d, "early", &format!("[run]\ntransient = 3000.0\nrecord = 1500.0\n{TORUS}"), &[]);
+    ok(&o);
+    let truth = format!("[run]\ntransient = 3000.0\nrecord = 27000.0\n[classify]\nearly_exit = false\nextend_max = 0.0\n{TORUS}");
+    let (o, full) = run(&d, "truth", &truth, &[]);
+    ok(&o);
+    let (e, f) = (cells(&early), cells(&full));
+    let class = |m: &BTreeMap<(u64, u64), (String, Option<u64>)>, k: &(u64, u64)| m[k].0.clone();
+    let differ: Vec<_> = e.keys().filter(|k| class(&e, k) != class(&f, k)).map(|k| (*k, class(&e, k), class(&f, k))).collect();
+    assert!(differ.is_empty(), "cells differing from the truth: {differ:?}");
+    let kinds: std::collections::BTreeSet<String> = f.values().map(|c| c.0.clone()).collect();
+    assert_eq!(kinds, ["nonperiodic".to_string(), "period_1".to_string()].into(), "both attractors are on the grid");
+    assert!(e.values().all(|c| c.0 != "period_3"), "no spiral is a 3-cycle");
+}

@@ -60,3 +60,46 @@ fn a_slow_approach_to_a_cycle_is_extended_from_where_it_stopped_until_it_is_peri
     let gap = r.final_state.iter().zip(&once.final_state).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(gap < 1e-4, "final states {gap:e} apart");
 }
+
+/// Cells of fig4-ours's window at M = 0.32305, next to the upper orbit's Neimark–Sacker
+/// point (multipliers 0.99 at 120.7°), that converge onto the upper orbit over 30,000 s:
+/// (α0, ξ0, the label their 4500 s record had before its approach was recognised).
+const SPIRALS: [(f64, f64, &str); 2] =
+    [(0.210526315789, 0.055263157895, "period_3"), (0.242105263158, 0.065789473684, "nonperiodic")];
+
+#[test]
+fn a_slow_spiral_onto_the_upper_orbit_is_its_approach_not_a_3_cycle() {
+    for (alpha0, xi0, was) in SPIRALS {
+        let r = one_run(&format!(
+            "[run]\ntransient = 3000.0\nrecord = 1500.0\n[bifurcation]\nmach_values = [0.32305]\nseeds = [{{ alpha0 = {alpha0}, xi0 = {xi0} }}]\n"
+        ));
+        assert_eq!(r.class, Class::Periodic(1), "({alpha0}, {xi0}), labelled {was} before");
+        // The upper orbit's period, and the orbit's point stands for the attractor, near
+        // the record's last point.
+        assert!((r.period_s.unwrap() - 27.3848).abs() < 1e-3, "{:?}", r.period_s);
+        let p = r.orbit_point.expect("the orbit approached");
+        let d = |y: &[f64; 16]| lbsweep::analysis::classify::distance(y, &p);
+        let last = d(&r.section.last().unwrap().1);
+        assert!(last < 1e-3, "{last:e}");
+        // A 30,000 s run of the same cell is on the orbit, as the label says.
+        if was == "period_3" {
+            let long = one_run(&format!(
+                "[run]\ntransient = 28500.0\nrecord = 1500.0\n[bifurcation]\nmach_values = [0.32305]\nseeds = [{{ alpha0 = {alpha0}, xi0 = {xi0} }}]\n"
+            ));
+            assert_eq!(long.class, Class::Periodic(1));
+            // (To the accuracy of the sweep's rtol 1e-8 against the orbit's 1e-10.)
+            let end = d(&long.section.last().unwrap().1);
+            assert!(end <= last.max(1e-5), "the long run is on the orbit: {end:e} against {last:e}");
+        }
+    }
+}
+
+#[test]
+fn the_true_period_7_orbit_stays_period_7() {
+    // The window that [orbits] closes by a fold at M = 0.3273903.
+    let r = one_run(
+        "[run]\ntransient = 3000.0\nrecord = 1500.0\n[bifurcation]\nmach_values = [0.3265]\nseeds = [{ alpha0 = 0.3, xi0 = 0.1 }]\n",
+    );
+    assert_eq!(r.class, Class::Periodic(7), "{:?}", r.class);
+    assert_eq!(r.orbit_point, None);
+}

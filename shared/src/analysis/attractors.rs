@@ -29,6 +29,7 @@ pub fn signature(r: &RunResult) -> (bool, bool) {
 pub fn attractor_points(r: &RunResult) -> Vec<[f64; 16]> {
     let keep = match r.class {
         Class::FixedPoint => return vec![r.final_state],
+        Class::Periodic(1) if r.orbit_point.is_some() => return r.orbit_point.into_iter().collect(),
         Class::Periodic(k) => k as usize,
         _ => r.section.len(),
     };

@@ -54,6 +54,44 @@ pub const MAX_CLOUD: usize = 1024;
 /// Factor on `matches` for a nonperiodic attractor.
 pub const NONPERIODIC_FACTOR: u32 = 3;
 
+/// Section points per block of the convergence test of a cycle or fixed point
+/// ([`converging`]): one turn of a spiral whose multipliers turn ≈ 120° a return, as the
+/// upper orbit's do near its Neimark–Sacker point, so that a block's largest distance
+/// falls without the turn's wobble.
+pub const BLOCK: usize = 3;
+
+/// Blocks of the convergence test: 12 section points. Measured at M = 0.3230 and
+/// 0.32305 (sweeps/README.md, "Labels near a torus point"): chaotic runs that come within
+/// the capture radius of the upper orbit linger near a period-3 saddle ≈ 3e-3 from it,
+/// closing in for at most ~6 returns before they spiral out at ×1.02–1.09 a return, while
+/// converging runs close in at 0.92–0.99 a return, return after return.
+pub const CONTRACTION_BLOCKS: usize = 4;
+
+/// Does a run whose last distances to a cycle are `d` (oldest first) converge onto it?
+/// Over the last [`CONTRACTION_BLOCKS`] blocks of [`BLOCK`] points each block's largest
+/// distance is below the one before and the last is within `radius` (the attractor
+/// tolerance: the run is then the cycle's by the tables' own rule of identity), or every
+/// distance is within `floor` (the classification tolerance: on the cycle to what the
+/// classifier resolves, where the integration's own error leaves nothing to contract).
+///
+/// Why the radius: a chaotic run passing near the weakly stable upper orbit closes in on
+/// a period-3 saddle ≈ 3e-3 from it, its block maxima falling for a while as a
+/// converging run's do; measured over every cell of fig4-ours's window at M = 0.3230 and
+/// 0.32305 from s = 0, falling maxima alone stop 16 and 66 chaotic runs, with the radius
+/// none (sweeps/README.md, "Labels near a torus point").
+pub fn converging(d: &[f64], floor: f64, radius: f64) -> bool {
+    let n = BLOCK * CONTRACTION_BLOCKS;
+    if d.len() < n {
+        return false;
+    }
+    let last = &d[d.len() - n..];
+    if last.iter().all(|x| *x <= floor) {
+        return true;
+    }
+    let maxima: Vec<f64> = last.chunks(BLOCK).map(|b| b.iter().copied().fold(0.0, f64::max)).collect();
+    maxima.windows(2).all(|w| w[1] < w[0]) && maxima[maxima.len() - 1] <= radius
+}
+
 /// How a known attractor is recognised on the section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
@@ -99,7 +137,7 @@ impl Known {
     /// [`MAX_CLOUD`] points, and most points are far in their first components.
     fn captures(&self, y: &[f64; 16], tol: f64) -> bool {
         match &self.shape {
-            Shape::Points(ps) => ps.iter().any(|p| distance(p, y) / tol < 1.0),
+            Shape::Points(_) => self.distance(y).is_some_and(|d| d / tol < 1.0),
             Shape::Cloud { points, scale } => points.iter().any(|p| {
                 let mut m = 0.0f64;
                 for ((a, b), s) in p.iter().zip(y).zip(scale) {
@@ -113,11 +151,20 @@ impl Known {
         }
     }
 
-    /// Consecutive matching section points that identify this attractor.
+    /// The distance of `y` to a cycle's or fixed point's nearest point (None for a cloud).
+    fn distance(&self, y: &[f64; 16]) -> Option<f64> {
+        match &self.shape {
+            Shape::Points(ps) => Some(ps.iter().map(|p| distance(p, y)).fold(f64::INFINITY, f64::min)),
+            Shape::Cloud { .. } => None,
+        }
+    }
+
+    /// Consecutive matching section points that identify this attractor: for a cycle or
+    /// fixed point at least the convergence test's window too.
     fn needed(&self, matches: u32) -> u32 {
         match self.class {
             Class::Nonperiodic => NONPERIODIC_FACTOR * matches,
-            _ => matches.max(2 * self.period_points()),
+            _ => matches.max(2 * self.period_points()).max((BLOCK * CONTRACTION_BLOCKS) as u32),
         }
     }
 }
@@ -218,6 +265,13 @@ pub struct Matcher<'a> {
     /// Section points since x9 = ±C_N1 and since x10 = 0.7 were last crossed (u32::MAX:
     /// never).
     since: (u32, u32),
+    /// Per attractor: the distances of its streak's last points to it (cycles and fixed
+    /// points), for [`converging`].
+    distances: Vec<Vec<f64>>,
+    /// Distances within this need no contraction, and the contraction must end within
+    /// `radius` ([`converging`]).
+    floor: f64,
+    radius: f64,
 }
 
 impl<'a> Matcher<'a> {
@@ -227,7 +281,17 @@ impl<'a> Matcher<'a> {
         let known: Vec<&Known> =
             library.at(mach).into_iter().filter(|k| nonperiodic || !matches!(k.shape, Shape::Cloud { .. })).collect();
         let streaks = vec![(0, false, false); known.len()];
-        Matcher { known, tolerance, matches, streaks, since: (u32::MAX, u32::MAX) }
+        let distances = vec![Vec::new(); known.len()];
+        Matcher { known, tolerance, matches, streaks, since: (u32::MAX, u32::MAX), distances, floor: 0.0, radius: tolerance }
+    }
+
+    /// Distances to a cycle within `floor` (the classification tolerance) need no
+    /// contraction to stop on it; a contraction must end within `radius` (the attractor
+    /// tolerance). See [`converging`].
+    pub fn with_floor(mut self, floor: f64, radius: f64) -> Matcher<'a> {
+        self.floor = floor;
+        self.radius = radius;
+        self
     }
 
     /// Is there anything to match against?
@@ -258,19 +322,36 @@ impl<'a> Matcher<'a> {
     pub fn point(&mut self, s: f64, y: &[f64; 16]) -> Option<EarlyStop> {
         let tol = self.tolerance;
         self.since = (self.since.0.saturating_add(1), self.since.1.saturating_add(1));
-        for (k, st) in self.known.iter().zip(&mut self.streaks) {
-            *st = if k.captures(y, tol) { (st.0 + 1, st.1, st.2) } else { (0, false, false) };
+        for ((k, st), d) in self.known.iter().zip(&mut self.streaks).zip(&mut self.distances) {
+            if k.captures(y, tol) {
+                *st = (st.0 + 1, st.1, st.2);
+                if let Some(x) = k.distance(y) {
+                    if d.len() == BLOCK * CONTRACTION_BLOCKS {
+                        d.remove(0);
+                    }
+                    d.push(x);
+                }
+            } else {
+                *st = (0, false, false);
+                d.clear();
+            }
         }
-        let (matches, since) = (self.matches, self.since);
+        let (matches, since, floor, radius) = (self.matches, self.since, self.floor, self.radius);
         // A nonperiodic attractor's crossings go on: each surface it crosses was crossed
         // within the last `matches` section points (a slow spiral onto a cycle inside the
         // chaotic set's extent crossed x10 = 0.7 once, early, and never again).
         let recent = |k: &Known| (!k.x9 || since.0 <= matches) && (!k.x10 || since.1 <= matches);
-        let going_on = |k: &Known| !matches!(k.shape, Shape::Cloud { .. }) || recent(k);
-        let done =
-            |(k, st): &(&&Known, &(u32, bool, bool))| st.0 >= k.needed(matches) && st.1 == k.x9 && st.2 == k.x10 && going_on(k);
-        let ready = || self.known.iter().zip(&self.streaks).filter(done);
-        let k = ready().find(|(k, _)| !matches!(k.shape, Shape::Cloud { .. })).or_else(|| ready().next()).map(|(k, _)| *k)?;
+        // A cycle or fixed point: the run converges onto it, not merely passes near it.
+        let going_on =
+            |k: &Known, d: &[f64]| if matches!(k.shape, Shape::Cloud { .. }) { recent(k) } else { converging(d, floor, radius) };
+        let done = |((k, st), d): &((&&Known, &(u32, bool, bool)), &Vec<f64>)| {
+            st.0 >= k.needed(matches) && st.1 == k.x9 && st.2 == k.x10 && going_on(k, d)
+        };
+        let ready = || self.known.iter().zip(&self.streaks).zip(&self.distances).filter(done);
+        let k = ready()
+            .find(|((k, _), _)| !matches!(k.shape, Shape::Cloud { .. }))
+            .or_else(|| ready().next())
+            .map(|((k, _), _)| *k)?;
         Some(EarlyStop { s, attractor: k.id, x9: k.x9, x10: k.x10 })
     }
 }
@@ -309,24 +390,26 @@ mod tests {
     #[test]
     fn a_streak_on_a_cycle_stops_the_run_only_with_the_cycles_signature() {
         let lib = library();
-        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
+        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true).with_floor(1e-3, 1e-3);
         assert!(Matcher::new(&lib, 0.33, 1e-3, 3, true).is_empty(), "another Mach number has no attractors");
-        // Period 2 needs 2k = 4 points even though matches = 3; the cycle crosses x9.
-        let pts = [state(0.3, 0.1), state(0.2 + 5e-4, 0.1), state(0.3, 0.1), state(0.2, 0.1)];
+        // A cycle needs the convergence test's 12 points even though matches = 3; it
+        // crosses x9. (Within the floor: on it.)
+        let pts: Vec<[f64; 16]> = (0..12).map(|i| if i % 2 == 0 { state(0.3, 0.1) } else { state(0.2 + 5e-4, 0.1) }).collect();
         for (i, p) in pts.iter().enumerate() {
             m.crossed(true, false);
             let r = m.point(i as f64, p);
-            assert_eq!(r.is_some(), i == 3, "point {i}: {r:?}");
+            assert_eq!(r.is_some(), i == 11, "point {i}: {r:?}");
         }
         // Crossing x10, which the cycle never does, starts the streak again.
-        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
+        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true).with_floor(1e-3, 1e-3);
         for (i, p) in pts.iter().enumerate() {
             m.crossed(true, i == 2);
             assert!(m.point(i as f64, p).is_none());
         }
         // A point off the cycle breaks the streak.
-        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true);
-        let off = [state(0.3, 0.1), state(0.2, 0.1), state(0.25, 0.1), state(0.3, 0.1), state(0.2, 0.1)];
+        let mut m = Matcher::new(&lib, 0.32, 1e-3, 3, true).with_floor(1e-3, 1e-3);
+        let mut off = pts.clone();
+        off[5] = state(0.25, 0.1);
         let stops: Vec<bool> = off
             .iter()
             .map(|p| {
@@ -334,7 +417,36 @@ mod tests {
                 m.point(0.0, p).is_some()
             })
             .collect();
-        assert_eq!(stops, vec![false; 5]);
+        assert_eq!(stops, vec![false; 12]);
+    }
+
+    #[test]
+    fn a_run_stops_on_a_cycle_when_it_converges_onto_it_not_when_it_passes_near() {
+        // The upper orbit's approach near its Neimark–Sacker point: 0.97 a return, turning
+        // 120.5°; a chaotic passage closes in for 6 returns, then spirals out at x1.03.
+        let lib = library();
+        let near = |d: f64, i: usize| {
+            let a = 120.5f64.to_radians() * i as f64;
+            state(0.3 + d * a.cos(), 0.1 + 0.7 * d * a.sin())
+        };
+        let first_stop = |dist: &dyn Fn(usize) -> f64| {
+            let mut m = Matcher::new(&lib, 0.32, 1e-2, 3, true).with_floor(1e-5, 1e-3);
+            (0..80).find(|&i| {
+                m.crossed(true, false);
+                m.point(i as f64, &near(dist(i), i)).is_some()
+            })
+        };
+        assert_eq!(first_stop(&|i| 5e-3 * 0.97f64.powi(i as i32)), Some(51), "converging: stops once within 1e-3");
+        let passing =
+            |i: usize| if i < 6 { 8e-3 * 0.6f64.powi(i as i32) } else { 8e-3 * 0.6f64.powi(6) * 1.03f64.powi(i as i32 - 6) };
+        assert!(passing(79) < 1e-2, "the passage stays within the capture radius");
+        assert_eq!(first_stop(&passing), None, "passing near: never stopped");
+        // The test itself: falling block maxima, or everything within the floor.
+        let d: Vec<f64> = (0..12).map(|i| 0.9f64.powi(i)).collect();
+        assert!(converging(&d, 0.0, 1.0) && !converging(&d[1..], 0.0, 1.0), "12 points needed");
+        assert!(!converging(&d, 0.0, 0.1), "falling, but not yet within the radius");
+        let rising: Vec<f64> = d.iter().rev().copied().collect();
+        assert!(!converging(&rising, 0.0, 1.0) && converging(&rising, 1.0, 1.0));
     }
 
     #[test]
@@ -372,19 +484,21 @@ mod tests {
         near.shape = Shape::Points(vec![state(0.304, 0.1), state(0.204, 0.1)]);
         lib.attractors.insert(0, near);
         let run = |pts: &[[f64; 16]], nonperiodic: bool| {
-            let mut m = Matcher::new(&lib, 0.32, 1e-2, 3, nonperiodic);
+            let mut m = Matcher::new(&lib, 0.32, 1e-2, 3, nonperiodic).with_floor(1e-2, 1e-2);
             (0..pts.len()).find_map(|i| {
                 m.crossed(true, false);
                 m.point(i as f64, &pts[i])
             })
         };
-        // Both cycles' streaks reach 4 together: the first listed wins.
-        let both: Vec<[f64; 16]> = (0..6).map(|i| if i % 2 == 0 { state(0.302, 0.1) } else { state(0.202, 0.1) }).collect();
-        assert_eq!(run(&both, true).map(|e| (e.attractor, e.s)), Some((2, 3.0)));
+        // Both cycles' streaks reach 12 together (within the floor of both): the first
+        // listed wins.
+        let both: Vec<[f64; 16]> = (0..14).map(|i| if i % 2 == 0 { state(0.302, 0.1) } else { state(0.202, 0.1) }).collect();
+        assert_eq!(run(&both, true).map(|e| (e.attractor, e.s)), Some((2, 11.0)));
         // A point outside the second cycle's radius (0.293 is 0.011 from it, 0.007 from the
         // first) resets its streak only: the first cycle stops the run.
-        let drift = [state(0.293, 0.1), state(0.2, 0.1), state(0.3, 0.1), state(0.2, 0.1)];
-        let mut m = Matcher::new(&lib, 0.32, 1e-2, 3, true);
+        let mut drift: Vec<[f64; 16]> = (0..12).map(|i| if i % 2 == 0 { state(0.3, 0.1) } else { state(0.2, 0.1) }).collect();
+        drift[0] = state(0.293, 0.1);
+        let mut m = Matcher::new(&lib, 0.32, 1e-2, 3, true).with_floor(1e-2, 1e-2);
         let got: Vec<Option<u64>> = drift
             .iter()
             .enumerate()
@@ -393,7 +507,7 @@ mod tests {
                 m.point(i as f64, p).map(|e| e.attractor)
             })
             .collect();
-        assert_eq!(got, vec![None, None, None, Some(0)]);
+        assert_eq!(got, [vec![None; 11], vec![Some(0)]].concat());
         // Without nonperiodic matching, the cloud is ignored.
         assert_eq!(Matcher::new(&lib, 0.32, 1e-2, 3, false).known.len(), 2);
     }

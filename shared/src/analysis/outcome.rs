@@ -86,6 +86,10 @@ pub struct RunResult {
     /// The run stopped early on a known attractor ([`crate::analysis::library`]): its
     /// class, period and α range are the attractor's, its record what it saw until then.
     pub early: Option<EarlyStop>,
+    /// The section point of the periodic orbit the record was established to approach
+    /// without reaching it ([`crate::analysis::orbit::approach`]): what stands for the
+    /// run's attractor, rather than its own last point.
+    pub orbit_point: Option<[f64; 16]>,
 }
 
 impl RunResult {
@@ -118,6 +122,7 @@ impl RunResult {
             events: Vec::new(),
             trajectory: Vec::new(),
             early: None,
+            orbit_point: None,
         }
     }
 

@@ -11,6 +11,7 @@ use crate::analysis::library::Matcher;
 use crate::analysis::lyapunov::largest_lyapunov;
 use crate::analysis::margins::Extremes;
 use crate::analysis::orbit::Orbit;
+use crate::analysis::orbit::approach::approach;
 pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
@@ -222,6 +223,25 @@ struct Verdict {
     period_s: Option<f64>,
     /// Undecided, and more record can decide it: the run is extended.
     extend: bool,
+    /// The section point of the orbit the record is established to approach.
+    orbit_point: Option<[f64; 16]>,
+}
+
+/// A verdict of period k ≥ 2, nonperiodic, or unconverged with no extension left, whose
+/// record (its second half) is established to close in on a stable period-1 orbit
+/// ([`approach`]): that orbit's, with its period, and no extension. A slow spiral
+/// turning 120° a return is never a 3-cycle. (Only period 1 is tried: an approach to an
+/// orbit of another divisor of k keeps the classifier's verdict.)
+fn approached(v: Verdict, obs: &RunObserver, task: &Task, r: &PlannedRun, end: (&[f64; 16], Option<f64>)) -> Verdict {
+    if !matches!(v.class, Class::Periodic(2..) | Class::Nonperiodic | Class::Unconverged) {
+        return v;
+    }
+    let record = obs.recorded();
+    let tail = &record[record.len() / 2..];
+    match approach(&r.model(&task.model), r.mach, task.section, tail, end, 1) {
+        Some(a) => Verdict { class: Class::Periodic(1), period_s: Some(a.period_s), extend: false, orbit_point: Some(a.point) },
+        None => v,
+    }
 }
 
 /// Classifies the record of `obs` (from its start, `obs.s_from`, to `s_end`).
@@ -241,12 +261,12 @@ fn judge(obs: &RunObserver, cfg: &ClassifyConfig, linear_margin: Option<f64>, s_
     let alpha_of = |p: &[(f64, [f64; 16])]| p.iter().map(|(s, y)| (*s, y[12])).collect::<Vec<_>>();
     let minima = after(&obs.minima.points, obs.s_from);
     let decaying = || envelope_shrinking(&alpha_of(obs.maxima()), &alpha_of(minima), 0.5 * (obs.s_from + s_end));
-    let undecided = |extend: bool| Verdict { class: Class::Unconverged, period_s: c.period_s, extend };
+    let undecided = |extend: bool| Verdict { class: Class::Unconverged, period_s: c.period_s, extend, orbit_point: None };
     match (c.class, linear_margin) {
         (Class::Unconverged, _) => undecided(true),
         (Class::FixedPoint, Some(m)) if m > 0.0 => undecided(true),
         (Class::Nonperiodic, Some(m)) if m < 0.0 && decaying() => undecided(true),
-        (class, _) => Verdict { class, period_s: c.period_s, extend: false },
+        (class, _) => Verdict { class, period_s: c.period_s, extend: false, orbit_point: None },
     }
 }
 
@@ -298,7 +318,10 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         .library
         .as_ref()
         .zip(task.classify.early_exit)
-        .map(|(lib, e)| Matcher::new(lib, r.mach, e.tolerance, e.matches, e.nonperiodic))
+        .map(|(lib, e)| {
+            Matcher::new(lib, r.mach, e.tolerance, e.matches, e.nonperiodic)
+                .with_floor(task.classify.tolerance, task.classify.attractor_tolerance)
+        })
         .filter(|m| !m.is_empty());
     // The early exit watches the classification section from s = 0: its recorder keeps the
     // points before the transient too (they are left out of the record below).
@@ -339,6 +362,10 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
             break;
         }
         let v = judge(&obs, cfg, linear_margin, out.s);
+        // An undecided run is extended first; what is still undecided at the end may be an
+        // approach too slow for its records.
+        let end = (&out.y, Some(sys.tau_v(out.s)).filter(|t| t.is_finite()));
+        let v = if v.extend && extensions > 0 { v } else { approached(v, &obs, task, r, end) };
         if !v.extend || extensions == 0 {
             verdict = Some(v);
             break;
@@ -376,16 +403,16 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
     let known = obs.stopped.and_then(|e| task.library.as_ref()?.attractors.iter().find(|k| k.id == e.attractor));
     // (A run stopped early has the library attractor's class, which passed every check of
     // `judge` in its discovery run; its own short record says nothing more.)
-    let (class, period_s) = match &status {
+    let (class, period_s, orbit_point) = match &status {
         RunStatus::Ok => match known {
-            Some(k) => (k.class, k.period_s),
+            Some(k) => (k.class, k.period_s, None),
             None => {
                 let v = verdict.unwrap_or_else(|| judge(&obs, cfg, linear_margin, s_end));
-                (v.class, v.period_s)
+                (v.class, v.period_s, v.orbit_point)
             }
         },
-        RunStatus::Diverged(_) => (Class::Diverged, None),
-        RunStatus::Failed(_) => (Class::Failed, None),
+        RunStatus::Diverged(_) => (Class::Diverged, None, None),
+        RunStatus::Failed(_) => (Class::Failed, None, None),
     };
     let mut lyapunov = None;
     let mut lyapunov_stats = Stats::default();
@@ -430,6 +457,7 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         events: obs.events.unwrap_or_default(),
         trajectory: obs.trajectory.unwrap_or_default(),
         early: obs.stopped.filter(|_| known.is_some()),
+        orbit_point,
     }
 }
 

@@ -11,6 +11,7 @@
 //! (one arclength step) ← `locate` ← `branch`; `floquet` and `summary` read a solution;
 //! `record` is a branch as a sweep reports it.
 
+pub mod approach;
 pub mod arc;
 pub mod branch;
 pub mod floquet;
