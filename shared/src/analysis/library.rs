@@ -67,18 +67,27 @@ pub const BLOCK: usize = 3;
 /// converging runs close in at 0.92–0.99 a return, return after return.
 pub const CONTRACTION_BLOCKS: usize = 4;
 
+/// A block's largest distance at most this fraction of the one before, block after block:
+/// a steady contraction no passage near a saddle shows (see [`converging`]).
+pub const FAST: f64 = 0.8;
+
 /// Does a run whose last distances to a cycle are `d` (oldest first) converge onto it?
-/// Over the last [`CONTRACTION_BLOCKS`] blocks of [`BLOCK`] points each block's largest
-/// distance is below the one before and the last is within `radius` (the attractor
-/// tolerance: the run is then the cycle's by the tables' own rule of identity), or every
-/// distance is within `floor` (the classification tolerance: on the cycle to what the
-/// classifier resolves, where the integration's own error leaves nothing to contract).
+/// Over the last [`CONTRACTION_BLOCKS`] blocks of [`BLOCK`] points, either
+/// - each block's largest distance is at most [`FAST`] times the one before (a steady
+///   contraction over 9 returns: the upper orbit's multipliers, 0.90 at 119.7° at
+///   M = 0.3228, give 0.72 a block), or
+/// - each block's largest distance is below the one before and the last is within
+///   `radius` (the attractor tolerance: the run is then the cycle's by the tables' own
+///   rule of identity), or
+/// - every distance is within `floor` (the classification tolerance: on the cycle to
+///   what the classifier resolves, where the integration's own error leaves nothing to
+///   contract).
 ///
-/// Why the radius: a chaotic run passing near the weakly stable upper orbit closes in on
-/// a period-3 saddle ≈ 3e-3 from it, its block maxima falling for a while as a
-/// converging run's do; measured over every cell of fig4-ours's window at M = 0.3230 and
-/// 0.32305 from s = 0, falling maxima alone stop 16 and 66 chaotic runs, with the radius
-/// none (sweeps/README.md, "Labels near a torus point").
+/// Why: a chaotic run passing near the weakly stable upper orbit closes in on a period-3
+/// saddle ≈ 3e-3 from it for a few returns, its block maxima falling as a converging
+/// run's do, then lingers and leaves. Measured over every cell of fig4-ours's window at
+/// M = 0.3230 and 0.32305 from s = 0, falling maxima alone stop 16 and 66 chaotic runs,
+/// these rules none (sweeps/README.md, "Labels near a torus point").
 pub fn converging(d: &[f64], floor: f64, radius: f64) -> bool {
     let n = BLOCK * CONTRACTION_BLOCKS;
     if d.len() < n {
@@ -89,7 +98,8 @@ pub fn converging(d: &[f64], floor: f64, radius: f64) -> bool {
         return true;
     }
     let maxima: Vec<f64> = last.chunks(BLOCK).map(|b| b.iter().copied().fold(0.0, f64::max)).collect();
-    maxima.windows(2).all(|w| w[1] < w[0]) && maxima[maxima.len() - 1] <= radius
+    let fast = maxima.windows(2).all(|w| w[1] <= FAST * w[0]);
+    fast || (maxima.windows(2).all(|w| w[1] < w[0]) && maxima[maxima.len() - 1] <= radius)
 }
 
 /// How a known attractor is recognised on the section.
@@ -444,7 +454,9 @@ mod tests {
         // The test itself: falling block maxima, or everything within the floor.
         let d: Vec<f64> = (0..12).map(|i| 0.9f64.powi(i)).collect();
         assert!(converging(&d, 0.0, 1.0) && !converging(&d[1..], 0.0, 1.0), "12 points needed");
-        assert!(!converging(&d, 0.0, 0.1), "falling, but not yet within the radius");
+        let slow: Vec<f64> = (0..12).map(|i| 0.97f64.powi(i)).collect();
+        assert!(!converging(&slow, 0.0, 0.1) && converging(&slow, 0.0, 1.0), "falling at 0.91 a block: only within the radius");
+        assert!(converging(&d, 0.0, 1e-9), "falling at 0.73 a block: converging far from the cycle too");
         let rising: Vec<f64> = d.iter().rev().copied().collect();
         assert!(!converging(&rising, 0.0, 1.0) && converging(&rising, 1.0, 1.0));
     }
