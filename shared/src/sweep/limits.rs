@@ -61,7 +61,7 @@ pub fn thread_count(requested: Option<usize>, flag: &str) -> Result<usize, Strin
 /// nothing, so, like a transient, it is bounded in time by [`MAX_TRANSIENT`].
 pub fn span_problem(span: f64) -> Option<String> {
     (!(span.is_finite() && span > 0.0 && span <= MAX_TRANSIENT))
-        .then(|| format!("must be in (0, {MAX_TRANSIENT:e}] s (got {span})"))
+        .then(|| format!("must be in (0, {MAX_TRANSIENT:e}] s (got {span:?})"))
 }
 
 /// Why `transient` is refused, if it is.
@@ -118,7 +118,7 @@ pub const MIN_RECORD: f64 = 1.0;
 /// keeping too much.
 pub fn record_problem(record: f64, events: bool) -> Option<String> {
     if !(record.is_finite() && record >= MIN_RECORD) {
-        return Some(format!("must be finite and >= {MIN_RECORD} s (got {record})"));
+        return Some(format!("must be finite and >= {MIN_RECORD} s (got {record:?})"));
     }
     let n = record * samples_per_s(events);
     (n > MAX_SAMPLES_PER_RUN).then(|| {

@@ -355,5 +355,9 @@ pub fn to_mach(
         .iter()
         .min_by(|x, y| (x.solution.mach - target).abs().total_cmp(&(y.solution.mach - target).abs()))
         .expect("points");
+    // The branch ends with the orbit at the end of its range, `target` itself.
+    if near.solution.mach == target {
+        return Ok(near.solution.clone());
+    }
     correct(params_at, &near.solution.start, target, solver, Constraint::Mach, false)
 }
