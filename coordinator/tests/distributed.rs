@@ -237,30 +237,29 @@ fn a_map_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
 /// runs recognised as approaches by shooting, and the early exit's convergence test.
 const TORUS: &str = "[run]\ntransient = 3000.0\nrecord = 1500.0\n[basins]\nmach = 0.32305\nx = { component = \"alpha0\", from = 0.1, to = 0.4, points = 8 }\ny = { component = \"xi0\", from = 0.05, to = 0.15, points = 8 }\nblock = 8\n[classify]\ndiscovery = 16\n";
 
-#[test]
-fn a_grid_near_the_torus_point_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
-    let d = tmp("dist-torus");
-    let f = file(&d, "torus.toml", TORUS);
-    let two = run_local(&d, &f, "torus-local");
-    let one = d.join("torus-one");
+/// Runs `text` on two threads, on one and served to two workers, checks the three give
+/// the same tables, and returns the served output folder.
+fn same_on_threads_and_workers(name: &str, text: &str) -> PathBuf {
+    let d = tmp(&format!("dist-{name}"));
+    let f = file(&d, &format!("{name}.toml"), text);
+    let two = run_local(&d, &f, &format!("{name}-local"));
+    let one = d.join(format!("{name}-one"));
     let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     same_tables(&two, &one);
-    let (out, _) = served_by_two_workers(&d, "torus", &f);
+    let (out, _) = served_by_two_workers(&d, name, &f);
     same_tables(&two, &out);
+    out
+}
+
+#[test]
+fn a_grid_near_the_torus_point_is_the_same_on_one_and_two_threads_and_served_to_two_workers() {
+    same_on_threads_and_workers("torus", TORUS);
 }
 
 #[test]
 fn extended_runs_are_the_same_on_one_and_two_threads_and_served_to_two_workers() {
-    let d = tmp("dist-extended");
-    let f = file(&d, "growing.toml", GROWING);
-    let two = run_local(&d, &f, "growing-local");
-    let one = d.join("growing-one");
-    let o = lbsweep(&["run", f.to_str().unwrap(), "--out", one.to_str().unwrap(), "--no-plots", "--threads", "1"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    same_tables(&two, &one);
-    let (out, _) = served_by_two_workers(&d, "growing", &f);
-    same_tables(&two, &out);
+    let out = same_on_threads_and_workers("growing", GROWING);
     let runs = common::read(&out.join("runs.parquet"));
     let t = common::col::<arrow_array::Float64Array>(&runs, "transient_s");
     let extended = t.values().iter().filter(|v| **v > 1000.0).count();

@@ -75,7 +75,7 @@ fn every_parameter_has_a_physical_range() {
         ("c_m0", "1e300", "in [-0.5, 0.5]"),
         ("a_h", "1e10", "in [-1, 1]"),
         ("a_h", "-1e10", "in [-1, 1]"),
-        ("mu", "1e300", "(0, 10000]"),
+        ("mu", "1e300", "(0, 1e12]"),
     ] {
         let e = sweep(&format!("[model]\n{key} = {value}\n{RUN}[bifurcation]\nmach_values = [0.32]\n"));
         assert_refused(e, &format!("model.{key}"), words);

@@ -189,12 +189,13 @@ fn non_negative(name: &'static str, value: f64) -> Result<f64, ModelError> {
 /// The physical range of each structural parameter and of C_M0, beyond the signs that
 /// [`Params::at_mach`] checks first: (name, value, largest |value|, the rule as told).
 /// Wide enough for any aerofoil section (the paper's μ = 100, r_α = 0.5, a_h = −0.5,
-/// ω̄ = 0.8, ζ = 0, C_M0 = −0.004), tight enough that no value overflows the RHS
-/// (μ = 1e300 or a_h = 1e10 would otherwise integrate to nonsense, not fail).
+/// ω̄ = 0.8, ζ = 0, C_M0 = −0.004) and for the vacuum limit μ → ∞ that the structure's
+/// analytic tests take (μ = 1e12), tight enough that no value integrates to nonsense
+/// (μ = 1e300 or a_h = 1e10 would, rather than fail).
 fn physical_bounds(o: &ModelOptions) -> [(&'static str, f64, f64, &'static str); 7] {
     let s = &o.structure;
     [
-        ("mu", s.mu, 1e4, "in (0, 10000] (the mass ratio m / (pi rho b^2))"),
+        ("mu", s.mu, 1e12, "in (0, 1e12] (the mass ratio m / (pi rho b^2); 1e12 is the section in vacuum)"),
         ("r_alpha", s.r_alpha, 5.0, "in (0, 5] (the radius of gyration, semichords)"),
         ("a_h", s.a_h, 1.0, "in [-1, 1] (the elastic axis on the chord, semichords from mid-chord)"),
         ("omega_bar", s.omega_bar, 10.0, "in [0, 10] (the frequency ratio omega_xi / omega_alpha)"),
