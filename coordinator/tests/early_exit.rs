@@ -142,3 +142,32 @@ fn near_the_torus_point_the_labels_agree_with_30000_s_runs() {
     assert_eq!(kinds, ["nonperiodic".to_string(), "period_1".to_string()].into(), "both attractors are on the grid");
     assert!(e.values().all(|c| c.0 != "period_3"), "no spiral is a 3-cycle");
 }
+
+/// The cells of a 20 × 20 grid of fig4-ours's window at M = 0.3230 that are chaotic over
+/// 30,000 s (and 100,000 s) and that the early exit used to stop as the upper orbit, at
+/// s ≈ 490–660, while they passed near it (the orbit's multipliers are 0.920 at 120.2°).
+const PASSERS_0_3230: [u64; 28] = [
+    72, 98, 110, 127, 144, 148, 152, 161, 169, 224, 247, 282, 298, 299, 318, 320, 321, 322, 325, 326, 327, 336, 369, 370, 374,
+    375, 376, 390,
+];
+
+#[test]
+fn chaotic_runs_passing_near_the_weakly_stable_orbit_are_not_stopped_as_it() {
+    let d = tmp("early-passers");
+    let grid = "[run]\ntransient = 3000.0\nrecord = 1500.0\n[basins]\nmach = 0.3230\nx = { component = \"alpha0\", from = 0.1, to = 0.4, points = 20 }\ny = { component = \"xi0\", from = 0.05, to = 0.15, points = 20 }\n[output]\ntables = [\"runs\", \"basins\"]\n";
+    let (o, out) = run(&d, "grid", grid, &[]);
+    ok(&o);
+    let runs = read(&out.join("runs.parquet"));
+    let (id, class) = (col::<UInt64Array>(&runs, "run_id"), col::<StringArray>(&runs, "class"));
+    let stopped = col::<BooleanArray>(&runs, "stopped_early");
+    let mut periodic = 0;
+    for k in 0..runs.num_rows() {
+        if PASSERS_0_3230.contains(&id.value(k)) {
+            assert_eq!(class.value(k), "nonperiodic", "run {} (stopped early: {})", id.value(k), stopped.value(k));
+        } else {
+            periodic += usize::from(class.value(k) == "period_1");
+        }
+    }
+    // The upper orbit's basin is still found and most of its cells stop early.
+    assert!(periodic > 200, "{periodic} period_1 cells");
+}
