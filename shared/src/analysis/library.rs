@@ -147,7 +147,7 @@ impl Known {
     /// [`MAX_CLOUD`] points, and most points are far in their first components.
     fn captures(&self, y: &[f64; 16], tol: f64) -> bool {
         match &self.shape {
-            Shape::Points(_) => self.distance(y).is_some_and(|d| d / tol < 1.0),
+            Shape::Points(ps) => ps.iter().any(|p| distance(p, y) / tol < 1.0),
             Shape::Cloud { points, scale } => points.iter().any(|p| {
                 let mut m = 0.0f64;
                 for ((a, b), s) in p.iter().zip(y).zip(scale) {
@@ -333,9 +333,15 @@ impl<'a> Matcher<'a> {
         let tol = self.tolerance;
         self.since = (self.since.0.saturating_add(1), self.since.1.saturating_add(1));
         for ((k, st), d) in self.known.iter().zip(&mut self.streaks).zip(&mut self.distances) {
-            if k.captures(y, tol) {
+            // A cycle's distance, computed once: its capture and its convergence test.
+            let near = k.distance(y);
+            let captured = match near {
+                Some(x) => x / tol < 1.0,
+                None => k.captures(y, tol),
+            };
+            if captured {
                 *st = (st.0 + 1, st.1, st.2);
-                if let Some(x) = k.distance(y) {
+                if let Some(x) = near {
                     if d.len() == BLOCK * CONTRACTION_BLOCKS {
                         d.remove(0);
                     }

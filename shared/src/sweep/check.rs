@@ -329,15 +329,15 @@ pub(super) fn classify_config(
         }
         Some(LyapunovConfig { span, interval, d0 })
     } else {
-        for (key, set) in [
-            ("lyapunov_span", k.lyapunov_span.is_some()),
-            ("lyapunov_interval", k.lyapunov_interval.is_some()),
-            ("lyapunov_d0", k.lyapunov_d0.is_some()),
-        ] {
-            if set {
-                return Err(cx.err(&p(key), None, "applies only with lyapunov = true"));
-            }
-        }
+        only_with(
+            cx,
+            "lyapunov",
+            &[
+                ("lyapunov_span", k.lyapunov_span.is_some()),
+                ("lyapunov_interval", k.lyapunov_interval.is_some()),
+                ("lyapunov_d0", k.lyapunov_d0.is_some()),
+            ],
+        )?;
         None
     };
     let attractor_tolerance = cx.positive(&p("attractor_tolerance"), k.attractor_tolerance.unwrap_or(1e-3))?;
@@ -360,16 +360,16 @@ pub(super) fn classify_config(
             nonperiodic: k.early_exit_nonperiodic.unwrap_or(true),
         })
     } else {
-        for (key, set) in [
-            ("early_exit_nonperiodic", k.early_exit_nonperiodic.is_some()),
-            ("early_exit_matches", k.early_exit_matches.is_some()),
-            ("early_exit_tolerance", k.early_exit_tolerance.is_some()),
-            ("discovery", k.discovery.is_some()),
-        ] {
-            if set {
-                return Err(cx.err(&p(key), None, "applies only with early_exit = true"));
-            }
-        }
+        only_with(
+            cx,
+            "early_exit",
+            &[
+                ("early_exit_nonperiodic", k.early_exit_nonperiodic.is_some()),
+                ("early_exit_matches", k.early_exit_matches.is_some()),
+                ("early_exit_tolerance", k.early_exit_tolerance.is_some()),
+                ("discovery", k.discovery.is_some()),
+            ],
+        )?;
         None
     };
     Ok(ClassifyConfig {
@@ -382,6 +382,15 @@ pub(super) fn classify_config(
         continuation_tolerance: cx.positive(&p("continuation_tolerance"), k.continuation_tolerance.unwrap_or(0.25))?,
         extend_max,
     })
+}
+
+/// Refuses a `[classify]` key given without the switch it belongs to (`flag = true`):
+/// it would be read and ignored.
+fn only_with(cx: &Ctx, flag: &str, keys: &[(&'static str, bool)]) -> Result<(), SpecError> {
+    match keys.iter().find(|(_, set)| *set) {
+        Some((key, _)) => Err(cx.err(&["classify", key], None, format!("applies only with {flag} = true"))),
+        None => Ok(()),
+    }
 }
 
 /// Consecutive matching section points that stop a run by default.

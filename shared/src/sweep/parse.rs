@@ -8,7 +8,6 @@ use super::check::{self, Ctx};
 use super::check_map;
 use super::check_points;
 use super::file::SweepFile;
-use super::limits::MAX_RUNS;
 use super::spec::{OutputConfig, SpecError, SweepSpec, kind_run_count};
 
 impl SweepSpec {
@@ -77,14 +76,7 @@ impl SweepSpec {
         check::early_exit_applies(&cx, &classify, &kind)?;
         check::tables_apply(&cx, &raw.output, &kind)?;
         let output = OutputConfig { entropy_box: check::entropy_box(&cx, &raw.output, &kind)?, ..output };
-        let runs = kind_run_count(&kind);
-        if runs > MAX_RUNS {
-            return Err(cx.err(
-                &[kind.table()],
-                None,
-                format!("{runs} runs is more than lbsweep plans at once in memory ({MAX_RUNS}); split the sweep"),
-            ));
-        }
+        check::at_most_max_runs(&cx, &[kind.table()], kind_run_count(&kind), || format!("[{}]", kind.table()))?;
         check::structure_at_every_mach(&cx, &model, &kind)?;
         let name = check::sweep_name(&cx, raw.name.as_deref(), file, "sweep")?;
         Ok(SweepSpec {

@@ -238,7 +238,7 @@ fn approached(v: Verdict, obs: &RunObserver, task: &Task, r: &PlannedRun, end: (
     }
     let record = obs.recorded();
     let tail = &record[record.len() / 2..];
-    match approach(&r.model(&task.model), r.mach, task.section, tail, end, 1) {
+    match approach(&r.model(&task.model), r.mach, task.section, tail, end) {
         Some(a) => Verdict { class: Class::Periodic(1), period_s: Some(a.period_s), extend: false, orbit_point: Some(a.point) },
         None => v,
     }

@@ -6,12 +6,12 @@
 //!
 //! Such a record is recognised in two steps, the second only when the first passes:
 //! 1. **The record's own return map is linear and contracting** ([`recurrence`]): over
-//!    the tail, α at every j-th return (x13) obeys a_{i+2} = c1 a_{i+1} + c0 a_i + c to
+//!    the tail, α at every return (x13) obeys a_{i+2} = c1 a_{i+1} + c0 a_i + c to
 //!    within [`FIT`] of its spread (exactly so for a linear map dominated by one pair or
 //!    two real multipliers), and the roots of z² = c1 z + c0 lie inside the unit circle.
 //!    Chaotic records do not fit a linear recurrence; a true k-cycle's fits with roots on
 //!    the circle.
-//! 2. **An orbit is there and its multipliers are those the record shows**: the period-j
+//! 2. **An orbit is there and its multipliers are those the record shows**: the period-1
 //!    orbit is solved by shooting from the run's final state
 //!    ([`super::seed::solve_from`]), must be stable, and its dominant nontrivial multiplier
 //!    must agree with the fitted root to [`AGREE`], and its point must lie inside the
@@ -42,14 +42,12 @@ pub const AGREE: f64 = 0.05;
 /// orders of magnitude farther.
 pub const NEAR: f64 = 1e-3;
 
-/// Fewest returns (of period j) the fit needs: three unknowns, twice as many equations.
+/// Fewest returns the fit needs: three unknowns, twice as many equations.
 pub const MIN_RETURNS: usize = 8;
 
 /// The orbit a record is established to be approaching.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Approach {
-    /// Returns per period.
-    pub returns: usize,
     /// The orbit's point on the section and its clock.
     pub point: [f64; 16],
     pub tau_v: Option<f64>,
@@ -90,23 +88,22 @@ pub fn recurrence(a: &[f64]) -> Option<[Complex<f64>; 2]> {
 }
 
 /// Is the record `tail` (section points (s, state), in order) closing in on a stable
-/// orbit of `returns` returns? `end` is the run's final state and clock, `model` and
-/// `mach` its parameters, `section` its section. See the module doc.
+/// period-1 orbit? `end` is the run's final state and clock, `model` and `mach` its
+/// parameters, `section` its section. See the module doc.
 pub fn approach(
     model: &ModelOptions,
     mach: f64,
     section: Section,
     tail: &[(f64, [f64; 16])],
     end: (&[f64; 16], Option<f64>),
-    returns: usize,
 ) -> Option<Approach> {
-    let alpha: Vec<f64> = tail.iter().rev().step_by(returns).map(|p| p.1[12]).collect::<Vec<_>>().into_iter().rev().collect();
+    let alpha: Vec<f64> = tail.iter().map(|p| p.1[12]).collect();
     let [fitted, _] = recurrence(&alpha)?;
     if !(fitted.norm() < 1.0) {
         return None;
     }
     let params_at = |m: f64| Params::at_mach(m, model);
-    let mut solver = Solver::new(returns, section);
+    let mut solver = Solver::new(1, section);
     solver.flow = FlowOptions::default();
     let sol = solve_from(&params_at, end.0, end.1, mach, &solver, false).ok()?;
     let mult = sol.multipliers();
@@ -120,7 +117,6 @@ pub fn approach(
     let last = &tail[tail.len() - 1].1;
     let extent = tail.iter().map(|q| distance(&q.1, last)).fold(0.0, f64::max);
     (distance(last, &p) <= (2.0 * extent).max(NEAR)).then_some(Approach {
-        returns,
         point: p,
         tau_v: sol.start.tau_v,
         multiplier: lambda,
