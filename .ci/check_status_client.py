@@ -1,4 +1,4 @@
-"""Runs the README's Python status client (the ```python block under "Watching progress
+"""Runs the guide's Python status client (the ```python block under "Watching progress
 from Python") against a live coordinator: `lbsweep serve sweeps/quick.toml` on a free
 loopback port; the snippet must print the sweep's progress line. A worker then completes
 the sweep, and every process must exit 0 within its time bound."""
@@ -11,7 +11,7 @@ import sys
 import tempfile
 
 target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", "target")) / "release"
-text = pathlib.Path("README.md").read_text()
+text = pathlib.Path("docs/guide.md").read_text()
 section = text.split("### Watching progress from Python", 1)[1]
 snippet = re.search(r"```python\n(.*?)```", section, re.S).group(1)
 

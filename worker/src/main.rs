@@ -25,7 +25,7 @@ use clap::Parser;
                   coordinator: it retries with back-off. A worker that loses its coordinator waits --wait-secs for \
                   a host that does not answer (a network cut), but only --restart-secs once nothing listens \
                   there any more (the coordinator ended: its sweep is done, or it was stopped). With TLS or user/password authentication pass the same \
-                  kind of Zenoh config as the coordinator (README: \"Running on several machines\"). Exit codes: 0 \
+                  kind of Zenoh config as the coordinator (docs/guide.md: \"Running on several machines\"). Exit codes: 0 \
                   the sweep is done, 2 refused (credentials, other code), 1 unreachable or internal failure."
 )]
 pub struct Args {

@@ -21,7 +21,7 @@ use crate::engine::{local, orbits, serve, session};
 #[derive(Debug, Args)]
 #[command(after_help = "Start workers on any host with `lbsweep-worker --connect ENDPOINT` (the coordinator prints the \
                   address). Serve other hosts with --listen tcp/0.0.0.0:7447 and open that TCP port; secure the \
-                  network with a Zenoh config (--zenoh-config) for TLS and user/password authentication (README: \
+                  network with a Zenoh config (--zenoh-config) for TLS and user/password authentication (docs/guide.md: \
                   \"Running on several machines\"). Watch progress with `lbsweep status --connect ENDPOINT`.")]
 pub struct ServeArgs {
     #[command(flatten)]

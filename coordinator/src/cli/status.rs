@@ -1,6 +1,6 @@
 //! `lbsweep status --connect ENDPOINT`: asks a running coordinator for its progress (the
 //! JSON of the `lbsweep/<sweep>/status` key: runs done and total, rate, ETA, live workers)
-//! and prints it. Any Zenoh client can do the same (README: a Python example).
+//! and prints it. Any Zenoh client can do the same (docs/guide.md: a Python example).
 
 use std::time::Duration;
 

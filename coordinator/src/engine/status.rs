@@ -1,5 +1,5 @@
 //! What a running sweep reports: the figures of the summary and of the `status` key, as
-//! JSON (documented in the README; serde writes it, so every string is escaped), with the
+//! JSON (documented in docs/guide.md; serde writes it, so every string is escaped), with the
 //! per-worker list bounded.
 
 use std::collections::BTreeMap;
@@ -60,7 +60,7 @@ impl Snapshot {
         (rate, (rate > 0.0).then(|| left / rate))
     }
 
-    /// The status as JSON (the `status` key; documented in the README): at most
+    /// The status as JSON (the `status` key; documented in docs/guide.md): at most
     /// [`STATUS_WORKERS`] live workers listed, `workers_alive` counting them all.
     pub fn to_json(&self, sweep: &str) -> String {
         let (rate, eta) = self.rate_and_eta();
