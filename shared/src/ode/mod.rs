@@ -4,17 +4,20 @@
 //!
 //! Layout follows Hairer's DOPRI5 (see docs/conventions.md): [`options`] validates once,
 //! [`tableau`] holds the constants, [`controller`] is the step-size rule, [`dense`] the
-//! continuous extension of one step, [`driver`] the loop, [`events`] the location of the
-//! switches on a step's dense output. Inside, dependencies run one way: `driver` →
-//! `events` → `system`, `dense`. The module knows nothing of aerodynamics, output formats
-//! or networks.
+//! continuous extension of one step, `dopri` the arithmetic of one step, [`stepper`] the
+//! resumable integration, [`driver`] one integration from start to end, [`events`] the
+//! location of the switches on a step's dense output. Inside, dependencies run one way:
+//! `driver` → `stepper` → `events` → `system`, `dense`. The module knows nothing of
+//! aerodynamics, output formats or networks.
 
 pub mod controller;
 pub mod dense;
+mod dopri;
 pub mod driver;
 pub mod events;
 pub mod options;
 pub mod stats;
+pub mod stepper;
 pub mod system;
 pub mod tableau;
 
@@ -22,4 +25,5 @@ pub use dense::Dense;
 pub use driver::{IntegrationError, Outcome, StopReason, integrate};
 pub use options::{Options, OptionsError};
 pub use stats::Stats;
+pub use stepper::Stepper;
 pub use system::{Control, Crossing, Direction, Hybrid, Observer, System};
