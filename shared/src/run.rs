@@ -1,10 +1,11 @@
 //! One trajectory of the model: builds the system from (Mach, options, motion, initial
 //! condition), integrates it with the chosen switching formulation, and reports to an
-//! observer. Everything above this (simulate, sweeps, bench) goes through [`trajectory`].
+//! observer. Everything above this (simulate, sweeps, bench) goes through [`Trajectory`]
+//! (or [`trajectory`], one trajectory from start to end).
 
 use crate::error::ModelError;
 use crate::model::{Aeroelastic, InitialCondition, ModelOptions, Motion, Params, Switching};
-use crate::ode::{IntegrationError, Observer, Options, Outcome, integrate};
+use crate::ode::{IntegrationError, Observer, Options, Outcome, Stepper};
 
 /// Integrator settings of a run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -114,13 +115,35 @@ impl TrajectorySpec {
     }
 }
 
+/// A trajectory under way: the system in its current mode and the stepper at its end. A
+/// run that is still undecided goes on from here, with the step and the PI history it
+/// has.
+pub struct Trajectory {
+    pub sys: Aeroelastic,
+    pub stepper: Stepper<16>,
+}
+
+impl Trajectory {
+    /// The trajectory of `spec` at s = 0, not yet integrated.
+    pub fn start(spec: &TrajectorySpec) -> Result<Trajectory, RunError> {
+        let (sys, y0) = spec.build()?;
+        let stepper = Stepper::new(&sys, 0.0, &y0, spec.settings.options())?;
+        Ok(Trajectory { sys, stepper })
+    }
+
+    /// Integrates on to `s_end`, reporting to `obs`.
+    pub fn advance<O: Observer<Aeroelastic, 16>>(&mut self, s_end: f64, obs: &mut O) -> Result<Outcome<16>, RunError> {
+        Ok(self.stepper.advance(&mut self.sys, s_end, obs)?)
+    }
+}
+
 /// Integrates `spec` over [0, span], reporting to `obs`; returns the end and the system
 /// (in its final mode).
 pub fn trajectory<O: Observer<Aeroelastic, 16>>(
     spec: &TrajectorySpec,
     obs: &mut O,
 ) -> Result<(Outcome<16>, Aeroelastic), RunError> {
-    let (mut sys, y0) = spec.build()?;
-    let out = integrate(&mut sys, 0.0, &y0, spec.span, &spec.settings.options(), obs)?;
-    Ok((out, sys))
+    let mut t = Trajectory::start(spec)?;
+    let out = t.advance(spec.span, obs)?;
+    Ok((out, t.sys))
 }

@@ -3,9 +3,11 @@
 //! mode and vortex clock), the separation measured every `interval` and rescaled to `d0`.
 //! Valid across switching events because both copies switch at their own located
 //! crossings; after each rescaling the copy re-reads its mode from its new state [D11].
+//! The reference goes on with one stepper; the copy's stepper restarts at each rescaled
+//! state (its stages and guards belong to the state it left), keeping its step size.
 
 use crate::model::Aeroelastic;
-use crate::ode::{IntegrationError, Options, Stats, integrate};
+use crate::ode::{IntegrationError, Options, Stats, Stepper};
 
 fn norm(a: &[f64; 16], b: &[f64; 16]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
@@ -32,22 +34,24 @@ pub fn largest_lyapunov(
         *v += d0 * u;
     }
     perturbed.resync(s0, &yp);
+    let mut a = Stepper::new(&reference, s0, &y, opts.clone())?;
+    let mut b = Stepper::new(&perturbed, s0, &yp, opts.clone())?;
     let mut s = s0;
     let mut sum = 0.0;
     while s < s0 + span - 1e-9 {
         let s1 = (s + interval).min(s0 + span);
-        let a = integrate(&mut reference, s, &y, s1, opts, &mut ())?;
-        let b = integrate(&mut perturbed, s, &yp, s1, opts, &mut ())?;
-        *stats += a.stats;
-        *stats += b.stats;
-        y = a.y;
-        let d = norm(&b.y, &y).max(1e-300);
+        y = a.advance(&mut reference, s1, &mut ())?.y;
+        let end = b.advance(&mut perturbed, s1, &mut ())?.y;
+        let d = norm(&end, &y).max(1e-300);
         sum += crate::math::ln(d / d0);
         for i in 0..16 {
-            yp[i] = y[i] + (b.y[i] - y[i]) * (d0 / d);
+            yp[i] = y[i] + (end[i] - y[i]) * (d0 / d);
         }
         perturbed.resync(s1, &yp);
+        b.restart(&perturbed, s1, &yp, None)?;
         s = s1;
     }
+    *stats += a.stats();
+    *stats += b.stats();
     Ok(sum / (s - s0))
 }

@@ -16,8 +16,8 @@ pub use crate::analysis::outcome::{EarlyStop, RunResult, RunStatus, TaskResult};
 use crate::analysis::section::{Section, SectionRecorder};
 use crate::analysis::stability::linearise;
 use crate::model::{Aeroelastic, Guard, Motion, Switching};
-use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Outcome, Stats, StopReason, integrate};
-use crate::run::{RunError, TrajectorySpec, trajectory};
+use crate::ode::{Control, Crossing, Dense, IntegrationError, Observer, Outcome, Stats, StopReason};
+use crate::run::{RunError, Trajectory, TrajectorySpec};
 
 use super::limits;
 use super::plan::{PlannedRun, Task};
@@ -300,6 +300,48 @@ pub fn execute_with(task: &Task, on_orbit: &(dyn Fn(&Orbit) + Sync)) -> TaskResu
     TaskResult { id: task.id, runs, branches: Vec::new() }
 }
 
+/// Integrates a run: its transient and record, then, while it is undecided, a record more
+/// at a time on the same stepper (what it recorded so far becomes part of its transient,
+/// and it is judged on its new record) until it is decided or out of extensions (see
+/// `judge`). Returns the end or the failure, the system at a successful end, and the last
+/// verdict: a run that is not extended is judged once.
+fn integrate_run(
+    task: &Task,
+    r: &PlannedRun,
+    spec: &TrajectorySpec,
+    obs: &mut RunObserver,
+    linear_margin: Option<f64>,
+) -> (Result<Outcome<16>, RunError>, Option<Aeroelastic>, Option<Verdict>) {
+    let mut traj = match Trajectory::start(spec) {
+        Ok(t) => t,
+        Err(e) => return (Err(e), None, None),
+    };
+    let cfg = &task.classify;
+    let mut extensions = extensions(cfg, r.record, task.record_events);
+    let mut verdict = None;
+    let mut end = traj.advance(spec.span, obs);
+    while let Ok(out) = &end {
+        if out.stop != StopReason::SpanEnd || obs.diverged.is_some() || obs.stopped.is_some() {
+            break;
+        }
+        let v = judge(obs, cfg, linear_margin, out.s);
+        // An undecided run is extended first; what is still undecided at the end may be an
+        // approach too slow for its records.
+        let at = (&out.y, Some(traj.sys.tau_v(out.s)).filter(|t| t.is_finite()));
+        let v = if v.extend && extensions > 0 { v } else { approached(v, obs, task, r, at) };
+        if !v.extend || extensions == 0 {
+            verdict = Some(v);
+            break;
+        }
+        extensions -= 1;
+        let s = out.s;
+        obs.restart_record(s);
+        end = traj.advance(s + r.record, obs);
+    }
+    let sys = end.is_ok().then_some(traj.sys);
+    (end, sys, verdict)
+}
+
 fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>)>) -> RunResult {
     let t0 = Instant::now();
     let (start, tau_v0, continued) = run_start(&r.start, task.run.aero, prev);
@@ -349,44 +391,14 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
         extremes: Extremes::default(),
     };
     let linear_margin = linearise(r.mach, &model).ok().map(|l| l.max_real_part);
-    let mut result = trajectory(&spec, &mut obs);
-    // An undecided run goes on from where it stopped, a record at a time, until it is
-    // decided or out of extensions (see `judge`): what it recorded so far becomes part of
-    // its transient, and it is judged on its new record.
-    // The last verdict is kept: a run that is not extended is judged once.
+    let (result, sys, verdict) = integrate_run(task, r, &spec, &mut obs, linear_margin);
     let cfg = &task.classify;
-    let mut extensions = extensions(cfg, r.record, task.record_events);
-    let mut verdict = None;
-    while let Ok((out, sys)) = &mut result {
-        if out.stop != StopReason::SpanEnd || obs.diverged.is_some() || obs.stopped.is_some() {
-            break;
-        }
-        let v = judge(&obs, cfg, linear_margin, out.s);
-        // An undecided run is extended first; what is still undecided at the end may be an
-        // approach too slow for its records.
-        let end = (&out.y, Some(sys.tau_v(out.s)).filter(|t| t.is_finite()));
-        let v = if v.extend && extensions > 0 { v } else { approached(v, &obs, task, r, end) };
-        if !v.extend || extensions == 0 {
-            verdict = Some(v);
-            break;
-        }
-        extensions -= 1;
-        obs.restart_record(out.s);
-        match integrate(sys, out.s, &out.y, out.s + r.record, &r.settings.options(), &mut obs) {
-            Ok(o) => {
-                let mut stats = out.stats;
-                stats += o.stats;
-                *out = Outcome { stats, ..o };
-            }
-            Err(e) => result = Err(e.into()),
-        }
-    }
-    let (status, stats, s_end, y_end, sys) = match result {
-        Ok((out, sys)) => (RunStatus::Ok, out.stats, out.s, out.y, Some(sys)),
+    let (status, stats, s_end, y_end) = match result {
+        Ok(out) => (RunStatus::Ok, out.stats, out.s, out.y),
         Err(RunError::Integration(IntegrationError::StepSizeTooSmall { s, h })) => {
-            (collapse_status(obs.last.as_ref(), h, s), Stats::default(), s, [f64::NAN; 16], None)
+            (collapse_status(obs.last.as_ref(), h, s), Stats::default(), s, [f64::NAN; 16])
         }
-        Err(e) => (RunStatus::Failed(e.to_string()), Stats::default(), 0.0, [f64::NAN; 16], None),
+        Err(e) => (RunStatus::Failed(e.to_string()), Stats::default(), 0.0, [f64::NAN; 16]),
     };
     let status = match (status, &obs.diverged) {
         (RunStatus::Ok, Some(why)) => RunStatus::Diverged(why.clone()),

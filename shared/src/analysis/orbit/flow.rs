@@ -2,8 +2,8 @@
 //! [`monodromy`] its monodromy matrix, saltations included ([`super::variational`]).
 //!
 //! Every event stops the integration (the observer asks to), so that the saltation of
-//! each event is applied to Φ before the flow goes on; the integration restarts from the
-//! event point with the last step size. Starting on the section counts as having just
+//! each event is applied to Φ before the flow goes on; one stepper restarts from the event
+//! point with the last step size. Starting on the section counts as having just
 //! crossed it ([`super::watched::SectionGuard::new`]).
 
 use nalgebra::{DMatrix, DVector};
@@ -13,7 +13,7 @@ use super::watched::{SectionGuard, Tangent, Watched};
 use crate::analysis::margins::{Extremes, Margins};
 use crate::analysis::section::Section;
 use crate::model::{Aeroelastic, Guard, Motion, Params, Switching};
-use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, Options, Stats, StopReason, integrate};
+use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, Options, Stats, Stepper, StopReason};
 
 /// A point of the extended state: the 16 states and the vortex clock (None: no vortex
 /// shed yet, τ_v = +∞ [D8]).
@@ -206,12 +206,13 @@ where
     let mut alphas = Vec::with_capacity(returns);
     let mut sequence = Vec::new();
     let section_guard = sys.model().guard_count();
+    let mut stepper = Stepper::new(sys, s, &z, o)?;
     while count < returns {
         *sys.returned() = false;
         w.event = None;
         let end = s + opts.max_return - since_return;
-        let out = integrate(sys, s, &z, end, &o, &mut w)?;
-        stats += out.stats;
+        let out = stepper.advance(sys, end, &mut w)?;
+        stats = out.stats;
         since_return += out.s - s;
         s = out.s;
         z = out.y;
@@ -245,7 +246,9 @@ where
             alphas.push(z[12]);
             turns.push(std::mem::take(&mut w.turn).margins(c_n1).unwrap_or([f64::INFINITY; 4]));
         }
-        o.h_initial = (w.last_h > 0.0).then_some(w.last_h);
+        if count < returns {
+            stepper.restart(sys, s, &z, (w.last_h > 0.0).then_some(w.last_h))?;
+        }
     }
     Ok((s, z, Record { watch: w, tally, stats, section_alpha: alphas, sequence, turns }))
 }
