@@ -5,14 +5,13 @@
 
 use crate::error::ModelError;
 use crate::model::{Aeroelastic, InitialCondition, ModelOptions, Motion, Params, Switching};
-use crate::ode::{IntegrationError, Observer, Options, Outcome, Stepper};
+use crate::ode::{IntegrationError, Observer, Options, Outcome, Stepper, Tolerances};
 
 /// Integrator settings of a run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     pub switching: Switching,
-    pub rtol: f64,
-    pub atol: f64,
+    pub tol: Tolerances,
     /// Largest step in s (∞: none).
     pub h_max: f64,
     /// Also locate the kinks (events formulation only).
@@ -25,8 +24,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             switching: Switching::Events,
-            rtol: 1e-8,
-            atol: 1e-8,
+            tol: Tolerances::default(),
             h_max: f64::INFINITY,
             locate_kinks: false,
             event_samples: 3,
@@ -36,11 +34,11 @@ impl Default for Settings {
 
 impl Settings {
     pub fn with(switching: Switching, rtol: f64) -> Self {
-        Settings { switching, rtol, atol: rtol, ..Settings::default() }
+        Settings { switching, tol: Tolerances::uniform(rtol), ..Settings::default() }
     }
 
     pub fn options(&self) -> Options<16> {
-        let mut o = Options::new(self.rtol, self.atol).with_h_max(self.h_max);
+        let mut o = Options::with_tolerances(self.tol).with_h_max(self.h_max);
         o.event_samples = self.event_samples;
         o
     }

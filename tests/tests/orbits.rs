@@ -19,7 +19,7 @@ use lbsweep::analysis::section::{Section, SectionRecorder};
 use lbsweep::model::{
     AeroStart, Aeroelastic, InitialCondition, ModelOptions, Motion, Parameter, Params, Switching, with_overrides,
 };
-use lbsweep::ode::{Options, integrate};
+use lbsweep::ode::{Options, Tolerances, integrate};
 use nalgebra::{DMatrix, DVector};
 
 fn params_at(m: f64) -> Result<Params, lbsweep::error::ModelError> {
@@ -59,7 +59,7 @@ fn orbit(mach: f64, alpha0: f64, xi0: f64, returns: usize) -> Solution {
 /// divided by h stays below 1e-7 of the entries (at 1e-6 it reaches 1e-5).
 fn finite_difference_jacobian(sol: &Solution) -> DMatrix<f64> {
     let p = params_at(sol.mach).unwrap();
-    let opts = FlowOptions { rtol: 1e-12, atol: 1e-14, ..FlowOptions::default() };
+    let opts = FlowOptions { tol: Tolerances::new(1e-12, 1e-14), ..FlowOptions::default() };
     let n = sol.free.len();
     let at = |pt: &Point, i: usize| if i == CLOCK { pt.tau_v.unwrap() } else { pt.y[i] };
     let mut j = DMatrix::zeros(n, n);
@@ -197,7 +197,7 @@ fn hopf_branch_ends_at_its_grazing_located_the_same_under_rtol() {
     let mut found = Vec::new();
     for rtol in [1e-10, 1e-12] {
         let mut solver = Solver::new(1, Section::ALPHA_MAXIMA);
-        solver.flow = FlowOptions { rtol, atol: rtol * 1e-2, ..FlowOptions::default() };
+        solver.flow = FlowOptions { tol: Tolerances::new(rtol, rtol * 1e-2), ..FlowOptions::default() };
         let h = seed::hopf(&ModelOptions::default(), &params_at, &solver, seed::HOPF_AMPLITUDE).unwrap();
         assert!((h.mach_hopf - 0.3107).abs() < 1e-6, "Hopf point at {}", h.mach_hopf);
         let mut towards = [0.0; LEN];
@@ -226,7 +226,7 @@ fn the_upper_orbit_s_grazing_from_the_crossing_side_is_located_the_same_under_rt
     let mut found = Vec::new();
     for rtol in [1e-10, 1e-12] {
         let mut solver = Solver::new(1, Section::ALPHA_MAXIMA);
-        solver.flow = FlowOptions { rtol, atol: rtol * 1e-2, ..FlowOptions::default() };
+        solver.flow = FlowOptions { tol: Tolerances::new(rtol, rtol * 1e-2), ..FlowOptions::default() };
         let (_, start) = brute(0.322, 0.3, 0.1, 3000.0, 4000.0);
         let sol = correct(&params_at, &start, 0.322, &solver, Constraint::Mach, true).unwrap();
         let mut towards = [0.0; LEN];

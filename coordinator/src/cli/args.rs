@@ -3,6 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use lbsweep::model::{Airspeed, ChordForce, KAPPA_DEFAULT, ModelOptions, Switching};
+use lbsweep::ode::Tolerances;
 use lbsweep::run::Settings;
 
 use super::Error;
@@ -135,8 +136,7 @@ impl IntegratorArgs {
     pub fn settings(&self) -> Settings {
         Settings {
             switching: if self.no_events { Switching::FromState } else { Switching::Events },
-            rtol: self.rtol,
-            atol: self.atol.unwrap_or(self.rtol),
+            tol: Tolerances::new(self.rtol, self.atol.unwrap_or(self.rtol)),
             h_max: self.max_step.unwrap_or(f64::INFINITY),
             locate_kinks: self.kinks,
             event_samples: self.event_samples,

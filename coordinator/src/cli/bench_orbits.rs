@@ -45,7 +45,7 @@ pub fn run(repeat: usize) -> Result<(), Error> {
     let opts = ModelOptions::default();
     let params_at = |m: f64| Params::at_mach(m, &opts);
     let solver = Solver::new(1, Section::ALPHA_MAXIMA);
-    crate::outln!("periodic orbits at rtol {:e} (Phi in the error control at 10x), best of {repeat}:", solver.flow.rtol);
+    crate::outln!("periodic orbits at rtol {:e} (Phi in the error control at 10x), best of {repeat}:", solver.flow.tol.rtol);
     crate::outln!(
         "{:<26} {:>10} {:>10} {:>9} {:>10} {:>9} {:>12}",
         "orbit",

@@ -9,9 +9,10 @@ use std::path::PathBuf;
 use clap::Args;
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{BranchOptions, to_mach};
-use lbsweep::analysis::orbit::{Constraint, FlowOptions, Orbit, Solution, Solver, correct, seed};
+use lbsweep::analysis::orbit::{Constraint, FLOW_TOLERANCES, FlowOptions, Orbit, Solution, Solver, correct, flow_tolerances_problem, seed};
 use lbsweep::analysis::section::Section;
 use lbsweep::model::Params;
+use lbsweep::ode::Tolerances;
 use lbsweep::sweep::orbits::{returns_problem, state_problem, tau_v_problem};
 use lbsweep::sweep::spec::{RunKey, RunRef};
 
@@ -62,10 +63,10 @@ pub struct OrbitArgs {
     #[arg(long)]
     pub returns: Option<usize>,
     /// Relative tolerance of the flows (the monodromy needs a tight one).
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = FLOW_TOLERANCES.rtol)]
     pub rtol: f64,
     /// Absolute tolerance of the flows.
-    #[arg(long, default_value_t = 1e-12)]
+    #[arg(long, default_value_t = FLOW_TOLERANCES.atol)]
     pub atol: f64,
     #[command(flatten)]
     pub model: ModelArgs,
@@ -74,8 +75,9 @@ pub struct OrbitArgs {
 pub fn run(a: OrbitArgs) -> Result<(), Error> {
     let opts = a.model.options()?;
     Params::at_mach(a.mach, &opts).map_err(Error::input)?;
-    if !(1e-14..=1e-6).contains(&a.rtol) || !(a.atol > 0.0 && a.atol.is_finite()) {
-        return Err(Error::Input(format!("--rtol {} must be in 1e-14 ..= 1e-6 and --atol {} > 0", a.rtol, a.atol)));
+    let tol = Tolerances::new(a.rtol, a.atol);
+    if let Some(why) = flow_tolerances_problem(tol) {
+        return Err(Error::Input(format!("--rtol {} --atol {}: {why}", a.rtol, a.atol)));
     }
     check_caps(&a)?;
     let params_at = |m: f64| Params::at_mach(m, &opts);
@@ -87,7 +89,7 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
     }
     let solver_for = |k: usize| {
         let mut s = Solver::new(k, Section::ALPHA_MAXIMA);
-        s.flow = FlowOptions { rtol: a.rtol, atol: a.atol, ..FlowOptions::default() };
+        s.flow = FlowOptions { tol, ..FlowOptions::default() };
         s
     };
     let branch = BranchOptions::default();

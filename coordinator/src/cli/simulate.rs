@@ -119,7 +119,7 @@ impl SimulateArgs {
         }
         let settings = self.integrator.settings();
         let span = self.span()?;
-        if let Some(why) = lbsweep::sweep::limits::simulate_problem(span, settings.rtol, settings.h_max, self.sample_every) {
+        if let Some(why) = lbsweep::sweep::limits::simulate_problem(span, settings.tol.rtol, settings.h_max, self.sample_every) {
             return Err(Error::Input(why));
         }
         Ok(TrajectorySpec {

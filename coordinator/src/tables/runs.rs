@@ -169,8 +169,8 @@ fn runs_table(spec: &SweepSpec, a: &Assembled) -> Table {
                 Switching::FromState => "plain".into(),
             }),
         )
-        .column("rtol", f(&|i| s[i].settings.rtol))
-        .column("atol", f(&|i| s[i].settings.atol))
+        .column("rtol", f(&|i| s[i].settings.tol.rtol))
+        .column("atol", f(&|i| s[i].settings.tol.atol))
         .column("transient", f(&|i| s[i].transient))
         .column("record", f(&|i| s[i].record))
         .column("transient_s", f(&|i| r[i].transient_s()))

@@ -7,7 +7,12 @@
 //! state (its stages and guards belong to the state it left), keeping its step size.
 
 use crate::model::Aeroelastic;
-use crate::ode::{IntegrationError, Options, Stats, Stepper};
+use crate::ode::{IntegrationError, Options, Stats, Stepper, Tolerances};
+
+/// The pair is integrated at least this tightly, whatever the run's tolerance
+/// (documented with `[classify] lyapunov`): well below its separation d0, so that
+/// integration error does not pass for divergence of nearby trajectories.
+pub const LYAPUNOV_TOLERANCES: Tolerances = Tolerances::uniform(1e-10);
 
 fn norm(a: &[f64; 16], b: &[f64; 16]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()

@@ -2,7 +2,8 @@
 //! over a [`System`]; with the event monitor of [`events`] it integrates hybrid
 //! (piecewise) systems.
 //!
-//! Layout follows Hairer's DOPRI5 (see docs/conventions.md): [`options`] validates once,
+//! Layout follows Hairer's DOPRI5 (see docs/conventions.md): [`tolerances`] are what every
+//! setting that integrates carries, [`options`] validates once,
 //! [`tableau`] holds the constants, [`controller`] is the step-size rule, [`dense`] the
 //! continuous extension of one step, `dopri` the arithmetic of one step, [`stepper`] the
 //! resumable integration, [`driver`] one integration from start to end, [`events`] the
@@ -20,10 +21,12 @@ pub mod stats;
 pub mod stepper;
 pub mod system;
 pub mod tableau;
+pub mod tolerances;
 
 pub use dense::Dense;
 pub use driver::{IntegrationError, Outcome, StopReason, integrate};
 pub use options::{Options, OptionsError};
 pub use stats::Stats;
 pub use stepper::Stepper;
+pub use tolerances::Tolerances;
 pub use system::{Control, Crossing, Direction, Hybrid, Observer, System};

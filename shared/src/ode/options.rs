@@ -1,6 +1,8 @@
 //! Integrator options, validated once before any step (DOPRI5's input checks): a bad value
 //! is an error naming the option, never a silent default.
 
+use super::tolerances::{Tolerances, check_atol, check_rtol};
+
 /// Tolerances and limits of one integration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options<const N: usize> {
@@ -34,6 +36,11 @@ pub struct OptionsError {
 }
 
 impl<const N: usize> Options<N> {
+    /// Options with these tolerances for every component.
+    pub fn with_tolerances(t: Tolerances) -> Self {
+        Self::new(t.rtol, t.atol)
+    }
+
     /// Options with the same rtol and atol for every component.
     pub fn new(rtol: f64, atol: f64) -> Self {
         Options {
@@ -54,22 +61,9 @@ impl<const N: usize> Options<N> {
     /// Checks every option (called by the driver before the first step).
     pub fn validate(&self) -> Result<(), OptionsError> {
         let bad = |name, value, why| Err(OptionsError { name, value, why });
-        for &r in &self.rtol {
-            if !(r.is_finite() && r > 0.0) {
-                return bad("rtol", r, "must be finite and > 0");
-            }
-            if r < 1e-15 {
-                return bad("rtol", r, "is below what double precision can deliver (>= 1e-15)");
-            }
-            if r > 0.1 {
-                return bad("rtol", r, "is too loose to mean anything (<= 0.1)");
-            }
-        }
-        // atol = 0 leaves a component that is exactly zero (the aero states at rest, an
-        // unforced plunge) with a zero error scale: its first step is rejected for ever and
-        // the run collapses at s = 0. So an absolute floor is required.
-        if let Some(&a) = self.atol.iter().find(|a| !(a.is_finite() && **a > 0.0)) {
-            return bad("atol", a, "must be finite and > 0 (a zero absolute tolerance stalls at a zero state)");
+        for (&r, &a) in self.rtol.iter().zip(&self.atol) {
+            check_rtol(r)?;
+            check_atol(a)?;
         }
         if !(self.h_max > 0.0) {
             return bad("h_max", self.h_max, "must be > 0");

@@ -11,6 +11,7 @@ use crate::analysis::section::Section;
 use crate::error::ModelError;
 use crate::model::table1::Table1Row;
 use crate::model::{AeroStart, Airspeed, ChordForce, ModelOptions, Parameter, Params, Switching, with_overrides};
+use crate::ode::Tolerances;
 use crate::run::Settings;
 
 /// Builds errors for one file.
@@ -134,19 +135,23 @@ pub(super) fn model_options(cx: &Ctx, k: &ModelKeys) -> Result<ModelOptions, Spe
     Ok(o)
 }
 
+/// The tolerances given by `rtol` and `atol` keys over `base`: rtol alone sets both (the
+/// absolute tolerance follows it), atol alone only itself.
+pub(super) fn tolerances(base: Tolerances, rtol: Option<f64>, atol: Option<f64>) -> Tolerances {
+    match (rtol, atol) {
+        (Some(r), a) => Tolerances::new(r, a.unwrap_or(r)),
+        (None, Some(a)) => Tolerances { atol: a, ..base },
+        (None, None) => base,
+    }
+}
+
 pub(super) fn settings(cx: &Ctx, k: &IntegratorKeys, at: &[&str]) -> Result<Settings, SpecError> {
     let mut s = Settings::default();
     let path = |key: &'static str| [at, &[key]].concat();
     if let Some(e) = k.events {
         s.switching = if e { Switching::Events } else { Switching::FromState };
     }
-    if let Some(r) = k.rtol {
-        s.rtol = r;
-        s.atol = r;
-    }
-    if let Some(a) = k.atol {
-        s.atol = a;
-    }
+    s.tol = tolerances(s.tol, k.rtol, k.atol);
     if let Some(h) = k.max_step {
         s.h_max = cx.positive(&path("max_step"), h)?;
     }
@@ -620,12 +625,7 @@ pub(super) fn list(
         if let Some(e) = r.events {
             settings.switching = if e { Switching::Events } else { Switching::FromState };
         }
-        if let Some(t) = r.rtol {
-            settings.rtol = t;
-            settings.atol = r.atol.unwrap_or(t);
-        } else if let Some(a) = r.atol {
-            settings.atol = a;
-        }
+        settings.tol = tolerances(settings.tol, r.rtol, r.atol);
         settings.options().validate().map_err(|e| cx.err(&at(e.name), Some(i), e.to_string()))?;
         let transient = r.transient.unwrap_or(run.transient);
         if let Some(why) = limits::transient_problem(transient) {

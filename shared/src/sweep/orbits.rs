@@ -16,7 +16,9 @@ use super::file::{OrbitsKeys, SweepFile};
 use super::spec::SpecError;
 use crate::analysis::section::Section;
 use crate::analysis::stability::first_hopf;
+use crate::analysis::orbit::{FLOW_TOLERANCES, flow_tolerances_problem};
 use crate::model::ModelOptions;
+use crate::ode::Tolerances;
 use toml::Value;
 
 /// What the coordinator finds for a seed `{ sweep, run_id | label }`: the run's final
@@ -61,8 +63,7 @@ pub struct OrbitsSpec {
     pub description: String,
     pub source: String,
     pub model: ModelOptions,
-    pub rtol: f64,
-    pub atol: f64,
+    pub tol: Tolerances,
     pub mach: (f64, f64),
     pub seeds: Vec<OrbitSeed>,
     pub section: Section,
@@ -83,10 +84,6 @@ pub const MAX_POINTS: usize = 100_000;
 /// Most seeds of one file, and most returns per period.
 pub const MAX_SEEDS: usize = 64;
 pub const MAX_RETURNS: usize = 64;
-/// Default tolerances of an orbits sweep: the monodromy's trivial multiplier is 1 to
-/// ~1e-8 at these (tests/tests/orbits.rs).
-pub const DEFAULT_RTOL: f64 = 1e-10;
-pub const DEFAULT_ATOL: f64 = 1e-12;
 
 /// Does this sweep file declare `[orbits]`? (Parse errors are left to the parser.)
 pub fn declares_orbits(text: &str) -> bool {
@@ -131,14 +128,10 @@ impl OrbitsSpec {
         let positive = |path: &[&str], v: f64| {
             if v.is_finite() && v > 0.0 { Ok(v) } else { Err(cx.err(path, None, format!("must be finite and > 0 (got {v})"))) }
         };
-        let rtol = positive(&["integrator", "rtol"], i.rtol.unwrap_or(DEFAULT_RTOL))?;
-        let atol = positive(&["integrator", "atol"], i.atol.unwrap_or(DEFAULT_ATOL))?;
-        if !(1e-14..=1e-6).contains(&rtol) {
-            return Err(cx.err(
-                &["integrator", "rtol"],
-                None,
-                format!("{rtol:e} is outside 1e-14 ..= 1e-6 (the monodromy needs a tight tolerance)"),
-            ));
+        let tol = Tolerances::new(i.rtol.unwrap_or(FLOW_TOLERANCES.rtol), i.atol.unwrap_or(FLOW_TOLERANCES.atol));
+        if let Some(why) = flow_tolerances_problem(tol) {
+            let key = if tol.validate().is_err_and(|e| e.name == "atol") { "atol" } else { "rtol" };
+            return Err(cx.err(&["integrator", key], None, why));
         }
         let model = check::model_options(&cx, &raw.model)?;
         let mach = (cx.mach(&["orbits", "mach"], None, o.mach.from)?, cx.mach(&["orbits", "mach"], None, o.mach.to)?);
@@ -167,8 +160,7 @@ impl OrbitsSpec {
             description: raw.description.clone().unwrap_or_default(),
             source: text.to_string(),
             model,
-            rtol,
-            atol,
+            tol,
             mach,
             seeds,
             section,

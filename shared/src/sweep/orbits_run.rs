@@ -29,7 +29,7 @@ impl OrbitsSpec {
 
     pub fn solver(&self, returns: usize) -> Solver {
         let mut s = Solver::new(returns, self.section);
-        s.flow = FlowOptions { rtol: self.rtol, atol: self.atol, ..FlowOptions::default() };
+        s.flow = FlowOptions { tol: self.tol, ..FlowOptions::default() };
         s
     }
 

@@ -353,7 +353,7 @@ mod tests {
         let s = SweepSpec::parse("[bifurcation]\nmach = { from = 0.31, to = 0.32, points = 11 }\n", "t.toml").unwrap();
         assert_eq!(s.name, "t");
         assert_eq!(s.run_count(), 11);
-        assert_eq!(s.settings.rtol, 1e-8);
+        assert_eq!(s.settings.tol.rtol, 1e-8);
         assert_eq!(s.output.section, Section::ALPHA_MAXIMA);
         match s.kind {
             Kind::Bifurcation { mach, continuation, .. } => {

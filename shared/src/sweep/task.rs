@@ -8,7 +8,7 @@ use std::time::Instant;
 pub use crate::analysis::classify::Class;
 use crate::analysis::classify::{classify, envelope_shrinking};
 use crate::analysis::library::Matcher;
-use crate::analysis::lyapunov::largest_lyapunov;
+use crate::analysis::lyapunov::{LYAPUNOV_TOLERANCES, largest_lyapunov};
 use crate::analysis::margins::Extremes;
 use crate::analysis::orbit::Orbit;
 use crate::analysis::orbit::approach::approach;
@@ -429,11 +429,8 @@ fn execute_run(task: &Task, r: &PlannedRun, prev: Option<([f64; 16], Option<f64>
     let mut lyapunov = None;
     let mut lyapunov_stats = Stats::default();
     if let (Some(ly), RunStatus::Ok, Some(sys), None) = (cfg.lyapunov, &status, &sys, known) {
-        // The pair is integrated well below its separation d0, so that integration error
-        // does not pass for divergence of nearby trajectories.
         let mut ls = r.settings.clone();
-        ls.rtol = ls.rtol.min(1e-10);
-        ls.atol = ls.atol.min(1e-10);
+        ls.tol = ls.tol.at_most(LYAPUNOV_TOLERANCES);
         let opts = ls.options();
         lyapunov = largest_lyapunov(sys, s_end, &y_end, ly.span, ly.interval, ly.d0, &opts, &mut lyapunov_stats).ok();
     }

@@ -13,7 +13,7 @@ use super::watched::{SectionGuard, Tangent, Watched};
 use crate::analysis::margins::{Extremes, Margins};
 use crate::analysis::section::Section;
 use crate::model::{Aeroelastic, Guard, Motion, Params, Switching};
-use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, Options, Stats, Stepper, StopReason};
+use crate::ode::{Control, Crossing, Dense, Hybrid, IntegrationError, Observer, Options, Stats, Stepper, StopReason, Tolerances};
 
 /// A point of the extended state: the 16 states and the vortex clock (None: no vortex
 /// shed yet, τ_v = +∞ [D8]).
@@ -32,18 +32,41 @@ pub struct Point {
 /// error control (the trajectory's steps alone) the agreement is only 1.2e-5.
 pub const PHI_TOLERANCE: f64 = 10.0;
 
+/// The flows' default tolerances: the monodromy's trivial multiplier is 1 to ~1e-8 at
+/// these (tests/tests/orbits.rs).
+pub const FLOW_TOLERANCES: Tolerances = Tolerances::new(1e-10, 1e-12);
+
+/// The relative tolerances the orbit solver takes: the monodromy (Φ at [`PHI_TOLERANCE`]
+/// times looser) needs a tight one, and below 1e-14 the flows' own rounding is larger.
+pub const FLOW_RTOL_RANGE: std::ops::RangeInclusive<f64> = 1e-14..=1e-6;
+
+/// Why `t` cannot be the flows' tolerances (None: it can), for the key or option that
+/// gave it.
+pub fn flow_tolerances_problem(t: Tolerances) -> Option<String> {
+    if let Err(e) = t.validate() {
+        return Some(e.to_string());
+    }
+    (!FLOW_RTOL_RANGE.contains(&t.rtol)).then(|| {
+        format!(
+            "rtol = {:e} is outside {:e} ..= {:e} (the monodromy needs a tight tolerance)",
+            t.rtol,
+            FLOW_RTOL_RANGE.start(),
+            FLOW_RTOL_RANGE.end()
+        )
+    })
+}
+
 /// Tolerances of the flows of the orbit solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowOptions {
-    pub rtol: f64,
-    pub atol: f64,
+    pub tol: Tolerances,
     /// Longest time to wait for one return to the section (s).
     pub max_return: f64,
 }
 
 impl Default for FlowOptions {
     fn default() -> Self {
-        FlowOptions { rtol: 1e-10, atol: 1e-12, max_return: 2000.0 }
+        FlowOptions { tol: FLOW_TOLERANCES, max_return: 2000.0 }
     }
 }
 
@@ -189,11 +212,11 @@ fn run<S, const N: usize>(
 where
     S: Sectioned<N>,
 {
-    let mut o = Options::<N>::new(opts.rtol, opts.atol);
+    let mut o = Options::<N>::with_tolerances(opts.tol);
     // Φ shares the error control at a tolerance [`PHI_TOLERANCE`] times looser.
     for i in 16..N {
-        o.rtol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
-        o.atol[i] = (PHI_TOLERANCE * opts.rtol).min(0.1);
+        o.rtol[i] = (PHI_TOLERANCE * opts.tol.rtol).min(0.1);
+        o.atol[i] = (PHI_TOLERANCE * opts.tol.rtol).min(0.1);
     }
     let mut w = Watch { extremes: Extremes::default(), turn: Extremes::default(), pre: None, event: None, last_h: 0.0 };
     let mut turns = Vec::with_capacity(returns);

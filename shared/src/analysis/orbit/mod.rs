@@ -25,7 +25,7 @@ pub mod variational;
 pub mod watched;
 
 pub use floquet::Multipliers;
-pub use flow::{FlowOptions, OrbitError, Point};
+pub use flow::{FLOW_TOLERANCES, FlowOptions, OrbitError, Point, flow_tolerances_problem};
 pub use record::BranchRecord;
 pub use shoot::{Constraint, Solution, Solver, correct};
 pub use summary::Orbit;

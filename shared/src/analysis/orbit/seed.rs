@@ -153,7 +153,7 @@ pub fn after_transient(
     let ic = InitialCondition { alpha: alpha0, alpha_dot: 0.0, xi: xi0, xi_dot: 0.0, aero: AeroStart::Rest };
     let y0 = ic.state(p, &Motion::Free, 0.0)?;
     let mut sys = Aeroelastic::new(p.clone(), Motion::Free, Switching::Events, 0.0, &y0, None);
-    let out = crate::ode::integrate(&mut sys, 0.0, &y0, transient, &crate::ode::Options::new(opts.rtol, opts.atol), &mut ())?;
+    let out = crate::ode::integrate(&mut sys, 0.0, &y0, transient, &crate::ode::Options::with_tolerances(opts.tol), &mut ())?;
     let tau = sys.tau_v(out.s);
     Ok((out.y, tau.is_finite().then_some(tau)))
 }

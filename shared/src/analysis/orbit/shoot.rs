@@ -25,6 +25,7 @@ use super::variational::{CLOCK, DIM};
 use crate::analysis::section::Section;
 use crate::error::ModelError;
 use crate::model::Params;
+use crate::ode::Tolerances;
 
 /// Components of a branch vector: the extended state, then the Mach number.
 pub const LEN: usize = DIM + 1;
@@ -153,6 +154,15 @@ fn poincare_jacobian(flow: &Flow, section: &Section, free: &[usize]) -> DMatrix<
     DMatrix::from_fn(free.len(), free.len(), |r, c| dp[(free[r], free[c])])
 }
 
+/// The Mach step of ∂P/∂M's central difference.
+const MACH_DIFFERENCE: f64 = 1e-6;
+
+/// The flows of ∂P/∂M are integrated at least this tightly, whatever the sweep's
+/// tolerance (documented with `[integrator] rtol` of an orbits sweep): their difference
+/// over 2·[`MACH_DIFFERENCE`] divides the integration error by 2e-6, so at rtol 1e-12 the
+/// derivative is good to about 1e-6.
+pub const MACH_DERIVATIVE_TOLERANCES: Tolerances = Tolerances::new(1e-12, 1e-14);
+
 /// ∂P/∂M at `start` by central differences (module doc), one-sided when the switching
 /// sequence changes between M − d and M + d (a corner of the branch there).
 fn mach_derivative(
@@ -162,8 +172,8 @@ fn mach_derivative(
     solver: &Solver,
     free: &[usize],
 ) -> Result<DVector<f64>, OrbitError> {
-    let d = 1e-6;
-    let opts = FlowOptions { rtol: solver.flow.rtol.min(1e-12), atol: solver.flow.atol.min(1e-14), ..solver.flow };
+    let d = MACH_DIFFERENCE;
+    let opts = FlowOptions { tol: solver.flow.tol.at_most(MACH_DERIVATIVE_TOLERANCES), ..solver.flow };
     let plus = return_map(&params_at(mach + d)?, start, solver.section, solver.returns, &opts)?;
     let minus = return_map(&params_at(mach - d)?, start, solver.section, solver.returns, &opts)?;
     let diff = |a: &Flow, b: &Flow, h: f64| {
