@@ -9,7 +9,9 @@ use std::path::PathBuf;
 use clap::Args;
 use lbsweep::analysis::margins::Surface;
 use lbsweep::analysis::orbit::branch::{BranchOptions, to_mach};
-use lbsweep::analysis::orbit::{Constraint, FLOW_TOLERANCES, FlowOptions, Orbit, Solution, Solver, correct, flow_tolerances_problem, seed};
+use lbsweep::analysis::orbit::{
+    Constraint, FLOW_TOLERANCES, FlowOptions, Orbit, Solution, Solver, correct, flow_tolerances_problem, seed,
+};
 use lbsweep::analysis::section::Section;
 use lbsweep::model::Params;
 use lbsweep::ode::Tolerances;

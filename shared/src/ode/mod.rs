@@ -8,7 +8,7 @@
 //! continuous extension of one step, `dopri` the arithmetic of one step, [`stepper`] the
 //! resumable integration, [`driver`] one integration from start to end, [`events`] the
 //! location of the switches on a step's dense output. Inside, dependencies run one way:
-//! `driver` → `stepper` → `events` → `system`, `dense`. The module knows nothing of
+//! `driver` → `stepper` → `events` → `system`, `dense`; `outcome`, `tolerances` at the bottom. The module knows nothing of
 //! aerodynamics, output formats or networks.
 
 pub mod controller;
@@ -17,6 +17,7 @@ mod dopri;
 pub mod driver;
 pub mod events;
 pub mod options;
+pub mod outcome;
 pub mod stats;
 pub mod stepper;
 pub mod system;
@@ -24,9 +25,10 @@ pub mod tableau;
 pub mod tolerances;
 
 pub use dense::Dense;
-pub use driver::{IntegrationError, Outcome, StopReason, integrate};
+pub use driver::integrate;
 pub use options::{Options, OptionsError};
+pub use outcome::{IntegrationError, Outcome, StopReason};
 pub use stats::Stats;
 pub use stepper::Stepper;
-pub use tolerances::Tolerances;
 pub use system::{Control, Crossing, Direction, Hybrid, Observer, System};
+pub use tolerances::Tolerances;

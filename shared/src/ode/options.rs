@@ -1,6 +1,7 @@
 //! Integrator options, validated once before any step (DOPRI5's input checks): a bad value
 //! is an error naming the option, never a silent default.
 
+pub use super::tolerances::OptionsError;
 use super::tolerances::{Tolerances, check_atol, check_rtol};
 
 /// Tolerances and limits of one integration.
@@ -25,15 +26,6 @@ pub struct Options<const N: usize> {
 /// The most guard samples per step: past a few the monitor only costs (3 is the default,
 /// and a root pair closer than a 64th of a step is below what any tolerance resolves).
 pub const MAX_EVENT_SAMPLES: usize = 64;
-
-/// A rejected option.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("integrator option {name} = {value} is invalid: {why}")]
-pub struct OptionsError {
-    pub name: &'static str,
-    pub value: f64,
-    pub why: &'static str,
-}
 
 impl<const N: usize> Options<N> {
     /// Options with these tolerances for every component.

@@ -14,8 +14,8 @@
 use super::controller::{Controller, Verdict};
 use super::dense::Dense;
 use super::dopri::{attempt, flush_subnormals, initial_step};
-use super::driver::{IntegrationError, Outcome, StopReason};
 use super::options::Options;
+use super::outcome::{IntegrationError, Outcome, StopReason};
 use super::stats::Stats;
 use super::system::{Control, Hybrid, Observer};
 use crate::ode::events::monitor::Monitor;

@@ -2,7 +2,14 @@
 //! scalar RTOL and ATOL): one type that every setting that integrates carries, one
 //! default, one validator.
 
-use super::options::OptionsError;
+/// A rejected option.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("integrator option {name} = {value} is invalid: {why}")]
+pub struct OptionsError {
+    pub name: &'static str,
+    pub value: f64,
+    pub why: &'static str,
+}
 
 /// Relative and absolute tolerance of the error control.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
