@@ -288,6 +288,44 @@ fn the_coordinator_has_no_import_cycle_and_its_layers_run_one_way() {
     assert_eq!(upward(&g, layers), Vec::<String>::new(), "imports that run up");
 }
 
+/// The scheduler's jobs, each in its own module (`coordinator/src/engine/scheduler/`): the
+/// lease state machine and its parts are pure (no I/O, no lock, no clock, and none of the
+/// modules that do them), `commit` alone writes the journal, and neither it nor
+/// `discovery` reaches the state machine (only the façade joins them, its lock order
+/// written down).
+#[test]
+fn the_scheduler_s_jobs_stay_apart() {
+    let root = src("coordinator");
+    let g = graph(&root);
+    let code = modules(&root);
+    let m = |name: &str| -> Vec<String> {
+        ["engine", "scheduler"].iter().map(|s| s.to_string()).chain(name.split("::").map(String::from)).collect()
+    };
+    let pure = ["leases", "sizing", "tags", "workers"];
+    for p in pure {
+        let me = m(p);
+        assert!(g.contains_key(&me), "engine::scheduler::{p} exists");
+        // The worker table's figures are plain data (`engine::status`).
+        let allowed: Vec<Vec<String>> = pure.iter().map(|q| m(q)).chain([vec!["engine".into(), "status".into()]]).collect();
+        let bad: Vec<String> = g[&me].iter().filter(|t| !allowed.contains(t)).map(|t| t.join("::")).collect();
+        assert_eq!(bad, Vec::<String>::new(), "engine::scheduler::{p} imports beyond the pure modules");
+        for word in ["std::fs", "std::io", "std::net", "std::thread", "Mutex", "Condvar", "RwLock", "Instant::now", "SystemTime"]
+        {
+            assert!(!code[&me].contains(word), "engine::scheduler::{p} names {word}: it is to stay pure");
+        }
+    }
+    for (path, text) in &code {
+        if path.len() > 2 && path[..2] == ["engine", "scheduler"] && path[2] != "commit" {
+            for write in [".append(", ".append_all(", "Writer"] {
+                assert!(!text.contains(write), "{} writes the journal ({write}): only commit does", path.join("::"));
+            }
+        }
+    }
+    for io in ["commit", "discovery", "stats"] {
+        assert!(g[&m(io)].iter().all(|t| !pure.iter().any(|p| *t == m(p))), "engine::scheduler::{io} reaches the lease state");
+    }
+}
+
 #[test]
 fn the_checker_sees_a_cycle() {
     // The same reader on a made-up crate that has one: a ⇄ b through `super::`.
