@@ -43,7 +43,7 @@ pub struct Snapshot {
     pub elapsed_s: f64,
     /// Runs computed by this process's session (not from the journal).
     pub session_runs: usize,
-    /// Group commits (writes with one fsync each) of results in this session.
+    /// Group commits (writes with one fsync each) of results and failed rows in this session.
     pub journal_writes: u64,
     /// Seconds between this session's first and last results.
     pub results_span_s: f64,
