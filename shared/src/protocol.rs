@@ -48,9 +48,16 @@ use crate::sweep::Task;
 /// the wire).
 pub const PROTOCOL_VERSION: u16 = crate::record::FORMAT_VERSION;
 
-/// Fingerprint of the code that computes results: a hash of the library's source
-/// (build.rs). Two builds agree on it exactly when they integrate and classify the same
-/// way, so results of different builds never mix.
+/// Fingerprint of the code that computes results: a hash of the tokens of the library's
+/// source, comments left out, without the network and command-line modules (`net.rs`,
+/// `cli.rs`), which compute nothing (shared/build.rs; what counts and why:
+/// shared/fingerprint.rs). Two builds agree on it exactly when they integrate, classify,
+/// plan and encode the same way, so results of different builds never mix, while a
+/// comment fixed anywhere or a change of the transport keeps every journal valid. The
+/// record codec, the framing and this module count although the record layout has a
+/// version of its own ([`PROTOCOL_VERSION`]): that number is bumped by hand, and bincode
+/// decodes a reordered message into the new layout without an error, so this is what
+/// refuses a worker whose messages mean something else.
 pub fn build_fingerprint() -> u64 {
     u64::from_str_radix(env!("LBSWEEP_SOURCE_HASH"), 16).expect("build.rs writes 16 hex digits")
 }

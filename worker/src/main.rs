@@ -48,7 +48,7 @@ pub struct Args {
     /// coordinator drops it and hands its tasks to others.
     #[arg(long, value_name = "S", default_value_t = 5.0)]
     pub transport_lease_secs: f64,
-    /// Print the build fingerprint of this build (a hash of the library's source) and exit.
+    /// Print the build fingerprint of this build (a hash of the library's code that computes results) and exit.
     #[arg(long, hide = true)]
     pub build_fingerprint: bool,
     /// Test hook: move every exp by one ulp, as a host with another maths library would.
