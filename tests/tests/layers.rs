@@ -233,7 +233,15 @@ fn cycles(g: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Vec<Vec<String>> 
 
 /// Imports from a top-level module to one of a higher layer.
 fn upward(g: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>, layers: &[&[&str]]) -> Vec<String> {
-    let rank = |m: &Vec<String>| m.first().and_then(|top| layers.iter().position(|l| l.contains(&top.as_str())));
+    upward_in(g, &[], layers)
+}
+
+/// Imports between the children of module `within` from one to one of a higher layer.
+fn upward_in(g: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>, within: &[&str], layers: &[&[&str]]) -> Vec<String> {
+    let rank = |m: &Vec<String>| {
+        let inside = m.len() > within.len() && m.iter().zip(within).all(|(a, b)| a == b);
+        inside.then(|| m[within.len()].as_str()).and_then(|child| layers.iter().position(|l| l.contains(&child)))
+    };
     let mut bad = Vec::new();
     for (from, tos) in g {
         for to in tos {
@@ -277,6 +285,25 @@ fn the_library_has_no_import_cycle_and_its_layers_run_one_way() {
         &["cli"],
     ];
     assert_eq!(upward(&g, layers), Vec::<String>::new(), "imports that run up");
+}
+
+#[test]
+fn the_planners_of_a_sweep_and_the_continuation_of_a_branch_run_one_way() {
+    let g = graph(&src("shared"));
+    let module = |p: &[&str]| p.iter().map(|s| s.to_string()).collect::<Vec<String>>();
+    // A kind's planner makes runs; the builder makes them tasks, the blocks size grids.
+    let plan: &[&[&str]] = &[&["blocks", "builder"], &["basins", "bifurcation", "list", "map", "samples"]];
+    // The options and step control, the events, the continuation that acts on them.
+    let branch: &[&[&str]] = &[&["options"], &["events"], &["continuation"]];
+    for (within, layers) in [(&["sweep", "plan"][..], plan), (&["analysis", "orbit", "branch"][..], branch)] {
+        for child in layers.iter().flat_map(|l| l.iter()) {
+            let m = module(&[within, &[child]].concat());
+            assert!(g.contains_key(&m), "{} is a module", m.join("::"));
+        }
+        assert_eq!(upward_in(&g, within, layers), Vec::<String>::new(), "imports that run up in {}", within.join("::"));
+    }
+    let continuation = module(&["analysis", "orbit", "branch", "continuation"]);
+    assert!(g[&continuation].contains(&module(&["analysis", "orbit", "branch", "events"])), "the reader sees imports");
 }
 
 #[test]

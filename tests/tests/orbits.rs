@@ -217,6 +217,33 @@ fn hopf_branch_ends_at_its_grazing_located_the_same_under_rtol() {
     assert!((0.3214..0.3217).contains(&found[0]), "near 0.32154 where the brute-force diagram loses the orbit");
 }
 
+/// The Hopf branch as the continuation's steps: orbits one at a time, then one end, where
+/// it grazes x9 = -C_N1 with the grazing located on that step; the steps hold what
+/// `follow` reports, orbit for orbit.
+#[test]
+fn the_hopf_branch_s_steps_are_its_orbits_then_its_grazing_and_make_what_follow_reports() {
+    let solver = Solver::new(1, Section::ALPHA_MAXIMA);
+    let h = seed::hopf(&ModelOptions::default(), &params_at, &solver, seed::HOPF_AMPLITUDE).unwrap();
+    let mut towards = [0.0; LEN];
+    towards[12] = 1.0;
+    let first = branch::first(h.solution, &towards).unwrap();
+    let opts = BranchOptions { mach: (0.30, 0.324), ..BranchOptions::default() };
+    let followed = branch::follow(&params_at, first.clone(), &solver, &opts, |_| {});
+    let mut steps = branch::Continuation::new(&params_at, first, &solver, &opts);
+    let all: Vec<branch::Step> = steps.by_ref().collect();
+    assert!(steps.next().is_none(), "nothing after the end");
+    let (last, before) = all.split_last().unwrap();
+    assert!(before.iter().all(|s| !matches!(s, branch::Step::End { .. })), "one end, the last step");
+    let branch::Step::End { why, located, .. } = last else { panic!("the last step is the end: {last:?}") };
+    assert_eq!(*why, End::Grazing(Surface::X9Lower));
+    assert!(located.iter().any(|b| b.kind == Kind::Grazing(Surface::X9Lower)), "located on the last step");
+    let machs: Vec<f64> = all.iter().flat_map(|s| s.points()).map(|p| p.solution.mach).collect();
+    assert_eq!(machs, followed.points.iter().map(|p| p.solution.mach).collect::<Vec<_>>());
+    assert!(machs.len() > 10 && machs.windows(2).all(|w| w[1] > w[0]), "the Hopf branch grows in Mach: {machs:?}");
+    let located: Vec<_> = all.into_iter().flat_map(|s| s.into_parts().1).filter(|b| opts.in_range(b.mach)).collect();
+    assert_eq!(located, followed.bifurcations);
+}
+
 /// The upper stall orbit continued down from M = 0.322: a fold near 0.3206, then its
 /// unstable part back up to where it grazes x9 = +C_N1 and ends. Its orbits cross +C_N1
 /// there and the corrector loses them at a margin of ~1e-6, so the point is extrapolated

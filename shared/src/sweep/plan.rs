@@ -1,6 +1,8 @@
 //! SweepSpec → Plan → tasks. The split is deterministic (it depends on the spec only) and
 //! every task carries everything it needs (model, settings, analysis choices), so any
-//! executor — the local rayon pool or a remote worker — produces the same results.
+//! executor — the local rayon pool or a remote worker — produces the same results. Each
+//! kind of sweep has its planner, a module of its own (`bifurcation`, `map`, `basins`,
+//! `samples`, `list`); `builder` makes their runs into tasks, `blocks` sizes grid blocks.
 //!
 //! - bifurcation, fresh: blocks of `chunk` Mach values (default 8) × every seed;
 //! - bifurcation, up/down/both: one chain per seed and direction over contiguous Mach
@@ -37,15 +39,23 @@
 //! Tasks, and so the rows of the tables, come in plan order: with the early exit the
 //! discovery runs first, their ids spread over the grid.
 
-use std::sync::Arc;
+mod basins;
+mod bifurcation;
+mod blocks;
+mod builder;
+mod list;
+mod map;
+mod samples;
 
 use serde::{Deserialize, Serialize};
 
-use super::component::Component;
+pub use blocks::{BASIN_MAX_BLOCK, BASIN_MIN_TASKS, basin_block, discovery_strides, is_discovery};
+use builder::Builder;
+
 use super::orbits::OrbitsSpec;
 use super::orbits_run::{OrbitUnit, units};
-use super::spec::{ClassifyConfig, Continuation, Coordinates, GridBase, Kind, MapStart, RunConfig, Seed, SweepSpec, map_point};
-use super::start::{BaseState, PlannedStart, SampleDesign};
+use super::spec::{ClassifyConfig, Coordinates, Kind, RunConfig, SweepSpec};
+use super::start::PlannedStart;
 use crate::analysis::library::Library;
 use crate::analysis::section::Section;
 use crate::model::{ModelOptions, Parameter, with_overrides};
@@ -146,240 +156,21 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// The plan of `spec`: one planner per kind of sweep, in the child modules.
     pub fn new(spec: &SweepSpec) -> Plan {
-        let mut b = Builder { spec, section_keep: None, tasks: Vec::new(), count: 0 };
-        let early = spec.classify.early_exit.is_some();
-        let mut discovery_tasks = 0;
+        let mut b = Builder::new(spec);
         match &spec.kind {
             Kind::Bifurcation { mach, axis, seeds, continuation, chunk } => {
-                // The axis's values (Mach, or the parameter's at the one Mach number), and
-                // the point in parameter space of value k, made as each run is planned.
-                let keys: &[f64] = axis.as_ref().map_or(mach, |a| &a.values);
-                let at = |k: usize| -> At {
-                    match axis {
-                        None => (mach[k], Box::default()),
-                        Some(a) => (mach[0], Box::new([(a.parameter, a.values[k])])),
-                    }
-                };
-                if *continuation == Continuation::Fresh {
-                    // With the early exit, seed 0 at every Mach is the discovery pass.
-                    let passes: Vec<Vec<(usize, Seed)>> = match (early, seeds.split_first()) {
-                        (true, Some((first, rest))) if !rest.is_empty() => {
-                            vec![vec![(0, *first)], rest.iter().enumerate().map(|(k, s)| (k + 1, *s)).collect()]
-                        }
-                        _ => vec![seeds.iter().copied().enumerate().collect()],
-                    };
-                    let (n, per_value) = (keys.len(), seeds.len() as u64);
-                    for (pass, seeds) in passes.iter().enumerate() {
-                        let c = chunk.unwrap_or(8);
-                        for start in (0..n).step_by(c) {
-                            let runs: Vec<_> = (start..(start + c).min(n))
-                                .flat_map(|i| seeds.iter().map(move |(k, s)| (i, *k, *s)))
-                                .map(|(i, k, s)| {
-                                    (i as u64 * per_value + k as u64, at(i), PlannedStart::Seed(s), bif_meta(k, "fresh"))
-                                })
-                                .collect();
-                            b.task(runs);
-                        }
-                        if pass == 0 && early {
-                            discovery_tasks = b.tasks.len();
-                        }
-                    }
-                } else {
-                    // The values in increasing order (indices: no copy of the axis).
-                    let mut asc: Vec<usize> = (0..keys.len()).collect();
-                    asc.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
-                    let dirs: Vec<(&str, bool)> = match continuation {
-                        Continuation::Up => vec![("up", false)],
-                        Continuation::Down => vec![("down", true)],
-                        _ => vec![("up", false), ("down", true)],
-                    };
-                    let n = asc.len();
-                    let mut id = 0u64;
-                    for (dir, down) in dirs {
-                        let nth = |i: usize| if down { asc[n - 1 - i] } else { asc[i] };
-                        for (k, s) in seeds.iter().enumerate() {
-                            let c = chunk.unwrap_or(n);
-                            for start in (0..n).step_by(c) {
-                                b.task(
-                                    (start..(start + c).min(n))
-                                        .map(|i| {
-                                            id += 1;
-                                            (id - 1, at(nth(i)), PlannedStart::Continue(*s), bif_meta(k, dir))
-                                        })
-                                        .collect(),
-                                );
-                            }
-                        }
-                    }
-                }
+                bifurcation::plan(&mut b, mach, axis.as_ref(), seeds, *continuation, *chunk)
             }
-            Kind::Map { x, y, mach, start, block } => {
-                // Row-major (y outer, x inner); a chain along one axis is one task per line.
-                let (nx, ny) = (x.values.len(), y.values.len());
-                b.keep_last_periods();
-                let at = |i: usize, j: usize| map_point(x, y, *mach, x.values[i], y.values[j]);
-                let id = |i: usize, j: usize| (j * nx + i) as u64;
-                let meta = |i: usize, j: usize, dir: &str| RunMeta {
-                    grid: Some((i as u32, j as u32)),
-                    direction: Some(dir.to_string()),
-                    ..RunMeta::default()
-                };
-                match start {
-                    MapStart::Continue { seed, along_x } => {
-                        let (lines, len) = if *along_x { (ny, nx) } else { (nx, ny) };
-                        let dir = if *along_x { "along_x" } else { "along_y" };
-                        for l in 0..lines {
-                            let cell = |k: usize| if *along_x { (k, l) } else { (l, k) };
-                            b.task(
-                                (0..len)
-                                    .map(cell)
-                                    .map(|(i, j)| (id(i, j), at(i, j), PlannedStart::Continue(*seed), meta(i, j, dir)))
-                                    .collect(),
-                            );
-                        }
-                    }
-                    MapStart::Seed(_) | MapStart::Base(_) => {
-                        let fresh = match start {
-                            MapStart::Seed(s) => PlannedStart::Seed(*s),
-                            // The base itself (its own α and ξ set on it), shared by every run.
-                            MapStart::Base(b) => PlannedStart::Point {
-                                base: Arc::new(b.clone()),
-                                axes: [Component::ALPHA, Component::XI],
-                                values: [b.state[12], b.state[14]],
-                            },
-                            MapStart::Continue { .. } => unreachable!("a continued map is planned above"),
-                        };
-                        let cells: Vec<(usize, usize)> = (0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).collect();
-                        for part in cells.chunks(block.unwrap_or_else(|| basin_block(cells.len()))) {
-                            b.task(part.iter().map(|&(i, j)| (id(i, j), at(i, j), fresh.clone(), meta(i, j, "fresh"))).collect());
-                        }
-                    }
-                }
-            }
-            Kind::Basins { mach, x, y, base, block } => {
-                // Per Mach value, row-major (y outer, x inner), cut into blocks as the points
-                // are made, so the grid is never held twice (a 1000 × 1000 grid is a million
-                // runs). A full-state base is held once per Mach value, shared by its points.
-                let nx = x.values.len();
-                let ny = y.values.len();
-                let total = nx * ny;
-                let shared: Vec<Option<Arc<BaseState>>> = (0..mach.len())
-                    .map(|k| match base {
-                        GridBase::States(v) => Some(Arc::new(v[k].clone())),
-                        GridBase::Seed(_) => None,
-                    })
-                    .collect();
-                let point = |k: usize, n: usize| {
-                    let (i, j) = (n % nx, n / nx);
-                    let start = match (&shared[k], base) {
-                        (Some(b), _) => PlannedStart::Point {
-                            base: b.clone(),
-                            axes: [x.component, y.component],
-                            values: [x.values[i], y.values[j]],
-                        },
-                        (None, GridBase::Seed(seed)) => {
-                            let mut s = *seed;
-                            s.set(x.component, x.values[i]);
-                            s.set(y.component, y.values[j]);
-                            PlannedStart::Seed(s)
-                        }
-                        (None, GridBase::States(_)) => unreachable!("a full-state base is shared above"),
-                    };
-                    let id = (k * total + n) as u64;
-                    (id, (mach[k], Box::default()), start, RunMeta { grid: Some((i as u32, j as u32)), ..RunMeta::default() })
-                };
-                // The discovery subgrid of every Mach value first (unless it would be the
-                // whole grid), in blocks sized for it; then the rest of every grid.
-                let strides = spec.classify.early_exit.and_then(|e| discovery_strides(nx, ny, e.discovery));
-                let (first, rest): (Vec<usize>, Vec<usize>) =
-                    (0..total).partition(|n| strides.is_some_and(|st| is_discovery(n % nx, n / nx, st)));
-                for k in 0..mach.len() {
-                    for part in first.chunks(basin_block(first.len())) {
-                        b.task(part.iter().map(|n| point(k, *n)).collect());
-                    }
-                }
-                discovery_tasks = b.tasks.len();
-                b.keep_last_periods();
-                let block = block.unwrap_or_else(|| basin_block(rest.len()));
-                for k in 0..mach.len() {
-                    for part in rest.chunks(block) {
-                        b.task(part.iter().map(|n| point(k, *n)).collect());
-                    }
-                }
-            }
+            Kind::Map { x, y, mach, start, block } => map::plan(&mut b, x, y, *mach, start, *block),
+            Kind::Basins { mach, x, y, base, block } => basins::plan(&mut b, mach, x, y, base, *block),
             Kind::Samples { mach, n, replicates, sequence, seed, ranges, bases, block } => {
-                // Per Mach value and replicate, the samples in index order, cut into blocks.
-                // With the early exit, the first `discovery` samples of replicate 0 at every
-                // Mach value are the discovery pass (a low-discrepancy sequence's first
-                // points are spread over the whole box).
-                let n = *n as usize;
-                let block = block.unwrap_or_else(|| basin_block(n * *replicates as usize));
-                let designs: Vec<Vec<Arc<SampleDesign>>> = (0..mach.len())
-                    .map(|k| {
-                        (0..*replicates)
-                            .map(|replicate| {
-                                Arc::new(SampleDesign {
-                                    base: bases[k].clone(),
-                                    sequence: *sequence,
-                                    seed: *seed,
-                                    replicate,
-                                    ranges: ranges.clone(),
-                                })
-                            })
-                            .collect()
-                    })
-                    .collect();
-                let d = spec.classify.early_exit.map_or(0, |e| e.discovery).min(n);
-                let d = if d == n && *replicates == 1 { 0 } else { d };
-                let sample = |k: usize, r: usize, i: usize| {
-                    (
-                        ((k * *replicates as usize + r) * n + i) as u64,
-                        (mach[k], Box::default()),
-                        PlannedStart::Sample { design: designs[k][r].clone(), index: i as u32 },
-                        RunMeta::default(),
-                    )
-                };
-                let first: Vec<usize> = (0..d).collect();
-                for k in 0..mach.len() {
-                    for part in first.chunks(basin_block(d)) {
-                        b.task(part.iter().map(|i| sample(k, 0, *i)).collect());
-                    }
-                }
-                discovery_tasks = b.tasks.len();
-                b.keep_last_periods();
-                for k in 0..mach.len() {
-                    for r in 0..*replicates as usize {
-                        let from = if r == 0 { d } else { 0 };
-                        let rest: Vec<usize> = (from..n).collect();
-                        for part in rest.chunks(block) {
-                            b.task(part.iter().map(|i| sample(k, r, *i)).collect());
-                        }
-                    }
-                }
+                samples::plan(&mut b, mach, *n, *replicates, *sequence, *seed, ranges, bases, *block)
             }
-            Kind::List { runs, .. } => {
-                for r in runs {
-                    let meta = RunMeta { label: Some(r.label.clone()), ..RunMeta::default() };
-                    let id = b.count;
-                    b.count += 1;
-                    let run = PlannedRun {
-                        run_id: id,
-                        mach: r.mach,
-                        overrides: Box::default(),
-                        start: PlannedStart::Seed(r.seed),
-                        settings: r.settings.clone(),
-                        transient: r.transient,
-                        record: r.record,
-                        trajectory: r.trajectory,
-                        meta,
-                    };
-                    b.push(vec![run]);
-                }
-            }
+            Kind::List { runs, .. } => list::plan(&mut b, runs),
         }
-        let runs = b.count as usize;
-        Plan { tasks: b.tasks, runs, discovery_tasks, fingerprint: std::sync::OnceLock::new() }
+        b.finish()
     }
 
     /// The plan of an `[orbits]` sweep: a task per unit (seed, direction) of
@@ -421,107 +212,5 @@ impl Plan {
         *self
             .fingerprint
             .get_or_init(|| crate::codec::hash_encoded(&self.tasks, env!("CARGO_PKG_VERSION").as_bytes()).expect("plans encode"))
-    }
-}
-
-/// Fewest tasks a basin grid is cut into when the file gives no `block`: enough for the
-/// scheduler to balance runs of unequal cost over the cores of a host or several workers.
-pub const BASIN_MIN_TASKS: usize = 16;
-/// Most grid points per task when the file gives no `block` (the former fixed block).
-pub const BASIN_MAX_BLOCK: usize = 50;
-
-/// The default block of a basin grid of `total` points: total / 16 (rounded down), between
-/// 1 and 50. A grid of 16 points or more then makes at least 16 tasks (a 10 × 10 grid 17
-/// tasks of 6), one of 800 or more tasks of 50; fewer than 16 points run one per task.
-pub fn basin_block(total: usize) -> usize {
-    (total / BASIN_MIN_TASKS).clamp(1, BASIN_MAX_BLOCK)
-}
-
-/// The strides (along x, along y) of the discovery subgrid of an `nx` × `ny` grid when
-/// about `cells` discovery cells are wanted: ⌈√(nx·ny / cells)⌉ on both axes, or, on a
-/// grid that is thinner than that stride along one axis, one line (the middle one) along
-/// that axis and ⌈n / cells⌉ along the other. None when the subgrid would be the whole
-/// grid (no separate pass).
-pub fn discovery_strides(nx: usize, ny: usize, cells: usize) -> Option<(usize, usize)> {
-    let cells = cells.max(1);
-    let s = ((nx as f64 * ny as f64 / cells as f64).sqrt().ceil() as usize).max(1);
-    let (sx, sy) = if ny <= s {
-        (nx.div_ceil(cells).max(1), ny.max(1))
-    } else if nx <= s {
-        (nx.max(1), ny.div_ceil(cells).max(1))
-    } else {
-        (s, s)
-    };
-    (sx * sy > 1).then_some((sx, sy))
-}
-
-/// Is grid point (i, j) on the discovery subgrid of strides (sx, sy)? Centred: i is sx/2
-/// modulo sx, j is sy/2 modulo sy (a stride never exceeds its axis, so every axis has a
-/// line of the subgrid).
-pub fn is_discovery(i: usize, j: usize, (sx, sy): (usize, usize)) -> bool {
-    i % sx == sx / 2 && j % sy == sy / 2
-}
-
-/// Where a run sits in parameter space: its Mach number and the overrides of the model.
-type At = (f64, Box<[(Parameter, f64)]>);
-
-fn bif_meta(seed: usize, dir: &str) -> RunMeta {
-    RunMeta { seed: Some(seed as u32), direction: Some(dir.to_string()), ..RunMeta::default() }
-}
-
-struct Builder<'a> {
-    spec: &'a SweepSpec,
-    section_keep: Option<usize>,
-    tasks: Vec<Task>,
-    /// Runs planned so far.
-    count: u64,
-}
-
-impl Builder<'_> {
-    /// Without the `poincare` table, the results of a grid (basins, samples, maps) keep
-    /// only their last 2 × `max_period` section points: what their attractor ids need (a
-    /// million cells' sections would fill the journal, and a fixed point's record holds
-    /// thousands of noise-level α maxima, each a full state).
-    fn keep_last_periods(&mut self) {
-        if !self.spec.output.tables.poincare {
-            self.section_keep = Some(2 * self.spec.classify.max_period as usize);
-        }
-    }
-
-    /// A task of `runs`, each with its run id (the module doc says how ids are made).
-    fn task(&mut self, runs: Vec<(u64, At, PlannedStart, RunMeta)>) {
-        let sp = self.spec;
-        self.count += runs.len() as u64;
-        let runs = runs
-            .into_iter()
-            .map(|(id, (mach, overrides), start, meta)| PlannedRun {
-                run_id: id,
-                mach,
-                overrides,
-                start,
-                settings: sp.settings.clone(),
-                transient: sp.run.transient,
-                record: sp.run.record,
-                trajectory: false,
-                meta,
-            })
-            .collect();
-        self.push(runs);
-    }
-
-    fn push(&mut self, runs: Vec<PlannedRun>) {
-        let sp = self.spec;
-        self.tasks.push(Task {
-            id: self.tasks.len() as u64,
-            model: sp.model,
-            run: sp.run.clone(),
-            classify: sp.classify.clone(),
-            section: sp.output.section,
-            record_events: sp.output.tables.events,
-            runs,
-            library: None,
-            section_keep: self.section_keep,
-            orbits: None,
-        });
     }
 }
