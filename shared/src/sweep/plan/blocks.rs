@@ -4,7 +4,7 @@
 /// Fewest tasks a basin grid is cut into when the file gives no `block`: enough for the
 /// scheduler to balance runs of unequal cost over the cores of a host or several workers.
 pub const BASIN_MIN_TASKS: usize = 16;
-/// Most grid points per task when the file gives no `block` (the former fixed block).
+/// Most grid points per task when the file gives no `block`.
 pub const BASIN_MAX_BLOCK: usize = 50;
 
 /// The default block of a basin grid of `total` points: total / 16 (rounded down), between

@@ -33,7 +33,7 @@ impl BranchOptions {
 /// predictor well inside its basin: the step may grow.
 pub const EASY_ITERATIONS: usize = 3;
 
-/// A corrector that needs at least this many iterations (of the solver's 12 at most)
+/// A corrector that needs at least this many iterations (the solver allows 12 by default),
 /// started near the edge of its basin: the step halves before the next one fails.
 pub const HARD_ITERATIONS: usize = 6;
 
