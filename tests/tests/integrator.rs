@@ -2,31 +2,9 @@
 //! global error, the order of the dense output, exact event times, and the monitor's
 //! interior samples finding a pair of roots inside one step.
 
-use lbsweep::ode::{Control, Crossing, Dense, Direction, Hybrid, Observer, Options, System, integrate};
+use lbsweep::ode::{Control, Crossing, Dense, Hybrid, Observer, Options, System, integrate};
 
-/// y0' = y1, y1' = −y0; from (0, 1), y0 = sin s. Guard y0 − level, both directions.
-struct Oscillator {
-    level: f64,
-}
-
-impl System<2> for Oscillator {
-    fn rhs(&self, _s: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
-        dy[0] = y[1];
-        dy[1] = -y[0];
-    }
-}
-
-impl Hybrid<2> for Oscillator {
-    fn guard_count(&self) -> usize {
-        1
-    }
-    fn guards(&self, _s: f64, y: &[f64; 2], out: &mut [f64]) {
-        out[0] = y[0] - self.level;
-    }
-    fn armed(&self, _k: usize) -> Direction {
-        Direction::Either
-    }
-}
+use lbsweep_tests::Oscillator;
 
 /// A smooth oscillator with no guards.
 struct Smooth;

@@ -5,28 +5,30 @@
 
 use lbsweep::ode::{Control, Crossing, Direction, Hybrid, Observer, Options, Stepper, System, integrate};
 
-/// y0' = y1, y1' = −y0; from (0, 1), y0 = sin s. One guard y0 − level, both ways; the
-/// switch leaves the right-hand side as it is (`apply` false), as a section does.
-struct Oscillator {
-    level: f64,
-}
+use lbsweep_tests::Oscillator;
 
-impl System<2> for Oscillator {
-    fn rhs(&self, _s: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
-        dy[0] = y[1];
-        dy[1] = -y[0];
+/// The oscillator with a guard whose crossing leaves the right-hand side as it is (`apply`
+/// false, as a Poincaré section's): the step goes on through it.
+struct Section(Oscillator);
+
+impl System<2> for Section {
+    fn rhs(&self, s: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+        self.0.rhs(s, y, dy)
     }
 }
 
-impl Hybrid<2> for Oscillator {
+impl Hybrid<2> for Section {
     fn guard_count(&self) -> usize {
         1
     }
-    fn guards(&self, _s: f64, y: &[f64; 2], out: &mut [f64]) {
-        out[0] = y[0] - self.level;
+    fn guards(&self, s: f64, y: &[f64; 2], out: &mut [f64]) {
+        self.0.guards(s, y, out)
     }
     fn armed(&self, _k: usize) -> Direction {
         Direction::Either
+    }
+    fn apply(&mut self, _s: f64, _y: &[f64; 2], _c: &[Crossing]) -> bool {
+        false
     }
 }
 
@@ -104,13 +106,21 @@ fn a_restart_is_a_fresh_integration_from_the_same_point() {
 
 #[test]
 fn a_stop_at_an_event_resumes_from_the_event_and_finds_the_next_one() {
-    // sin s = 0.5 at s = π/6, 5π/6, 13π/6, …
-    let mut sys = Oscillator { level: 0.5 };
-    let mut st = Stepper::new(&sys, 0.0, &[0.0, 1.0], Options::new(TOL, TOL)).unwrap();
+    stops_at_every_crossing(&mut Oscillator { level: 0.5 });
+}
+
+#[test]
+fn a_stop_inside_a_step_that_goes_on_resumes_from_the_event() {
+    stops_at_every_crossing(&mut Section(Oscillator { level: 0.5 }));
+}
+
+/// sin s = 0.5 at s = π/6, 5π/6, 13π/6, 17π/6: four stops at the crossings, then the end.
+fn stops_at_every_crossing<S: Hybrid<2>>(sys: &mut S) {
+    let mut st = Stepper::new(sys, 0.0, &[0.0, 1.0], Options::new(TOL, TOL)).unwrap();
     let mut obs = StopAtEvent(Vec::new());
     let mut stops = Vec::new();
     for _ in 0..4 {
-        let out = st.advance(&mut sys, 20.0, &mut obs).unwrap();
+        let out = st.advance(sys, 20.0, &mut obs).unwrap();
         assert!(error_at(out.s, &out.y) < 100.0 * TOL);
         stops.push(out.s);
     }
@@ -119,7 +129,7 @@ fn a_stop_at_an_event_resumes_from_the_event_and_finds_the_next_one() {
     for (s, e) in stops.iter().zip(expected) {
         assert!((s - e).abs() < 1e-8, "stopped at {s}, the crossing is at {e} ({stops:?})");
     }
-    let end = st.advance(&mut sys, 20.0, &mut ()).unwrap();
+    let end = st.advance(sys, 20.0, &mut ()).unwrap();
     assert_eq!(end.s, 20.0);
     assert!(error_at(20.0, &end.y) < 100.0 * TOL, "error {:e} at the end", error_at(20.0, &end.y));
 }
