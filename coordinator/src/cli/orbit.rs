@@ -78,7 +78,7 @@ pub fn run(a: OrbitArgs) -> Result<(), Error> {
     let opts = a.model.options()?;
     Params::at_mach(a.mach, &opts).map_err(Error::input)?;
     let tol = Tolerances::new(a.rtol, a.atol);
-    if let Some(why) = flow_tolerances_problem(tol) {
+    if let Some((_, why)) = flow_tolerances_problem(tol) {
         return Err(Error::Input(format!("--rtol {} --atol {}: {why}", a.rtol, a.atol)));
     }
     check_caps(&a)?;

@@ -129,8 +129,7 @@ impl OrbitsSpec {
             if v.is_finite() && v > 0.0 { Ok(v) } else { Err(cx.err(path, None, format!("must be finite and > 0 (got {v})"))) }
         };
         let tol = Tolerances::new(i.rtol.unwrap_or(FLOW_TOLERANCES.rtol), i.atol.unwrap_or(FLOW_TOLERANCES.atol));
-        if let Some(why) = flow_tolerances_problem(tol) {
-            let key = if tol.validate().is_err_and(|e| e.name == "atol") { "atol" } else { "rtol" };
+        if let Some((key, why)) = flow_tolerances_problem(tol) {
             return Err(cx.err(&["integrator", key], None, why));
         }
         let model = check::model_options(&cx, &raw.model)?;

@@ -40,19 +40,20 @@ pub const FLOW_TOLERANCES: Tolerances = Tolerances::new(1e-10, 1e-12);
 /// times looser) needs a tight one, and below 1e-14 the flows' own rounding is larger.
 pub const FLOW_RTOL_RANGE: std::ops::RangeInclusive<f64> = 1e-14..=1e-6;
 
-/// Why `t` cannot be the flows' tolerances (None: it can), for the key or option that
-/// gave it.
-pub fn flow_tolerances_problem(t: Tolerances) -> Option<String> {
+/// Why `t` cannot be the flows' tolerances, with the tolerance at fault ("rtol" or
+/// "atol"); None: it can.
+pub fn flow_tolerances_problem(t: Tolerances) -> Option<(&'static str, String)> {
     if let Err(e) = t.validate() {
-        return Some(e.to_string());
+        return Some((e.name, e.to_string()));
     }
     (!FLOW_RTOL_RANGE.contains(&t.rtol)).then(|| {
-        format!(
+        let why = format!(
             "rtol = {:e} is outside {:e} ..= {:e} (the monodromy needs a tight tolerance)",
             t.rtol,
             FLOW_RTOL_RANGE.start(),
             FLOW_RTOL_RANGE.end()
-        )
+        );
+        ("rtol", why)
     })
 }
 
