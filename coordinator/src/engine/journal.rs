@@ -430,12 +430,13 @@ impl Writer {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use lbsweep::protocol;
     use lbsweep::sweep::{Plan, SweepSpec, execute};
 
-    fn plan() -> Plan {
+    /// A three-run plan, one run per task: the journal's and the commit queue's tests.
+    pub(crate) fn plan() -> Plan {
         let spec = SweepSpec::parse(
             "[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\nmach_values = [0.31, 0.315, 0.32]\nchunk = 1\n",
             "t.toml",

@@ -109,19 +109,11 @@ impl Commit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::journal::tests::plan;
     use crate::engine::journal::{Writer, load};
     use lbsweep::protocol;
     use lbsweep::record::RecordKind;
-    use lbsweep::sweep::{Plan, SweepSpec, failed_result};
-
-    fn plan() -> Plan {
-        let spec = SweepSpec::parse(
-            "[run]\ntransient = 10.0\nrecord = 20.0\n[bifurcation]\nmach_values = [0.31, 0.315, 0.32]\nchunk = 1\n",
-            "t.toml",
-        )
-        .unwrap();
-        Plan::new(&spec)
-    }
+    use lbsweep::sweep::failed_result;
 
     #[test]
     fn records_written_together_share_a_write_and_are_indexed_and_on_disk() {
